@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(wsmoe VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(WSMOE_OPENMP "Use OpenMP for trials and large EM (off for sanitizer and fuzz builds)" ON)
+option(WSMOE_WERROR "Treat warnings as errors (CI turns this on)" OFF)
+option(WSMOE_NATIVE "Tune for this machine (-march=native); OFF gives a portable x86-64 build" ON)
+option(WSMOE_BUILD_TESTS "Build the test suite" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+if(WSMOE_OPENMP)
+  find_package(OpenMP REQUIRED)
+endif()
+
+# Common compile settings for every wsmoe target.
+add_library(wsmoe_flags INTERFACE)
+target_compile_options(wsmoe_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  # GCC 12 reports false positives inside its own AVX-512 intrinsics as inlined by Eigen.
+  -Wno-maybe-uninitialized)
+if(WSMOE_WERROR)
+  target_compile_options(wsmoe_flags INTERFACE -Werror)
+endif()
+if(WSMOE_NATIVE)
+  target_compile_options(wsmoe_flags INTERFACE -march=native)
+  set(WSMOE_BUILD_KIND "native")
+else()
+  target_compile_options(wsmoe_flags INTERFACE -march=x86-64-v2)
+  set(WSMOE_BUILD_KIND "portable")
+endif()
+target_compile_definitions(wsmoe_flags INTERFACE
+  WSMOE_BUILD_KIND="${WSMOE_BUILD_KIND}"
+  WSMOE_BUILD_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_RELEASE}")
+
+add_subdirectory(backend)
+
+if(WSMOE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,21 @@
+# The maths of wsmoe: Eigen and OpenMP only; no files, JSON or HTTP.
+add_library(wsmoe_core
+  gaussian.cpp
+  linalg.cpp
+  rng.cpp
+  model.cpp
+  rls.cpp
+  online.cpp
+  em.cpp
+  trust_region.cpp
+  em_init.cpp
+  pruning.cpp
+  validation.cpp
+  learner.cpp
+)
+target_include_directories(wsmoe_core PUBLIC ${PROJECT_SOURCE_DIR}/backend)
+target_link_libraries(wsmoe_core PUBLIC Eigen3::Eigen PRIVATE wsmoe_flags)
+if(WSMOE_OPENMP)
+  target_link_libraries(wsmoe_core PUBLIC OpenMP::OpenMP_CXX)
+  target_compile_definitions(wsmoe_core PUBLIC WSMOE_HAVE_OPENMP=1)
+endif()

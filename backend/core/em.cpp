@@ -1,0 +1,152 @@
+#include "core/em.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "core/linalg.hpp"
+
+namespace wsmoe {
+namespace {
+
+/// Rows x − centre, and a trailing column of ones.
+Matrix centred_design(const Matrix& inputs, const Vector& centre) {
+  Matrix z(inputs.rows(), inputs.cols() + 1);
+  z.leftCols(inputs.cols()) = inputs.rowwise() - centre.transpose();
+  z.col(inputs.cols()).setOnes();
+  return z;
+}
+
+/// [[I, from − to], [0, 1]]: maps z = [x − from; 1] to z' = [x − to; 1].
+Matrix shift_matrix(const Vector& from, const Vector& to) {
+  const auto d = from.size();
+  Matrix t = Matrix::Identity(d + 1, d + 1);
+  t.topRightCorner(d, 1) = from - to;
+  return t;
+}
+
+}  // namespace
+
+double e_step(const Model& model, const Data& data, Matrix& responsibilities) {
+  const auto n = data.size();
+  const int k = model.size();
+  const auto d = data.input_dim();
+  const auto m = static_cast<double>(data.output_dim());
+  constexpr double log_2pi = 1.8378770664093454835606594728112;
+  responsibilities.resize(n, k);
+  for (int j = 0; j < k; ++j) {
+    const Expert& e = model.expert(j);
+    // log p_j(x_n) for all n through one triangular solve on the centred inputs.
+    const Matrix z = e.gate.cholesky().triangularView<Eigen::Lower>().solve(
+        (data.inputs.rowwise() - e.gate.mean().transpose()).transpose());
+    const Vector mahalanobis = z.colwise().squaredNorm().transpose();
+    const Matrix residual = data.targets - ((data.inputs * e.beta.topRows(d)).rowwise() + e.beta.row(d));
+    const Vector sq = residual.rowwise().squaredNorm();
+    const double gate_const = safe_log(e.alpha) - 0.5 * (static_cast<double>(d) * log_2pi + e.gate.log_det());
+    const double expert_const = -0.5 * m * (log_2pi + std::log(e.variance));
+    responsibilities.col(j) = (gate_const + expert_const) - 0.5 * mahalanobis.array() - (0.5 / e.variance) * sq.array();
+  }
+  double total = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double joint = log_sum_exp(responsibilities.row(i).transpose());
+    total += joint;
+    responsibilities.row(i) = (responsibilities.row(i).array() - joint).exp();
+  }
+  return total;
+}
+
+std::vector<ExpertStatistics> expert_statistics(const Model& model, const Data& data, const Matrix& responsibilities) {
+  std::vector<ExpertStatistics> stats(static_cast<std::size_t>(model.size()));
+  for (int j = 0; j < model.size(); ++j) {
+    ExpertStatistics& s = stats[static_cast<std::size_t>(j)];
+    s.centre = model.expert(j).gate.mean();
+    const Matrix z = centred_design(data.inputs, s.centre);
+    const Vector h = responsibilities.col(j);
+    const Matrix hz = z.array().colwise() * h.array();
+    s.gram = z.transpose() * hz;
+    s.cross = hz.transpose() * data.targets;
+    s.weight = h.sum();
+    s.target_energy = (data.targets.rowwise().squaredNorm().array() * h.array()).sum();
+  }
+  return stats;
+}
+
+Matrix input_gram(const Data& data, const Vector& centre) {
+  const Matrix z = centred_design(data.inputs, centre);
+  return z.transpose() * z;
+}
+
+Matrix recentre_gram(const Matrix& gram, const Vector& from, const Vector& to) {
+  const Matrix t = shift_matrix(from, to);
+  return t * gram * t.transpose();
+}
+
+Matrix beta_to_centred(const Matrix& beta, const Vector& centre) {
+  Matrix out = beta;
+  const auto d = centre.size();
+  out.row(d) += centre.transpose() * beta.topRows(d);  // b0' = b0 + bᵀc
+  return out;
+}
+
+Matrix beta_from_centred(const Matrix& beta_centred, const Vector& centre) {
+  Matrix out = beta_centred;
+  const auto d = centre.size();
+  out.row(d) -= centre.transpose() * beta_centred.topRows(d);
+  return out;
+}
+
+Vector weighted_mean(const ExpertStatistics& stats) {
+  const auto d = stats.centre.size();
+  return stats.centre + stats.gram.topRightCorner(d, 1) / stats.weight;
+}
+
+Matrix weighted_scatter(const ExpertStatistics& stats) {
+  const auto d = stats.centre.size();
+  const Vector first = stats.gram.topRightCorner(d, 1);
+  return stats.gram.topLeftCorner(d, d) - first * first.transpose() / stats.weight;
+}
+
+double weighted_residual(const ExpertStatistics& stats, const Matrix& beta) {
+  const Matrix b = beta_to_centred(beta, stats.centre);
+  const double value = stats.target_energy - 2.0 * (b.transpose() * stats.cross).trace() +
+                       (b.transpose() * stats.gram * b).trace();
+  return std::max(value, 0.0);
+}
+
+void update_priors(Model& model, const std::vector<ExpertStatistics>& stats, double min_weight) {
+  double kept_mass = 0.0;
+  double active_weight = 0.0;
+  for (int j = 0; j < model.size(); ++j) {
+    const double w = stats[static_cast<std::size_t>(j)].weight;
+    if (w < min_weight) kept_mass += model.expert(j).alpha;
+    else active_weight += w;
+  }
+  if (active_weight <= 0.0) return;
+  for (int j = 0; j < model.size(); ++j) {
+    const double w = stats[static_cast<std::size_t>(j)].weight;
+    if (w >= min_weight) model.expert(j).alpha = (1.0 - kept_mass) * w / active_weight;  // (2.14)
+  }
+}
+
+void m_step(Model& model, const std::vector<ExpertStatistics>& stats, const MStepOptions& options) {
+  update_priors(model, stats, options.min_weight);
+  for (int j = 0; j < model.size(); ++j) {
+    const ExpertStatistics& s = stats[static_cast<std::size_t>(j)];
+    if (s.weight < options.min_weight) continue;
+    Expert& e = model.expert(j);
+    e.gate.set_mean(weighted_mean(s));                        // (2.16)
+    e.gate.set_covariance(weighted_scatter(s) / s.weight);    // (2.17)
+    e.beta = beta_from_centred(solve_spd(s.gram, s.cross), s.centre);  // weighted least squares
+    if (options.learn_expert_variance) {
+      const double m = static_cast<double>(s.cross.cols());
+      e.variance = std::max(weighted_residual(s, e.beta) / (m * s.weight), options.min_expert_variance);
+    }
+  }
+}
+
+double em_iteration(Model& model, const Data& data, const MStepOptions& options, Matrix& responsibilities) {
+  const double before = e_step(model, data, responsibilities);
+  m_step(model, expert_statistics(model, data, responsibilities), options);
+  return before;
+}
+
+}  // namespace wsmoe

@@ -1,0 +1,71 @@
+#pragma once
+/// Batch EM for the mixture of experts (§2.1.2, (2.12)–(2.17)).
+///
+/// E-step (2.12): h_nk = α_k p_k(x_n) N(y_n; β_kᵀx̃_n, σ_k²I) / p(x_n, y_n).
+/// M-step, per expert k with N_k = Σ_n h_nk:
+///   α_k = N_k / N                                                        (2.14)
+///   μ_k = Σ_n h_nk x_n / N_k                                             (2.16)
+///   Σ_k = Σ_n h_nk (x_n − μ_k)(x_n − μ_k)ᵀ / N_k                         (2.17)
+///   β_k = (X̃ᵀ H_k X̃)⁻¹ X̃ᵀ H_k Y   (weighted least squares)
+///   σ_k² = Σ_n h_nk ‖y_n − β_kᵀx̃_n‖² / (M N_k)   (only when learned)
+/// An expert with N_k below `min_weight` keeps μ, Σ, β and α; the others
+/// share the remaining prior mass in proportion to N_k (DESIGN.md §4).
+///
+/// The statistics of an expert are kept in coordinates centred on its current
+/// mean c_k, z = [x − c_k; 1], which keeps the covariance free of cancellation
+/// however far the data lie from the origin.
+#include <vector>
+
+#include "core/model.hpp"
+
+namespace wsmoe {
+
+/// Σ_n h_nk z zᵀ and friends for one expert, z = [x − centre; 1].
+struct ExpertStatistics {
+  Vector centre;  ///< c_k
+  double weight = 0.0;  ///< N_k
+  Matrix gram;    ///< Σ h z zᵀ, (D+1)×(D+1); its last diagonal entry is N_k
+  Matrix cross;   ///< Σ h z yᵀ, (D+1)×M
+  double target_energy = 0.0;  ///< Σ h ‖y‖²
+};
+
+/// The E-step: fills `responsibilities` (N×K) with h_nk and returns Σ_n log p(x_n, y_n)
+/// under the model as it was (the joint log likelihood EM ascends).
+double e_step(const Model& model, const Data& data, Matrix& responsibilities);
+
+/// The statistics of every expert from the responsibilities of an E-step.
+std::vector<ExpertStatistics> expert_statistics(const Model& model, const Data& data, const Matrix& responsibilities);
+
+/// Σ_n z zᵀ with z = [x − centre; 1] (no weights): X̃ᵀX̃ in those coordinates.
+Matrix input_gram(const Data& data, const Vector& centre);
+
+/// Re-expresses a gram matrix of z = [x − from; 1] in the coordinates z' = [x − to; 1].
+Matrix recentre_gram(const Matrix& gram, const Vector& from, const Vector& to);
+
+/// β (rows: inputs, then bias) for x̃ = [x; 1] ↔ β' for z = [x − centre; 1].
+Matrix beta_to_centred(const Matrix& beta, const Vector& centre);
+Matrix beta_from_centred(const Matrix& beta_centred, const Vector& centre);
+
+/// The weighted mean and covariance (2.16)–(2.17), in original coordinates.
+Vector weighted_mean(const ExpertStatistics& stats);
+/// Scatter around the weighted mean, Σ_n h_nk (x_n − m)(x_n − m)ᵀ (not divided by N_k).
+Matrix weighted_scatter(const ExpertStatistics& stats);
+/// Σ_n h_nk ‖y_n − β_kᵀ x̃_n‖² for a β given in original coordinates.
+double weighted_residual(const ExpertStatistics& stats, const Matrix& beta);
+
+struct MStepOptions {
+  bool learn_expert_variance = false;
+  double min_weight = 1e-8;          ///< N_k below this: the expert keeps its parameters and α
+  double min_expert_variance = 1e-10;  ///< floor for a learned σ²
+};
+
+/// α of (2.14) with the keep rule for experts under `min_weight`.
+void update_priors(Model& model, const std::vector<ExpertStatistics>& stats, double min_weight);
+
+/// The plain M-step (2.14)–(2.17) with weighted least squares for β.
+void m_step(Model& model, const std::vector<ExpertStatistics>& stats, const MStepOptions& options);
+
+/// One EM iteration (E then M) in place; returns the joint log likelihood before it.
+double em_iteration(Model& model, const Data& data, const MStepOptions& options, Matrix& responsibilities);
+
+}  // namespace wsmoe

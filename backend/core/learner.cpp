@@ -1,0 +1,253 @@
+#include "core/learner.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+#include "core/em.hpp"
+#include "core/em_init.hpp"
+#include "core/pruning.hpp"
+#include "core/trust_region.hpp"
+#include "core/validation.hpp"
+
+namespace wsmoe {
+
+const char* phase_name(Phase phase) {
+  switch (phase) {
+    case Phase::wake: return "wake";
+    case Phase::prune: return "prune";
+    case Phase::optimize: return "optimize";
+    case Phase::validate: return "validate";
+  }
+  return "?";
+}
+
+namespace {
+
+constexpr double kMinExpertWeight = 1e-8;  // N_k below this: the expert keeps its parameters (em.hpp)
+
+class OnlineWake final : public WakePhase {
+ public:
+  explicit OnlineWake(const OnlineOptions& options) : learner_(options) {}
+  bool learn(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y, Rng& rng,
+             bool force_new) override {
+    return learner_.learn(model, x, y, rng, force_new);
+  }
+
+ private:
+  OnlineLearner learner_;
+};
+
+class RulePruning final : public PruningPhase {
+ public:
+  explicit RulePruning(const PruningOptions& options) : options_(options) {}
+  int prune(Model& model, Vector& zeta, const Data& today) override { return wsmoe::prune(model, zeta, today, options_); }
+
+ private:
+  PruningOptions options_;
+};
+
+class TrustRegionEm final : public OptimizationPhase {
+ public:
+  explicit TrustRegionEm(const OptimizationOptions& options) : options_(options) {}
+
+  [[nodiscard]] Vector bounds(const Model& model, const Vector& zeta) const override {
+    if (!options_.bounds) return {};
+    return trust_region_bounds(model, zeta, options_.max_bound, options_.time_consolidation);
+  }
+
+  void optimise(Model& model, const Data& today, const Vector& epsilon,
+                const std::function<void(int)>& after_iteration) override {
+    Matrix responsibilities;
+    if (options_.bounds) {
+      const TrustRegion region{model, epsilon};  // the reference: the model as the optimisation began
+      for (int i = 1; i <= options_.iterations; ++i) {
+        bounded_em_iteration(model, today, region, kMinExpertWeight, responsibilities);
+        after_iteration(i);
+      }
+    } else {
+      const MStepOptions m_options{options_.learn_expert_variance, kMinExpertWeight};
+      for (int i = 1; i <= options_.iterations; ++i) {
+        em_iteration(model, today, m_options, responsibilities);
+        after_iteration(i);
+      }
+    }
+  }
+
+ private:
+  OptimizationOptions options_;
+};
+
+class RuleValidation final : public ValidationPhase {
+ public:
+  explicit RuleValidation(const ValidationOptions& options) : options_(options) {}
+  [[nodiscard]] bool accept(double ll_before, double ll_after, Eigen::Index n_points) const override {
+    return cycle_accepted(ll_before, ll_after, n_points, options_);
+  }
+
+ private:
+  ValidationOptions options_;
+};
+
+Data append(const Data& a, const Data& b) {
+  if (a.size() == 0) return b;
+  Data out;
+  out.inputs.resize(a.size() + b.size(), a.input_dim());
+  out.inputs << a.inputs, b.inputs;
+  out.targets.resize(a.size() + b.size(), a.output_dim());
+  out.targets << a.targets, b.targets;
+  return out;
+}
+
+}  // namespace
+
+std::unique_ptr<WakePhase> make_wake_phase(const OnlineOptions& o) { return std::make_unique<OnlineWake>(o); }
+std::unique_ptr<PruningPhase> make_pruning_phase(const PruningOptions& o) { return std::make_unique<RulePruning>(o); }
+std::unique_ptr<OptimizationPhase> make_optimization_phase(const OptimizationOptions& o) {
+  return std::make_unique<TrustRegionEm>(o);
+}
+std::unique_ptr<ValidationPhase> make_validation_phase(const ValidationOptions& o) {
+  return std::make_unique<RuleValidation>(o);
+}
+
+WakeSleepLearner::WakeSleepLearner(LearnerOptions options, int input_dim, int output_dim, std::uint64_t seed,
+                                   const Data* evaluation, Observer* observer)
+    : options_(options),
+      model_(input_dim, output_dim),
+      rng_(seed),
+      evaluation_(evaluation),
+      observer_(observer),
+      wake_(make_wake_phase(options.online)),
+      pruning_(make_pruning_phase(options.pruning)),
+      optimization_(make_optimization_phase(options.optimization)),
+      validation_(make_validation_phase(options.validation)) {}
+
+void WakeSleepLearner::start_from(Model model) {
+  if (model.input_dim() != model_.input_dim() || model.output_dim() != model_.output_dim())
+    throw std::invalid_argument("init_model: its input/output dimensions do not match the data");
+  model_ = std::move(model);
+}
+
+void WakeSleepLearner::check_stop() const {
+  if (observer_ != nullptr && observer_->stop_requested()) throw Cancelled();
+}
+
+void WakeSleepLearner::report(int day, Phase phase, int iteration, int accepted) {
+  if (observer_ == nullptr) return;
+  CurvePoint point{day, phase, iteration, model_.size(), 0.0, 0.0, accepted};
+  if (evaluation_ != nullptr && evaluation_->size() > 0 && !model_.empty()) {
+    const Evaluation e = evaluate(model_, *evaluation_);
+    point.ll = e.log_likelihood;
+    point.rmse = e.rmse;
+  }
+  observer_->on_curve(point, model_);
+}
+
+void WakeSleepLearner::learn_day(const Data& day) {
+  if (day.input_dim() != model_.input_dim() || day.output_dim() != model_.output_dim())
+    throw std::invalid_argument("day data dimensions do not match the model");
+  const int day_number = model_.day() + 1;
+  held_ = options_.archiving ? append(held_, day) : day;  // never earlier days' data unless archiving
+  if (options_.wake_enabled) wake(day, day_number);
+  if (options_.sleep_enabled) sleep(held_, day_number);
+  for (auto& e : model_.experts()) {
+    e.age += 1.0;
+    e.swa = 0.0;
+  }
+  model_.set_day(day_number);
+  if (observer_ != nullptr) observer_->on_day_end(day_number, model_);
+}
+
+void WakeSleepLearner::wake(const Data& day, int day_number) {
+  if (observer_ != nullptr) observer_->on_phase(day_number, Phase::wake);
+  const auto n = static_cast<int>(day.size());
+  std::vector<int> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  if (options_.order == Order::sorted) {
+    const auto& column = day.inputs.col(options_.split_column);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return column(a) < column(b); });
+  }
+  for (int epoch = 1; epoch <= options_.epochs; ++epoch) {
+    check_stop();
+    if (options_.order == Order::shuffled) order = rng_.permutation(n);
+    for (const int i : order) {
+      const bool force = model_.day() == 0 && fresh_samples_ < options_.online.init_experts;
+      if (model_.day() == 0) ++fresh_samples_;
+      wake_->learn(model_, day.inputs.row(i).transpose(), day.targets.row(i).transpose(), rng_, force);
+    }
+    report(day_number, Phase::wake, epoch);
+  }
+}
+
+void WakeSleepLearner::sleep(const Data& data, int day_number) {
+  if (model_.empty()) throw std::invalid_argument("the night has no model to work on (online learning is off?)");
+  const bool use_test = options_.validation.data == ValidationData::test && evaluation_ != nullptr &&
+                        evaluation_->size() > 0;
+  const Data& validation_data = use_test ? *evaluation_ : data;
+  const bool snapshots = observer_ != nullptr && observer_->wants_snapshots();
+  for (int cycle = 1; cycle <= options_.sleep.max_cycles; ++cycle) {
+    check_stop();
+    const Model before_cycle = model_;
+    const int size_before = model_.size();
+    Vector zeta = normalise_activity(cycle == 1 ? slow_wave_activity(model_) : responsibility_mass(model_, data));
+
+    if (options_.pruning.enabled) {
+      if (observer_ != nullptr) observer_->on_phase(day_number, Phase::prune);
+      pruning_->prune(model_, zeta, data);
+      report(day_number, Phase::prune, cycle);
+    }
+
+    Vector epsilon;
+    Model after_optimisation;
+    if (options_.optimization.enabled) {
+      if (observer_ != nullptr) observer_->on_phase(day_number, Phase::optimize);
+      epsilon = optimization_->bounds(model_, zeta);
+      if (snapshots) observer_->on_snapshot({day_number, cycle, false, &model_, &epsilon, -1});
+      optimization_->optimise(model_, data, epsilon, [&](int iteration) {
+        check_stop();
+        report(day_number, Phase::optimize, iteration);
+      });
+      if (snapshots) after_optimisation = model_;
+    }
+
+    int accepted = -1;
+    if (options_.validation.enabled) {
+      if (observer_ != nullptr) observer_->on_phase(day_number, Phase::validate);
+      const double ll_before = before_cycle.log_likelihood(validation_data);
+      const double ll_after = model_.log_likelihood(validation_data);
+      accepted = validation_->accept(ll_before, ll_after, validation_data.size()) ? 1 : 0;
+      if (accepted == 0) model_ = before_cycle;  // exact rollback
+      report(day_number, Phase::validate, cycle, accepted);
+    }
+    if (snapshots && options_.optimization.enabled)
+      observer_->on_snapshot({day_number, cycle, true, &after_optimisation, &epsilon, accepted});
+
+    if (accepted == 0 || model_.size() == size_before) break;
+  }
+}
+
+Model fit_em(const Data& train, const EmOptions& options, std::uint64_t seed, const Data* evaluation,
+             Observer* observer) {
+  Rng rng(seed);
+  Model model = initial_em_model(train, options, rng);
+  const MStepOptions m_options{options.learn_expert_variance, kMinExpertWeight};
+  Matrix responsibilities;
+  if (observer != nullptr) observer->on_phase(1, Phase::optimize);
+  for (int i = 1; i <= options.iterations; ++i) {
+    if (observer != nullptr && observer->stop_requested()) throw Cancelled();
+    em_iteration(model, train, m_options, responsibilities);
+    if (observer != nullptr) {
+      CurvePoint point{1, Phase::optimize, i, model.size(), 0.0, 0.0, -1};
+      if (evaluation != nullptr && evaluation->size() > 0) {
+        const Evaluation e = evaluate(model, *evaluation);
+        point.ll = e.log_likelihood;
+        point.rmse = e.rmse;
+      }
+      observer->on_curve(point, model);
+    }
+  }
+  for (auto& e : model.experts()) e.swa = 0.0;
+  model.set_day(1);
+  return model;
+}
+
+}  // namespace wsmoe

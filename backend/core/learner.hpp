@@ -1,0 +1,177 @@
+#pragma once
+/// The wake-sleep learner (§4.1, Algorithms 2–3; §5.1) and the three methods of §5.
+///
+/// A day: online learning on the day's samples (`epochs` passes, order shuffled
+/// per epoch or sorted along the split column). A night: up to
+/// `sleep.max_cycles` cycles of prune → optimise → validate on that day's data
+/// only, stopping when a cycle removes no expert or is rejected (a rejected
+/// cycle restores the model from before it exactly). Then every expert ages
+/// by one day and ζ is cleared.
+///
+/// The four phases are replaceable parts (§5.1): implement WakePhase,
+/// PruningPhase, OptimizationPhase or ValidationPhase and hand it to the
+/// learner. Progress (the rows of curves.csv) and model snapshots go to an
+/// Observer. The learner keeps no data of earlier days unless `archiving` is on.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+
+#include "core/model.hpp"
+#include "core/online.hpp"
+#include "core/options.hpp"
+#include "core/rng.hpp"
+
+namespace wsmoe {
+
+enum class Phase { wake, prune, optimize, validate };
+const char* phase_name(Phase phase);
+
+/// One row of curves.csv, without the per-trial step counter.
+struct CurvePoint {
+  int day = 1;          ///< from 1
+  Phase phase = Phase::wake;
+  int iteration = 1;    ///< wake: epoch; prune/validate: cycle; optimize: EM iteration (all from 1)
+  int model_size = 0;
+  double ll = 0.0;      ///< test log likelihood Σ log p(y|x)
+  double rmse = 0.0;    ///< test RMSE
+  int accepted = -1;    ///< validate rows: 1 or 0; −1 on other rows
+};
+
+/// A model at a cycle of a night, for snapshots.
+struct Snapshot {
+  int day = 1;
+  int cycle = 1;
+  bool after = false;        ///< false: after pruning, before EM; true: after EM, before validation
+  const Model* model = nullptr;
+  const Vector* epsilon = nullptr;  ///< ε_k per expert (empty when unbounded)
+  int accepted = -1;         ///< the cycle's verdict (on `after` snapshots; −1 if not validated)
+};
+
+/// Receives progress. Every method has a default that does nothing.
+class Observer {
+ public:
+  virtual ~Observer() = default;
+  virtual void on_phase(int /*day*/, Phase /*phase*/) {}
+  virtual void on_curve(const CurvePoint& /*point*/, const Model& /*model*/) {}
+  /// Called only when wants_snapshots() is true (they cost a model copy).
+  virtual void on_snapshot(const Snapshot& /*snapshot*/) {}
+  [[nodiscard]] virtual bool wants_snapshots() const { return false; }
+  /// After each day (and its night), with the model as the next day starts.
+  virtual void on_day_end(int /*day*/, const Model& /*model*/) {}
+  /// Polled between epochs and EM iterations; true stops the run with Cancelled.
+  [[nodiscard]] virtual bool stop_requested() const { return false; }
+};
+
+/// Thrown when an Observer asks the run to stop.
+struct Cancelled : std::runtime_error {
+  Cancelled() : std::runtime_error("cancelled") {}
+};
+
+// ---- the replaceable phases -------------------------------------------------
+
+/// Online learning by day.
+class WakePhase {
+ public:
+  virtual ~WakePhase() = default;
+  /// Learns one sample; `force_new` asks for a new expert whatever the split test says
+  /// (the first init_experts samples of a fresh model). Returns whether an expert was created.
+  virtual bool learn(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y, Rng& rng,
+                     bool force_new) = 0;
+};
+
+/// NREM 1–2.
+class PruningPhase {
+ public:
+  virtual ~PruningPhase() = default;
+  /// Prunes `model` given today's data and normalised ζ (restricted to the survivors on return).
+  virtual int prune(Model& model, Vector& zeta, const Data& today) = 0;
+};
+
+/// NREM 3.
+class OptimizationPhase {
+ public:
+  virtual ~OptimizationPhase() = default;
+  /// ε_k for the coming optimisation from normalised ζ (empty when unbounded).
+  [[nodiscard]] virtual Vector bounds(const Model& model, const Vector& zeta) const = 0;
+  /// Optimises on today's data; calls after_iteration(i) after EM iteration i (from 1).
+  virtual void optimise(Model& model, const Data& today, const Vector& epsilon,
+                        const std::function<void(int)>& after_iteration) = 0;
+};
+
+/// REM.
+class ValidationPhase {
+ public:
+  virtual ~ValidationPhase() = default;
+  [[nodiscard]] virtual bool accept(double ll_before, double ll_after, Eigen::Index n_points) const = 0;
+};
+
+std::unique_ptr<WakePhase> make_wake_phase(const OnlineOptions& options);
+std::unique_ptr<PruningPhase> make_pruning_phase(const PruningOptions& options);
+std::unique_ptr<OptimizationPhase> make_optimization_phase(const OptimizationOptions& options);
+std::unique_ptr<ValidationPhase> make_validation_phase(const ValidationOptions& options);
+
+// ---- the learner --------------------------------------------------------------
+
+struct LearnerOptions {
+  OnlineOptions online;
+  PruningOptions pruning;
+  OptimizationOptions optimization;
+  SleepOptions sleep;
+  ValidationOptions validation;
+  bool wake_enabled = true;   ///< online learning by day
+  bool sleep_enabled = true;  ///< the night (false for method `online`)
+  int epochs = 1;
+  Order order = Order::shuffled;
+  int split_column = 0;
+  bool archiving = false;     ///< keep every day's data and sleep on all of it
+};
+
+class WakeSleepLearner {
+ public:
+  /// `evaluation` (the test set) is used for the curves and, with validation.data = test,
+  /// for validation; it must outlive the learner. `observer` may be null.
+  WakeSleepLearner(LearnerOptions options, int input_dim, int output_dim, std::uint64_t seed,
+                   const Data* evaluation = nullptr, Observer* observer = nullptr);
+
+  /// Starts from a saved model: its days, ages and slow wave state carry on.
+  void start_from(Model model);
+
+  void set_wake_phase(std::unique_ptr<WakePhase> phase) { wake_ = std::move(phase); }
+  void set_pruning_phase(std::unique_ptr<PruningPhase> phase) { pruning_ = std::move(phase); }
+  void set_optimization_phase(std::unique_ptr<OptimizationPhase> phase) { optimization_ = std::move(phase); }
+  void set_validation_phase(std::unique_ptr<ValidationPhase> phase) { validation_ = std::move(phase); }
+
+  /// A whole day: wake on `day`, then (if enabled) the night, then ageing.
+  void learn_day(const Data& day);
+
+  [[nodiscard]] const Model& model() const { return model_; }
+  [[nodiscard]] const LearnerOptions& options() const { return options_; }
+  /// How many samples the learner holds now (today's, or all days' with archiving).
+  [[nodiscard]] Eigen::Index held_samples() const { return held_.size(); }
+
+ private:
+  void wake(const Data& day, int day_number);
+  void sleep(const Data& data, int day_number);
+  void report(int day, Phase phase, int iteration, int accepted = -1);
+  void check_stop() const;
+
+  LearnerOptions options_;
+  Model model_;
+  Rng rng_;
+  const Data* evaluation_;
+  Observer* observer_;
+  Data held_;
+  long fresh_samples_ = 0;  // samples seen while the model had no completed day
+  std::unique_ptr<WakePhase> wake_;
+  std::unique_ptr<PruningPhase> pruning_;
+  std::unique_ptr<OptimizationPhase> optimization_;
+  std::unique_ptr<ValidationPhase> validation_;
+};
+
+/// Method `em` (§5, Table 6.3): `iterations` plain EM steps on all data from
+/// initial_em_model; reports an `optimize` row after each iteration (day 1).
+Model fit_em(const Data& train, const EmOptions& options, std::uint64_t seed, const Data* evaluation,
+             Observer* observer);
+
+}  // namespace wsmoe

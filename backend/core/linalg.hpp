@@ -1,0 +1,16 @@
+#pragma once
+/// Small dense solves shared by the Gaussians and the least-squares steps.
+#include "core/types.hpp"
+
+namespace wsmoe {
+
+/// Cholesky factorisation of a symmetric matrix that may be singular: when A
+/// does not factorise, the smallest ridge ρ = 1e-12·(tr A / n)·10^i that makes
+/// A + ρI factorise is added (to `a` itself). Returns ρ (0 for a matrix that
+/// factorises as it is). Throws std::runtime_error if nothing finite helps.
+double factorise_with_ridge(Matrix& a, Eigen::LLT<Matrix>& llt);
+
+/// Solves A X = B for a symmetric positive semi-definite A (ridge as above when singular).
+Matrix solve_spd(Matrix a, const Matrix& b);
+
+}  // namespace wsmoe

@@ -1,0 +1,119 @@
+#pragma once
+/// Options of every phase, with the defaults of DESIGN.md §8 (the thesis'
+/// sine set-up). The experiment layer maps the JSON config keys of the same
+/// names onto these structs; the core never sees JSON.
+#include <variant>
+
+namespace wsmoe {
+
+/// How the day's split test decides that no gate covers x (§3 step 1).
+enum class SplitTest {
+  density,      ///< the thesis: no gate has p_j(x) ≥ splitting_threshold
+  mahalanobis,  ///< scale-free: for every gate P(χ²_D > d_j²(x)) < splitting_threshold ∈ (0, 1)
+};
+
+/// Whether the gates' means and covariances follow (4.2)–(4.3) by day (pitfall "gate widening").
+enum class GateAdaptation {
+  fixed,  ///< default: μ_j and Σ_j stay where the expert was created (α_j and D_j still update)
+  mean,   ///< μ_j follows (4.2); Σ_j stays at its initial width
+  full,   ///< literal (4.2)–(4.3)
+};
+
+/// How a new expert's β starts (pitfall "dead experts").
+enum class NewExpert {
+  own_point,  ///< default: β = [0; y], predicting the point that created it
+  nearest,    ///< copy β of the gate nearest to x (own_point when the model is empty)
+  random,     ///< literal: every entry uniform in [−expert_init_range, expert_init_range]
+};
+
+/// The RLS forgetting (pitfall "RLS windup").
+enum class Forgetting {
+  weighted,  ///< default: λ_eff = 1 − (1 − λ) w, so an expert that is barely active barely forgets
+  literal,   ///< (3.8) with a constant λ
+};
+
+struct OnlineOptions {
+  double splitting_threshold = 1e-60;
+  SplitTest split_test = SplitTest::density;
+  double forgetting_factor = 0.95;  ///< λ of (3.8)
+  double window = 25.0;             ///< L of (4.1), (4.4)
+  double p_init = 200.0;            ///< P = p_init·I for a new expert
+  double gate_variance = 0.001;     ///< Σ = gate_variance·I for a new expert
+  double expert_variance = 0.1;     ///< σ² of every expert
+  int init_experts = 1;             ///< the first n samples of the first day each create an expert
+  GateAdaptation gate_adaptation = GateAdaptation::fixed;
+  NewExpert new_expert = NewExpert::own_point;
+  Forgetting forgetting = Forgetting::weighted;
+  double expert_init_range = 1.0;   ///< for new_expert = random
+  /// Experts with h_j below this skip the μ, Σ and RLS updates (α_j and D_j decay for all),
+  /// which makes a step cost O(active experts) after the O(K) split test and normalisation.
+  double active_threshold = 1e-10;
+};
+
+enum class PruneRule {
+  protected_,  ///< default "protected": prune k if Σ_n g_k(x_n) ≥ 1 on today's data and ζ_k < threshold
+  swa,         ///< the thesis' §6.1.3: prune k if ζ_k / t_k² < threshold
+};
+
+struct PruningOptions {
+  bool enabled = true;
+  double threshold = 1e-6;
+  PruneRule rule = PruneRule::protected_;
+};
+
+struct OptimizationOptions {
+  bool enabled = true;
+  bool bounds = true;              ///< KL trust regions (§4 step 2); off = plain EM
+  double max_bound = 1.0;          ///< ε_k = max_bound · ζ_k
+  int iterations = 40;
+  bool time_consolidation = true;  ///< ε_k ← ε_k / t_k²
+  bool learn_expert_variance = false;  ///< unbounded EM only
+};
+
+struct SleepOptions {
+  int max_cycles = 3;
+};
+
+enum class ValidationRule {
+  relative,   ///< reject when LL_after < LL_before − tolerance·|LL_before|
+  per_point,  ///< reject when the mean LL per point fell by more than tolerance
+};
+enum class ValidationData {
+  test,  ///< the test set, as the thesis did
+  day,   ///< today's data only
+};
+
+struct ValidationOptions {
+  bool enabled = true;
+  double tolerance = 0.05;
+  ValidationRule rule = ValidationRule::relative;
+  ValidationData data = ValidationData::test;
+};
+
+enum class EmInit {
+  even,      ///< gate means evenly spaced over the range for D = 1, k-means++ for D > 1
+  kmeanspp,  ///< "kmeans++": k-means++ seeding on the inputs
+  random,    ///< K distinct training inputs drawn at random
+};
+
+/// em.gate_variance: "auto" (each input's variance / K), "per_input" (each input's variance / D), or a number.
+enum class GateVarianceRule { auto_, per_input };
+using GateVarianceSetting = std::variant<GateVarianceRule, double>;
+
+struct EmOptions {
+  int experts = 20;
+  int iterations = 40;
+  EmInit init = EmInit::even;
+  GateVarianceSetting gate_variance = GateVarianceRule::auto_;
+  double expert_init_range = 1.0;
+  double expert_variance = 0.1;  ///< σ² at the start (online.expert_variance in the config)
+  bool learn_expert_variance = false;
+};
+
+/// How samples are presented by day (§3).
+enum class Order {
+  shuffled,  ///< a new random order every epoch, from the trial's seed
+  sorted,    ///< sorted along the split column
+};
+
+}  // namespace wsmoe

@@ -1,0 +1,127 @@
+#include "core/trust_region.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "core/linalg.hpp"
+
+namespace wsmoe {
+
+Vector trust_region_bounds(const Model& model, const Vector& zeta, double max_bound, bool time_consolidation) {
+  Vector epsilon(model.size());
+  for (int j = 0; j < model.size(); ++j) {
+    epsilon(j) = max_bound * zeta(j);
+    if (time_consolidation) {
+      const double age = model.expert(j).age;
+      epsilon(j) /= age * age;
+    }
+  }
+  return epsilon;
+}
+
+double solve_multiplier(const std::function<double(double)>& kl, double epsilon, double scale) {
+  if (kl(0.0) <= epsilon) return 0.0;
+  if (!(scale > 0.0)) scale = 1.0;
+  // Bracket: lo infeasible, hi feasible, moving from η = scale by factors of 16.
+  double lo = 0.0;
+  double hi = scale;
+  if (kl(hi) <= epsilon) {
+    lo = hi / 16.0;
+    while (kl(lo) <= epsilon) {
+      hi = lo;
+      lo /= 16.0;
+      if (lo < 1e-300) return hi;
+    }
+  } else {
+    do {
+      lo = hi;
+      hi *= 16.0;
+      if (hi > 1e300) return std::numeric_limits<double>::infinity();
+    } while (!(kl(hi) <= epsilon));
+  }
+  // Bisection in log η, keeping hi feasible.
+  for (int i = 0; i < 200 && hi > lo * (1.0 + 1e-12); ++i) {
+    const double mid = std::sqrt(lo * hi);
+    if (kl(mid) <= epsilon) hi = mid;
+    else lo = mid;
+  }
+  return hi;
+}
+
+double bounded_gate_step(Gaussian& gate, const Gaussian& reference, const ExpertStatistics& stats, double epsilon) {
+  if (epsilon <= 0.0) {
+    gate = reference;
+    return std::numeric_limits<double>::infinity();
+  }
+  const double n_k = stats.weight;
+  const Vector mean = weighted_mean(stats);
+  const Matrix scatter = weighted_scatter(stats);
+  const Vector& mu_ref = reference.mean();
+  auto candidate = [&](double eta) {
+    // μ*(η), Σ*(η): Σ_n h (x−μ*)(x−μ*)ᵀ = scatter + N_k (m − μ*)(m − μ*)ᵀ.
+    const Vector mu = (n_k * mean + eta * mu_ref) / (n_k + eta);
+    const Vector to_data = mean - mu;
+    const Vector to_ref = mu - mu_ref;
+    const Matrix sigma = (scatter + n_k * to_data * to_data.transpose() + eta * reference.covariance() +
+                          eta * to_ref * to_ref.transpose()) / (n_k + eta);
+    return Gaussian(mu, sigma);
+  };
+  const double eta = solve_multiplier([&](double e) { return kl_divergence(reference, candidate(e)); }, epsilon, n_k);
+  gate = std::isfinite(eta) ? candidate(eta) : reference;
+  return eta;
+}
+
+namespace {
+
+/// ‖X̃ Δ‖²_F / (2 σ² N) for a Δ in the coordinates of `data_gram`.
+double centred_expert_kl(const Matrix& delta, double variance, const Matrix& data_gram, double n_points) {
+  return (delta.transpose() * data_gram * delta).trace() / (2.0 * variance * n_points);
+}
+
+}  // namespace
+
+double expert_kl(const Matrix& beta, const Matrix& reference_beta, double variance, const Matrix& data_gram,
+                 const Vector& centre, Eigen::Index n_points) {
+  return centred_expert_kl(beta_to_centred(beta - reference_beta, centre), variance, data_gram,
+                           static_cast<double>(n_points));
+}
+
+double bounded_expert_step(Matrix& beta, const Matrix& reference_beta, double variance, const ExpertStatistics& stats,
+                           const Matrix& data_gram, Eigen::Index n_points, double epsilon) {
+  if (epsilon <= 0.0) {
+    beta = reference_beta;
+    return std::numeric_limits<double>::infinity();
+  }
+  const double n = static_cast<double>(n_points);
+  const Matrix ref_c = beta_to_centred(reference_beta, stats.centre);
+  auto candidate = [&](double eta) {  // (4.30)–(4.31), in the expert's centred coordinates
+    const Matrix lhs = stats.gram + (eta / n) * data_gram;
+    const Matrix rhs = stats.cross + (eta / n) * data_gram * ref_c;
+    return Matrix(solve_spd(lhs, rhs));
+  };
+  auto kl = [&](double eta) { return centred_expert_kl(candidate(eta) - ref_c, variance, data_gram, n); };
+  const double eta = solve_multiplier(kl, epsilon, n);
+  beta = std::isfinite(eta) ? beta_from_centred(candidate(eta), stats.centre) : reference_beta;
+  return eta;
+}
+
+double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& region, double min_weight,
+                            Matrix& responsibilities) {
+  const double before = e_step(model, data, responsibilities);
+  const auto stats = expert_statistics(model, data, responsibilities);
+  const Vector data_centre = data.inputs.colwise().mean().transpose();
+  const Matrix gram = input_gram(data, data_centre);
+  update_priors(model, stats, min_weight);
+  for (int j = 0; j < model.size(); ++j) {
+    const ExpertStatistics& s = stats[static_cast<std::size_t>(j)];
+    if (s.weight < min_weight) continue;
+    Expert& e = model.expert(j);
+    const Expert& ref = region.reference.expert(j);
+    bounded_gate_step(e.gate, ref.gate, s, region.epsilon(j));
+    bounded_expert_step(e.beta, ref.beta, ref.variance, s, recentre_gram(gram, data_centre, s.centre), data.size(),
+                        region.epsilon(j));
+  }
+  return before;
+}
+
+}  // namespace wsmoe

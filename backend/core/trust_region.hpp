@@ -1,0 +1,58 @@
+#pragma once
+/// EM with KL trust regions (§4.1.3, DESIGN.md §4 step 2).
+///
+/// Every bound is measured against the reference model, the model as the
+/// night's optimisation began (after pruning). Per expert k with bound ε_k:
+///
+/// Gate, for the gate as a whole, KL(N(μ_ref, Σ_ref) ‖ N(μ, Σ)) ≤ ε_k. With one
+/// multiplier η ≥ 0 the stationary point is (4.18 and 4.26 joined)
+///   μ*(η) = (Σ_n h_nk x_n + η μ_ref) / (N_k + η)
+///   Σ*(η) = (Σ_n h_nk (x_n − μ*)(x_n − μ*)ᵀ + η Σ_ref + η (μ* − μ_ref)(μ* − μ_ref)ᵀ) / (N_k + η)
+/// η = 0 when the plain step satisfies the bound; otherwise the η at which the
+/// bound is active, found by bisection in log η (KL falls as η grows; the dual of 4.23/4.29).
+///
+/// Expert (4.30, 4.31), with N today's points and G = X̃ᵀX̃:
+///   β*(η) = (X̃ᵀH_kX̃ + (η/N) G)⁻¹ (X̃ᵀH_kY + (η/N) G β_ref)
+///   KL_k(η) = ‖X̃(β* − β_ref)‖²_F / (2 σ_k² N) ≤ ε_k
+/// σ_k stays fixed under bounds.
+///
+/// Priors follow (2.14) with the keep rule of em.hpp. ε_k ≤ 0 leaves the
+/// expert at its reference; so does N_k below the minimum weight (the expert
+/// keeps what it has).
+#include <functional>
+#include <vector>
+
+#include "core/em.hpp"
+
+namespace wsmoe {
+
+/// The reference of a night's optimisation and each expert's bound ε_k.
+struct TrustRegion {
+  Model reference;
+  Vector epsilon;  ///< ε_k per expert, same order as the model's experts
+};
+
+/// ε_k = max_bound · ζ_k, divided by t_k² with time consolidation ("Slow Wave Activity Bounds").
+/// `zeta` is normalised to sum 1 over the experts.
+Vector trust_region_bounds(const Model& model, const Vector& zeta, double max_bound, bool time_consolidation);
+
+/// The smallest η ≥ 0 (up to bisection tolerance) with kl(η) ≤ epsilon, assuming kl falls in η;
+/// 0 when kl(0) ≤ epsilon. Returns +∞ when no finite η found satisfies the bound.
+double solve_multiplier(const std::function<double(double)>& kl, double epsilon, double scale);
+
+/// The bounded gate update for one expert. Returns the multiplier η used.
+double bounded_gate_step(Gaussian& gate, const Gaussian& reference, const ExpertStatistics& stats, double epsilon);
+
+/// The bounded expert update; `data_gram` is X̃ᵀX̃ of today's data in the centre of `stats`.
+double bounded_expert_step(Matrix& beta, const Matrix& reference_beta, double variance, const ExpertStatistics& stats,
+                           const Matrix& data_gram, Eigen::Index n_points, double epsilon);
+
+/// KL of an expert's β against its reference, ‖X̃(β − β_ref)‖²_F / (2 σ² N), G = X̃ᵀX̃ in the stats' centre.
+double expert_kl(const Matrix& beta, const Matrix& reference_beta, double variance, const Matrix& data_gram,
+                 const Vector& centre, Eigen::Index n_points);
+
+/// One bounded EM iteration in place; returns the joint log likelihood before it.
+double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& region, double min_weight,
+                            Matrix& responsibilities);
+
+}  // namespace wsmoe

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Installs everything wsmoe needs to build, run and test on Debian 12 (as root, or with sudo).
+# Used by the README's quick start, by .ci/run and by docker/Dockerfile.
+#   scripts/install-deps.sh            build and run dependencies
+#   scripts/install-deps.sh --test     also what the test suite needs (browser, node)
+set -euo pipefail
+
+want_test=0
+for arg in "$@"; do
+  case "$arg" in
+    --test) want_test=1 ;;
+    *) echo "install-deps.sh: unknown option '$arg'" >&2; exit 2 ;;
+  esac
+done
+
+packages=(
+  build-essential cmake git pkg-config ca-certificates
+  libeigen3-dev libcpp-httplib-dev nlohmann-json3-dev doctest-dev
+  libsqlite3-dev libcli11-dev libssl-dev zlib1g-dev
+)
+if [ "$want_test" -eq 1 ]; then
+  packages+=(nodejs npm chromium curl python3)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+# Debian's nodejs may be replaced by a newer one already on PATH; accept any node >= 18.
+if command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1; then
+  missing=("${missing[@]/nodejs}"); missing=("${missing[@]/npm}")
+fi
+filtered=()
+for p in "${missing[@]}"; do [ -n "$p" ] && filtered+=("$p"); done
+
+if [ "${#filtered[@]}" -gt 0 ]; then
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${filtered[@]}"
+fi
+echo "install-deps.sh: dependencies present"
