@@ -1,8 +1,22 @@
 find_package(doctest REQUIRED)
 
-# One doctest binary per folder; each test file is one feature.
-file(GLOB core_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
-add_executable(core_tests main.cpp ${core_test_sources})
-target_link_libraries(core_tests PRIVATE wsmoe_core doctest::doctest wsmoe_flags)
-target_include_directories(core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-add_test(NAME core_tests COMMAND core_tests)
+add_library(wsmoe_doctest_main OBJECT main.cpp)
+target_link_libraries(wsmoe_doctest_main PUBLIC doctest::doctest)
+
+# One executable and one ctest entry per test file (one feature each):
+# tests/core/test_rls.cpp becomes the target and test `core_rls`.
+function(wsmoe_add_tests folder libraries)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/test_*.cpp)
+  foreach(source ${sources})
+    get_filename_component(stem ${source} NAME_WE)
+    string(REPLACE "test_" "" feature ${stem})
+    set(target ${folder}_${feature})
+    add_executable(${target} ${source} $<TARGET_OBJECTS:wsmoe_doctest_main>)
+    target_link_libraries(${target} PRIVATE ${libraries} doctest::doctest wsmoe_flags)
+    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    add_test(NAME ${target} COMMAND ${target} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/..)
+  endforeach()
+endfunction()
+
+wsmoe_add_tests(core wsmoe_core)
+wsmoe_add_tests(experiment wsmoe_experiment)

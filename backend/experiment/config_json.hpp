@@ -1,0 +1,40 @@
+#pragma once
+/// JSON ⇄ RunConfig (nlohmann/json). Every field is optional with the defaults
+/// of DESIGN.md §8; a key the schema does not know, a wrong type, a value out
+/// of range, NaN or ±∞ is a ConfigError naming the key path ("online.window").
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "experiment/config.hpp"
+
+namespace wsmoe {
+
+/// A bad config: `field` is the dotted key path ("" for the document itself).
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(std::string field, const std::string& message)
+      : std::runtime_error(message), field_(std::move(field)) {}
+  [[nodiscard]] const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
+};
+
+/// Where the config comes from: the CLI accepts dataset paths; REST does not,
+/// and there init_model is {"run": id, "trial": T}.
+enum class ConfigSource { cli, rest };
+
+/// Parses and validates a config. Throws ConfigError.
+RunConfig parse_config(const nlohmann::json& document, ConfigSource source);
+
+/// The resolved config, every key present (what config.json records).
+nlohmann::json config_to_json(const RunConfig& config);
+
+/// Applies `key.path=value` (CLI --set) to a JSON document before parsing;
+/// value is parsed as JSON when it is valid JSON, else taken as a string.
+void apply_override(nlohmann::json& document, const std::string& assignment);
+
+}  // namespace wsmoe

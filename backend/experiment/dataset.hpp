@@ -1,0 +1,74 @@
+#pragma once
+/// Datasets (DESIGN.md §6): the sine task, NIST Nelson, and any CSV with a
+/// header row and numeric columns, the last `outputs` columns being targets.
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/types.hpp"
+#include "experiment/config.hpp"
+
+namespace wsmoe {
+
+/// A CSV that cannot be read: names the file (or upload), line and column (1-based; 0 = not applicable).
+class CsvError : public std::runtime_error {
+ public:
+  CsvError(std::string source, int line, int column, const std::string& message);
+  [[nodiscard]] const std::string& source() const { return source_; }
+  [[nodiscard]] int line() const { return line_; }
+  [[nodiscard]] int column() const { return column_; }
+
+ private:
+  std::string source_;
+  int line_;
+  int column_;
+};
+
+struct CsvLimits {
+  std::size_t max_bytes = 64u << 20;
+  std::size_t max_rows = 2'000'000;
+  std::size_t max_columns = 1000;
+  std::size_t max_line_length = 1u << 20;
+};
+
+/// A parsed numeric table.
+struct Table {
+  std::vector<std::string> columns;
+  Matrix values;  ///< rows × columns
+};
+
+/// Parses CSV text (header row; numeric cells; BOM, CRLF and quoted fields accepted).
+/// `source` names it in errors (a path or "upload 'name'").
+Table parse_csv(const std::string& text, const std::string& source, const CsvLimits& limits = {});
+/// Reads and parses a file.
+Table read_csv_file(const std::string& path, const CsvLimits& limits = {});
+/// Splits a table into inputs and the last `outputs` columns as targets.
+Data table_to_data(const Table& table, int outputs, const std::string& source);
+
+/// The data of one trial: training points, test points, the column names.
+struct TrialData {
+  std::string name;
+  Data train;
+  Data test;
+  std::vector<std::string> input_names;
+  std::vector<std::string> output_names;
+};
+
+/// Sine (§6): 560 training points, x uniform in (0, 14) from `seed`, y = sin x + N(0, 0.1)
+/// (variance); 200 test points evenly spaced on [0, 14], scored against sin x.
+TrialData sine_data(std::uint64_t seed);
+
+/// Looks up uploaded datasets by name (the server's store); returns the CSV text, or nothing.
+using DatasetLookup = std::function<std::optional<std::string>(const std::string& name)>;
+
+/// Where the built-in CSVs live (datasets/ of the source tree or the install); used for "nelson".
+std::string builtin_dataset_dir();
+
+/// Resolves a DatasetSpec to the data of one trial (the seed matters for sine and test_fraction).
+/// Throws ConfigError for an unknown name, CsvError for a bad file.
+TrialData load_trial_data(const DatasetSpec& spec, std::uint64_t seed, const DatasetLookup& lookup);
+
+}  // namespace wsmoe

@@ -1,0 +1,25 @@
+#pragma once
+/// `standardize`: z-scores of inputs and outputs from the training data. The
+/// model learns in z units; the Standardizer maps data in and predictions
+/// back, so every metric and file is in the original units.
+#include "core/model.hpp"
+#include "core/types.hpp"
+
+namespace wsmoe {
+
+struct Standardizer {
+  Vector input_mean, input_std, output_mean, output_std;  ///< a std of 0 is stored as 1
+
+  static Standardizer fit(const Data& train);
+  [[nodiscard]] Data apply(const Data& data) const;
+  [[nodiscard]] Matrix inputs(const Matrix& raw) const;
+  [[nodiscard]] Matrix outputs_back(const Matrix& standardized) const;
+  /// log p(y|x) in original units = log p(y_z|x_z) − Σ_m log output_std_m (per point).
+  [[nodiscard]] double log_jacobian() const;
+};
+
+/// Model and optional standardizer together: predictions and metrics in original units.
+Matrix predict_original(const Model& model, const Standardizer* standardizer, const Matrix& inputs);
+Evaluation evaluate_original(const Model& model, const Standardizer* standardizer, const Data& data);
+
+}  // namespace wsmoe
