@@ -54,6 +54,15 @@ double e_step(const Model& model, const Data& data, Matrix& responsibilities) {
   return total;
 }
 
+void gating_responsibilities(const Model& model, const Data& data, Matrix& responsibilities) {
+  responsibilities.resize(data.size(), model.size());
+  Vector terms;
+  for (Eigen::Index n = 0; n < data.size(); ++n) {
+    const double total = model.log_gate_terms(data.inputs.row(n).transpose(), terms);
+    responsibilities.row(n) = (terms.array() - total).exp().transpose();
+  }
+}
+
 std::vector<ExpertStatistics> expert_statistics(const Model& model, const Data& data, const Matrix& responsibilities) {
   std::vector<ExpertStatistics> stats(static_cast<std::size_t>(model.size()));
   for (int j = 0; j < model.size(); ++j) {

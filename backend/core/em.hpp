@@ -33,6 +33,9 @@ struct ExpertStatistics {
 /// under the model as it was (the joint log likelihood EM ascends).
 double e_step(const Model& model, const Data& data, Matrix& responsibilities);
 
+/// Fills `responsibilities` (N×K) with the gate posteriors g_k(x_n) (2.6), ignoring y.
+void gating_responsibilities(const Model& model, const Data& data, Matrix& responsibilities);
+
 /// The statistics of every expert from the responsibilities of an E-step.
 std::vector<ExpertStatistics> expert_statistics(const Model& model, const Data& data, const Matrix& responsibilities);
 

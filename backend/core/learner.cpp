@@ -234,7 +234,12 @@ Model fit_em(const Data& train, const EmOptions& options, std::uint64_t seed, co
   if (observer != nullptr) observer->on_phase(1, Phase::optimize);
   for (int i = 1; i <= options.iterations; ++i) {
     if (observer != nullptr && observer->stop_requested()) throw Cancelled();
-    em_iteration(model, train, m_options, responsibilities);
+    if (i == 1 && options.first_step == EmFirstStep::gating) {
+      gating_responsibilities(model, train, responsibilities);
+      m_step(model, expert_statistics(model, train, responsibilities), m_options);
+    } else {
+      em_iteration(model, train, m_options, responsibilities);
+    }
     if (observer != nullptr) {
       CurvePoint point{1, Phase::optimize, i, model.size(), 0.0, 0.0, -1};
       if (evaluation != nullptr && evaluation->size() > 0) {

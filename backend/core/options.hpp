@@ -100,12 +100,19 @@ enum class EmInit {
 enum class GateVarianceRule { auto_, per_input };
 using GateVarianceSetting = std::variant<GateVarianceRule, double>;
 
+/// The responsibilities of method em's first E-step.
+enum class EmFirstStep {
+  gating,  ///< default: h_nk = g_k(x_n) (2.6), so the random experts are first fitted to their gates' regions
+  joint,   ///< literal (2.12) from the random experts: an expert that predicts its region badly never recovers
+};
+
 struct EmOptions {
   int experts = 20;
   int iterations = 40;
   EmInit init = EmInit::even;
   GateVarianceSetting gate_variance = GateVarianceRule::auto_;
   double expert_init_range = 1.0;
+  EmFirstStep first_step = EmFirstStep::gating;
   double expert_variance = 0.1;  ///< σ² at the start (online.expert_variance in the config)
   bool learn_expert_variance = false;
 };
