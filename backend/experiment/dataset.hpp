@@ -14,15 +14,20 @@
 namespace wsmoe {
 
 /// A CSV that cannot be read: names the file (or upload), line and column (1-based; 0 = not applicable).
+/// `column` counts fields, not characters. what() reads "source:line:column: message"
+/// ("source:line: message" without a column, "source: message" without a line).
 class CsvError : public std::runtime_error {
  public:
   CsvError(std::string source, int line, int column, const std::string& message);
   [[nodiscard]] const std::string& source() const { return source_; }
   [[nodiscard]] int line() const { return line_; }
   [[nodiscard]] int column() const { return column_; }
+  /// The message without the "source:line:column: " prefix.
+  [[nodiscard]] const std::string& message() const { return message_; }
 
  private:
   std::string source_;
+  std::string message_;
   int line_;
   int column_;
 };
@@ -42,11 +47,25 @@ struct Table {
 
 /// Parses CSV text (header row; numeric cells; BOM, CRLF and quoted fields accepted).
 /// `source` names it in errors (a path or "upload 'name'").
+///
+/// Rules: comma separated; one record per line (LF or CRLF; a quoted field
+/// cannot span lines); a UTF-8 byte order mark is skipped; spaces and tabs
+/// around a field are trimmed; a field in double quotes may contain commas and
+/// "" for a quote. The header names must be distinct and non-empty, with at
+/// least 2 columns; every data row has as many fields as the header; a cell is
+/// a finite decimal number in the whole of its text ("1.5", "-2e3", "+7";
+/// not "nan", "inf", hex or a value beyond the range of a double). Blank
+/// lines at the end are ignored, blank lines elsewhere are an error. At least
+/// one data row is required.
 Table parse_csv(const std::string& text, const std::string& source, const CsvLimits& limits = {});
 /// Reads and parses a file.
 Table read_csv_file(const std::string& path, const CsvLimits& limits = {});
 /// Splits a table into inputs and the last `outputs` columns as targets.
+/// Throws CsvError (line 0) unless 1 ≤ outputs < number of columns.
 Data table_to_data(const Table& table, int outputs, const std::string& source);
+
+/// The rows `rows` of `data`, in that order.
+Data select_rows(const Data& data, const std::vector<int>& rows);
 
 /// The data of one trial: training points, test points, the column names.
 struct TrialData {
