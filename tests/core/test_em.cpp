@@ -1,0 +1,389 @@
+// Batch EM (§2.1.2, DESIGN.md §4 with bounds off) and the start of method em (§5).
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include "core/em.hpp"
+#include "core/em_init.hpp"
+#include "core/learner.hpp"
+#include "core/model.hpp"
+#include "core/sine_fixture.hpp"
+
+using namespace wsmoe;
+using namespace wsmoe::testing;
+
+namespace {
+
+/// A continuous 3-piece linear function on [0, 3]: slopes 1, −2, 1.5 with kinks at 1 and 2.
+double piecewise(double x) {
+  if (x < 1.0) return x;
+  if (x < 2.0) return 1.0 - 2.0 * (x - 1.0);
+  return -1.0 + 1.5 * (x - 2.0);
+}
+
+Data piecewise_data(std::uint64_t seed, int n, double noise_std) {
+  Rng rng(seed);
+  Data data{Matrix(n, 1), Matrix(n, 1)};
+  for (int i = 0; i < n; ++i) {
+    data.inputs(i, 0) = rng.uniform(0.0, 3.0);
+    data.targets(i, 0) = piecewise(data.inputs(i, 0)) + noise_std * rng.normal();
+  }
+  return data;
+}
+
+Data piecewise_test(int n) {
+  Data data{Matrix(n, 1), Matrix(n, 1)};
+  for (int i = 0; i < n; ++i) {
+    data.inputs(i, 0) = 3.0 * i / (n - 1.0);
+    data.targets(i, 0) = piecewise(data.inputs(i, 0));
+  }
+  return data;
+}
+
+EmOptions sine_em_options() {
+  EmOptions options;
+  options.experts = 20;
+  options.iterations = 40;
+  options.init = EmInit::even;
+  options.gate_variance = GateVarianceRule::auto_;
+  return options;
+}
+
+}  // namespace
+
+namespace {
+
+double smallest_gate_variance(const Model& model) {
+  double smallest = std::numeric_limits<double>::infinity();
+  for (const auto& e : model.experts())
+    smallest = std::min(smallest, e.gate.covariance().diagonal().minCoeff());
+  return smallest;
+}
+
+/// `iterations` plain EM steps; checks that the joint LL never falls by more than 1e-9·|LL|, except
+/// (when `skip_collapse`) on steps where some gate variance is below 1e-10 before or after.
+struct Ascent {
+  double start = 0.0;
+  double end = 0.0;
+  double worst_drop = 0.0;  ///< largest relative fall
+  bool collapsed = false;   ///< some gate variance went below 1e-10
+};
+
+Ascent check_ascent(Model& model, const Data& train, const MStepOptions& m_options, int iterations,
+                    bool skip_collapse) {
+  Ascent a;
+  Matrix h;
+  double previous = model.joint_log_likelihood(train);
+  a.start = previous;
+  for (int i = 1; i <= iterations; ++i) {
+    CAPTURE(i);
+    const bool collapsed_before = smallest_gate_variance(model) < 1e-10;
+    const double before = em_iteration(model, train, m_options, h);
+    CHECK(before == doctest::Approx(previous).epsilon(1e-10));  // e_step's LL is the model's
+    const double after = model.joint_log_likelihood(train);
+    REQUIRE(std::isfinite(after));
+    const bool collapsed = collapsed_before || smallest_gate_variance(model) < 1e-10;
+    a.collapsed |= collapsed;
+    a.worst_drop = std::max(a.worst_drop, (previous - after) / std::abs(previous));
+    if (!(skip_collapse && collapsed)) CHECK(after >= previous - 1e-9 * std::abs(previous));
+    previous = after;
+  }
+  a.end = previous;
+  return a;
+}
+
+/// The start of method em (fit_em): initial_em_model, then a first M-step from the gating.
+Model em_start(const Data& train, const EmOptions& options, std::uint64_t seed) {
+  Rng rng(seed);
+  Model model = initial_em_model(train, options, rng);
+  Matrix h;
+  gating_responsibilities(model, train, h);
+  m_step(model, expert_statistics(model, train, h), MStepOptions{options.learn_expert_variance});
+  return model;
+}
+
+}  // namespace
+
+// Measured (sine, K = 20/25/30, seeds 1–10): from method em's start (first step from the gating)
+// no gate collapses (smallest variance ≥ 0.0015) and the joint LL never falls. From the random
+// experts with a literal first E-step most runs collapse a gate onto a single point (8 of 10 at
+// K = 20; variance 1e-12…1e-41); when the M-step variance reaches 0 the ridge of gaussian.hpp lifts
+// it to ~1e-12 and the LL falls, in 16 of 30 runs, by up to 1.5% (seed 4, K = 20, iteration 14:
+// −1704.39 → −1728.23). See the KNOWN ISSUE test below.
+TEST_CASE("plain EM never decreases the joint training log likelihood (method em's start)") {
+  for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
+    CAPTURE(seed);
+    const Data train = sine_train(seed);
+    Model model = em_start(train, sine_em_options(), seed);
+    const Ascent a = check_ascent(model, train, MStepOptions{}, 40, false);
+    MESSAGE("seed ", seed, ": joint LL ", a.start, " -> ", a.end);
+    CHECK_FALSE(a.collapsed);
+    CHECK(a.end > a.start);
+  }
+}
+
+TEST_CASE("plain EM from random experts ascends wherever no gate has collapsed") {
+  int collapsed = 0;
+  for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u, 9u, 10u}) {
+    CAPTURE(seed);
+    const Data train = sine_train(seed);
+    Rng rng(seed);
+    Model model = initial_em_model(train, sine_em_options(), rng);
+    const Ascent a = check_ascent(model, train, MStepOptions{}, 40, true);
+    collapsed += a.collapsed ? 1 : 0;
+    MESSAGE("seed ", seed, ": joint LL ", a.start, " -> ", a.end, ", collapsed ", a.collapsed, ", worst fall ",
+            a.worst_drop);
+  }
+  MESSAGE(collapsed, " of 10 runs collapsed a gate");
+}
+
+TEST_CASE("KNOWN ISSUE: plain EM from random experts collapses a gate and then the LL falls" *
+          doctest::should_fail()) {
+  // Seed 4, K = 20, literal first E-step: at iteration 13 an expert holds one point (N ≈ 1, variance
+  // 2.3e-41); at 14 its M-step variance is 0, the ridge makes it 5e-13 and the joint LL falls by 1.4%.
+  // DESIGN.md §2 says the ridge-only-on-failure rule keeps plain EM monotone; at a collapse it cannot.
+  // This test fails (as expected) while the issue stands.
+  const Data train = sine_train(4);
+  Rng rng(4);
+  Model model = initial_em_model(train, sine_em_options(), rng);
+  check_ascent(model, train, MStepOptions{}, 40, false);
+}
+
+TEST_CASE("plain EM also ascends with learned expert variances and with K = 30, kmeans++") {
+  MStepOptions m_options;
+  m_options.learn_expert_variance = true;
+  EmOptions options = sine_em_options();
+  options.experts = 30;
+  options.init = EmInit::kmeanspp;
+  options.learn_expert_variance = true;
+  for (const std::uint64_t seed : {7u, 8u, 9u}) {
+    CAPTURE(seed);
+    const Data train = sine_train(seed);
+    Model model = em_start(train, options, seed);
+    const Ascent a = check_ascent(model, train, m_options, 40, false);
+    CHECK(a.end > a.start);
+  }
+}
+
+TEST_CASE("EM recovers a 3-piece piecewise-linear function") {
+  const double noise_std = 0.1;
+  const Data test = piecewise_test(300);
+  EmOptions options;
+  options.experts = 3;
+  options.iterations = 100;
+  options.init = EmInit::even;
+  options.expert_variance = noise_std * noise_std;
+  int good = 0;
+  for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u}) {
+    CAPTURE(seed);
+    const Data train = piecewise_data(seed, 300, noise_std);
+    const Model model = fit_em(train, options, seed, nullptr, nullptr);
+    const double train_rmse = evaluate(model, train).rmse;
+    const double test_rmse = evaluate(model, test).rmse;
+    MESSAGE("seed ", seed, ": train RMSE ", train_rmse, ", test RMSE against f ", test_rmse);
+    CHECK(train_rmse < 1.2 * noise_std);
+    CHECK(test_rmse < noise_std);
+    if (train_rmse < 1.2 * noise_std && test_rmse < noise_std) ++good;
+    // each piece's slope is found by one expert
+    for (const double slope : {1.0, -2.0, 1.5}) {
+      double best = 1e9;
+      for (const auto& e : model.experts()) best = std::min(best, std::abs(e.beta(0, 0) - slope));
+      CHECK(best < 0.2);
+    }
+  }
+  CHECK(good == 5);
+}
+
+TEST_CASE("learn_expert_variance recovers the noise variance") {
+  const double noise_std = 0.1;
+  EmOptions options;
+  options.experts = 3;
+  options.iterations = 100;
+  options.expert_variance = 0.1;  // start ten times too wide
+  options.learn_expert_variance = true;
+  for (const std::uint64_t seed : {1u, 2u, 3u}) {
+    CAPTURE(seed);
+    const Data train = piecewise_data(seed, 600, noise_std);
+    const Model model = fit_em(train, options, seed, nullptr, nullptr);
+    double weighted = 0.0;
+    for (const auto& e : model.experts()) {
+      CHECK(e.variance > 0.4 * noise_std * noise_std);
+      CHECK(e.variance < 2.0 * noise_std * noise_std);
+      weighted += e.alpha * e.variance;
+    }
+    MESSAGE("seed ", seed, ": α-weighted learned σ² ", weighted, " (true 0.01)");
+    CHECK(weighted == doctest::Approx(noise_std * noise_std).epsilon(0.25));
+  }
+}
+
+TEST_CASE("the M-step is the weighted ML estimate of every parameter") {
+  // Fixed responsibilities, checked against direct weighted formulas in original coordinates.
+  Rng rng(17);
+  const int n = 80;
+  Data data{Matrix(n, 2), Matrix(n, 2)};
+  for (int i = 0; i < n; ++i) {
+    data.inputs(i, 0) = 100.0 + rng.normal();  // far from the origin: the centred statistics matter
+    data.inputs(i, 1) = -50.0 + 2.0 * rng.normal();
+    data.targets(i, 0) = 0.5 * data.inputs(i, 0) - data.inputs(i, 1) + 0.1 * rng.normal();
+    data.targets(i, 1) = rng.normal();
+  }
+  Model model(2, 2);
+  for (int j = 0; j < 2; ++j) {
+    Expert e;
+    e.alpha = 0.5;
+    e.gate = Gaussian(data.inputs.row(j).transpose(), Matrix::Identity(2, 2));
+    e.beta = Matrix::Zero(3, 2);
+    e.variance = 0.3;
+    e.rls_p = Matrix::Identity(3, 3);
+    model.add_expert(e);
+  }
+  Matrix h(n, 2);
+  for (int i = 0; i < n; ++i) {
+    h(i, 0) = rng.uniform(0.05, 0.95);
+    h(i, 1) = 1.0 - h(i, 0);
+  }
+  MStepOptions options;
+  options.learn_expert_variance = true;
+  m_step(model, expert_statistics(model, data, h), options);
+
+  Matrix xt(n, 3);
+  xt << data.inputs, Vector::Ones(n);
+  for (int j = 0; j < 2; ++j) {
+    CAPTURE(j);
+    const Vector w = h.col(j);
+    const double nk = w.sum();
+    const Vector mu = data.inputs.transpose() * w / nk;
+    Matrix sigma = Matrix::Zero(2, 2);
+    for (int i = 0; i < n; ++i) {
+      const Vector d = data.inputs.row(i).transpose() - mu;
+      sigma += w(i) * d * d.transpose();
+    }
+    sigma /= nk;
+    const Matrix beta = (xt.transpose() * w.asDiagonal() * xt).ldlt().solve(xt.transpose() * w.asDiagonal() * data.targets);
+    const double var = (w.asDiagonal() * (data.targets - xt * beta)).cwiseProduct(data.targets - xt * beta).sum() / (2.0 * nk);
+    const Expert& e = model.expert(j);
+    CHECK(e.alpha == doctest::Approx(nk / n).epsilon(1e-12));
+    CHECK((e.gate.mean() - mu).norm() < 1e-10 * mu.norm());
+    CHECK((e.gate.covariance() - sigma).norm() < 1e-9 * sigma.norm());
+    CHECK((e.beta - beta).norm() < 1e-8 * beta.norm());
+    CHECK(e.variance == doctest::Approx(var).epsilon(1e-7));
+  }
+}
+
+TEST_CASE("an expert without responsibility keeps its parameters and its prior") {
+  Data data{Matrix(4, 1), Matrix(4, 1)};
+  data.inputs << 0.0, 0.1, 0.2, 0.3;
+  data.targets << 1.0, 1.1, 1.2, 1.3;
+  Model model(1, 1);
+  for (const double mean : {0.15, 50.0, 0.2}) {
+    Expert e;
+    e.alpha = mean == 50.0 ? 0.2 : 0.4;
+    e.gate = Gaussian(Vector::Constant(1, mean), Matrix::Constant(1, 1, 0.01));
+    e.beta = Matrix::Zero(2, 1);
+    e.rls_p = Matrix::Identity(2, 2);
+    model.add_expert(e);
+  }
+  const Expert far = model.expert(1);
+  Matrix h;
+  em_iteration(model, data, MStepOptions{}, h);
+  CHECK(h.col(1).sum() < 1e-8);
+  CHECK(model.expert(1).alpha == 0.2);
+  CHECK(model.expert(1).gate.mean() == far.gate.mean());
+  CHECK(model.expert(1).gate.covariance() == far.gate.covariance());
+  CHECK(model.expert(1).beta == far.beta);
+  // the others share the remaining 0.8 in proportion to N_k
+  const double n0 = h.col(0).sum();
+  const double n2 = h.col(2).sum();
+  CHECK(model.expert(0).alpha == doctest::Approx(0.8 * n0 / (n0 + n2)).epsilon(1e-12));
+  CHECK(model.expert(0).alpha + model.expert(1).alpha + model.expert(2).alpha == doctest::Approx(1.0).epsilon(1e-14));
+}
+
+TEST_CASE("e_step agrees with the model's responsibilities and joint log likelihood") {
+  const Data train = sine_train(3, 100);
+  Rng rng(3);
+  const Model model = initial_em_model(train, sine_em_options(), rng);
+  Matrix h;
+  const double ll = e_step(model, train, h);
+  CHECK(ll == doctest::Approx(model.joint_log_likelihood(train)).epsilon(1e-12));
+  Vector log_h;
+  for (int i = 0; i < train.size(); ++i) {
+    model.log_responsibilities(train.inputs.row(i).transpose(), train.targets.row(i).transpose(), log_h);
+    CHECK((h.row(i).transpose() - log_h.array().exp().matrix()).cwiseAbs().maxCoeff() < 1e-12);
+    CHECK(h.row(i).sum() == doctest::Approx(1.0).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("centred coordinates: β and gram conversions round-trip") {
+  Rng rng(4);
+  Matrix beta(3, 2);
+  for (Eigen::Index i = 0; i < beta.size(); ++i) beta.data()[i] = rng.normal();
+  Vector c(2);
+  c << 3.0, -7.0;
+  CHECK((beta_from_centred(beta_to_centred(beta, c), c) - beta).norm() < 1e-12);
+  // β'ᵀ [x − c; 1] = βᵀ [x; 1]
+  Vector x(2);
+  x << 1.5, 2.5;
+  Vector z(3);
+  z << x - c, 1.0;
+  Vector xt(3);
+  xt << x, 1.0;
+  CHECK((beta_to_centred(beta, c).transpose() * z - beta.transpose() * xt).norm() < 1e-12);
+  Data data{Matrix(5, 2), Matrix(5, 1)};
+  for (Eigen::Index i = 0; i < data.inputs.size(); ++i) data.inputs.data()[i] = rng.normal();
+  Vector other(2);
+  other << -1.0, 4.0;
+  CHECK((recentre_gram(input_gram(data, c), c, other) - input_gram(data, other)).norm() < 1e-10);
+}
+
+TEST_CASE("initial_em_model: even means, gate variance rules, α = 1/K, β in range") {
+  const Data train = sine_train(1);
+  const double lo = train.inputs.minCoeff();
+  const double hi = train.inputs.maxCoeff();
+  const double mean = train.inputs.mean();
+  const double var = (train.inputs.array() - mean).square().mean();
+  EmOptions options = sine_em_options();
+  options.expert_init_range = 0.7;
+  Rng rng(1);
+  const Model model = initial_em_model(train, options, rng);
+  REQUIRE(model.size() == 20);
+  for (int j = 0; j < 20; ++j) {
+    const Expert& e = model.expert(j);
+    CHECK(e.gate.mean()(0) == doctest::Approx(lo + (hi - lo) * j / 19.0).epsilon(1e-12));
+    CHECK(e.gate.covariance()(0, 0) == doctest::Approx(var / 20.0).epsilon(1e-12));
+    CHECK(e.alpha == doctest::Approx(1.0 / 20.0).epsilon(1e-15));
+    CHECK(e.beta.cwiseAbs().maxCoeff() <= 0.7);
+    CHECK(e.variance == options.expert_variance);
+  }
+  options.gate_variance = GateVarianceRule::per_input;
+  const Model per_input = initial_em_model(train, options, rng);
+  CHECK(per_input.expert(0).gate.covariance()(0, 0) == doctest::Approx(var).epsilon(1e-12));  // D = 1
+  options.gate_variance = 0.25;
+  const Model number = initial_em_model(train, options, rng);
+  CHECK(number.expert(3).gate.covariance()(0, 0) == 0.25);
+}
+
+TEST_CASE("k-means++ and random init pick distinct training inputs") {
+  Rng data_rng(2);
+  Data data{Matrix(200, 2), Matrix(200, 1)};
+  for (Eigen::Index i = 0; i < data.inputs.size(); ++i) data.inputs.data()[i] = data_rng.normal();
+  data.targets.setZero();
+  for (const EmInit init : {EmInit::kmeanspp, EmInit::random, EmInit::even}) {  // even is k-means++ for D > 1
+    EmOptions options;
+    options.experts = 12;
+    options.init = init;
+    Rng rng(5);
+    const Model model = initial_em_model(data, options, rng);
+    std::set<std::pair<double, double>> seen;
+    for (const auto& e : model.experts()) {
+      bool is_input = false;
+      for (int i = 0; i < data.size(); ++i)
+        is_input |= (data.inputs.row(i).transpose() - e.gate.mean()).norm() == 0.0;
+      CHECK(is_input);
+      seen.insert({e.gate.mean()(0), e.gate.mean()(1)});
+    }
+    CHECK(seen.size() == 12u);
+  }
+}
