@@ -1,0 +1,251 @@
+// EM with KL trust regions (DESIGN.md §4 step 2).
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "core/em.hpp"
+#include "core/gaussian.hpp"
+#include "core/learner.hpp"
+#include "core/pruning.hpp"
+#include "core/sine_fixture.hpp"
+#include "core/trust_region.hpp"
+
+using namespace wsmoe;
+using namespace wsmoe::testing;
+
+namespace {
+
+/// Sine samples on (lo, hi) of y = sin x + shift + noise.
+Data shifted_sine(std::uint64_t seed, int n, double lo, double hi, double shift) {
+  Rng rng(seed);
+  Data data{Matrix(n, 1), Matrix(n, 1)};
+  for (int i = 0; i < n; ++i) {
+    data.inputs(i, 0) = rng.uniform(lo, hi);
+    data.targets(i, 0) = std::sin(data.inputs(i, 0)) + shift + std::sqrt(0.1) * rng.normal();
+  }
+  return data;
+}
+
+/// A model from one online day on (0, 7), with ages 1, 2, 3, 1, 2, 3, ...
+Model day_model(std::uint64_t seed) {
+  OnlineOptions options;
+  Model model = online_pass(shifted_sine(seed, 280, 0.0, 7.0, 0.0), options, seed + 100);
+  for (int j = 0; j < model.size(); ++j) model.expert(j).age = 1.0 + j % 3;
+  return model;
+}
+
+struct KlPair {
+  double gate;
+  double expert;
+};
+
+KlPair kls(const Model& model, const Model& reference, int j, const Data& data) {
+  const Vector centre = data.inputs.colwise().mean().transpose();
+  const Matrix gram = input_gram(data, centre);
+  const Expert& e = model.expert(j);
+  const Expert& r = reference.expert(j);
+  return {kl_divergence(r.gate, e.gate), expert_kl(e.beta, r.beta, r.variance, gram, centre, data.size())};
+}
+
+}  // namespace
+
+TEST_CASE("every bounded M-step keeps each gate and each expert within ε_k of the reference") {
+  for (const std::uint64_t seed : {1u, 2u, 3u}) {
+    CAPTURE(seed);
+    Model model = day_model(seed);
+    // Today: the same region, but the function moved up by 0.5, so EM wants to move every expert.
+    const Data today = shifted_sine(seed + 50, 280, 0.0, 7.0, 0.5);
+    const Vector zeta = normalise_activity(responsibility_mass(model, today));
+    const TrustRegion region{model, trust_region_bounds(model, zeta, 0.5, true)};
+    Matrix h;
+    int active = 0;
+    int gates_active = 0;
+    double worst_ratio = 0.0;
+    for (int i = 1; i <= 40; ++i) {
+      bounded_em_iteration(model, today, region, 1e-8, h);
+      for (int j = 0; j < model.size(); ++j) {
+        CAPTURE(i);
+        CAPTURE(j);
+        const double eps = region.epsilon(j);
+        const KlPair kl = kls(model, region.reference, j, today);
+        CHECK(kl.gate <= eps * (1.0 + 1e-6));
+        CHECK(kl.expert <= eps * (1.0 + 1e-6));
+        worst_ratio = std::max({worst_ratio, kl.gate / eps, kl.expert / eps});
+        if (i == 40 && kl.expert > 0.999 * eps) ++active;
+        if (i == 40 && kl.gate > 0.999 * eps) ++gates_active;
+      }
+    }
+    MESSAGE("seed ", seed, ": K ", model.size(), ", at their bound after 40 iterations: experts ", active,
+            ", gates ", gates_active, "; largest KL/ε − 1 = ", worst_ratio - 1.0);
+    CHECK(active >= 1);  // the bounds do bind: the test can fail
+    CHECK(gates_active >= 1);
+    CHECK(model.log_likelihood(today) > region.reference.log_likelihood(today));
+  }
+}
+
+TEST_CASE("the optimisation phase measures every bound from the model as it began") {
+  Model model = day_model(4);
+  const Model reference = model;
+  const Data today = shifted_sine(54, 280, 0.0, 7.0, 0.5);
+  OptimizationOptions options;
+  options.max_bound = 0.2;
+  auto phase = make_optimization_phase(options);
+  const Vector zeta = normalise_activity(responsibility_mass(model, today));
+  const Vector eps = phase->bounds(model, zeta);
+  REQUIRE(eps.size() == model.size());
+  int calls = 0;
+  phase->optimise(model, today, eps, [&](int i) { CHECK(i == ++calls); });
+  CHECK(calls == options.iterations);
+  for (int j = 0; j < model.size(); ++j) {
+    const KlPair kl = kls(model, reference, j, today);
+    CHECK(kl.gate <= eps(j) * (1.0 + 1e-6));
+    CHECK(kl.expert <= eps(j) * (1.0 + 1e-6));
+  }
+}
+
+TEST_CASE("ε = 0 leaves every μ, Σ and β exactly as they were") {
+  Model model = day_model(5);
+  const Model reference = model;
+  const Data today = shifted_sine(55, 280, 0.0, 7.0, 0.5);
+  const TrustRegion region{model, Vector::Zero(model.size())};
+  Matrix h;
+  for (int i = 0; i < 5; ++i) bounded_em_iteration(model, today, region, 1e-8, h);
+  for (int j = 0; j < model.size(); ++j) {
+    CAPTURE(j);
+    CHECK(model.expert(j).gate.mean() == reference.expert(j).gate.mean());
+    CHECK(model.expert(j).gate.covariance() == reference.expert(j).gate.covariance());
+    CHECK(model.expert(j).beta == reference.expert(j).beta);
+  }
+}
+
+TEST_CASE("a huge ε is plain EM") {
+  Model bounded = day_model(6);
+  Model plain = bounded;
+  const Data today = shifted_sine(56, 280, 0.0, 7.0, 0.5);
+  const TrustRegion region{bounded, Vector::Constant(bounded.size(), 1e12)};
+  Matrix h;
+  const MStepOptions m_options{false, 1e-8};
+  for (int i = 0; i < 10; ++i) {
+    bounded_em_iteration(bounded, today, region, 1e-8, h);
+    em_iteration(plain, today, m_options, h);
+  }
+  REQUIRE(bounded.size() == plain.size());
+  double largest = 0.0;
+  for (int j = 0; j < plain.size(); ++j) {
+    const Expert& b = bounded.expert(j);
+    const Expert& p = plain.expert(j);
+    largest = std::max({largest, std::abs(b.alpha - p.alpha), (b.gate.mean() - p.gate.mean()).cwiseAbs().maxCoeff(),
+                        (b.gate.covariance() - p.gate.covariance()).cwiseAbs().maxCoeff(),
+                        (b.beta - p.beta).cwiseAbs().maxCoeff()});
+  }
+  MESSAGE("largest parameter difference bounded(1e12) vs plain: ", largest);
+  CHECK(largest < 1e-9);
+  // and plain EM moved far from the start, so the comparison means something
+  CHECK((plain.expert(0).beta - region.reference.expert(0).beta).norm() > 1e-3);
+}
+
+TEST_CASE("the gate and expert steps are the stationary points of DESIGN.md §4 at the η they return") {
+  const Data today = shifted_sine(7, 200, 0.0, 3.0, 0.3);
+  Model model(1, 1);
+  Expert e;
+  e.alpha = 1.0;
+  e.gate = Gaussian(Vector::Constant(1, 1.0), Matrix::Constant(1, 1, 0.2));
+  e.beta = Matrix::Zero(2, 1);
+  e.variance = 0.1;
+  e.rls_p = Matrix::Identity(2, 2);
+  model.add_expert(e);
+  const Expert ref = model.expert(0);
+  Matrix h;
+  e_step(model, today, h);
+  const auto stats = expert_statistics(model, today, h);
+  const double eps = 0.01;
+
+  Gaussian gate = ref.gate;
+  const double eta = bounded_gate_step(gate, ref.gate, stats[0], eps);
+  REQUIRE(eta > 0.0);
+  REQUIRE(std::isfinite(eta));
+  // μ*(η) = (Σ h x + η μ_ref)/(N + η), Σ*(η) = (Σ h (x−μ*)² + η Σ_ref + η (μ*−μ_ref)²)/(N + η)
+  const Vector w = h.col(0);
+  const double n_k = w.sum();
+  const double mu_ref = ref.gate.mean()(0);
+  const double var_ref = ref.gate.covariance()(0, 0);
+  const double mu = ((today.inputs.col(0).array() * w.array()).sum() + eta * mu_ref) / (n_k + eta);
+  const double var = (((today.inputs.col(0).array() - mu).square() * w.array()).sum() + eta * var_ref +
+                      eta * (mu - mu_ref) * (mu - mu_ref)) / (n_k + eta);
+  CHECK(gate.mean()(0) == doctest::Approx(mu).epsilon(1e-10));
+  CHECK(gate.covariance()(0, 0) == doctest::Approx(var).epsilon(1e-10));
+  CHECK(kl_divergence(ref.gate, gate) == doctest::Approx(eps).epsilon(1e-6));  // active
+
+  const Vector centre = stats[0].centre;
+  const Matrix gram = input_gram(today, centre);
+  Matrix beta = ref.beta;
+  const double eta_b = bounded_expert_step(beta, ref.beta, ref.variance, stats[0], gram, today.size(), eps);
+  REQUIRE(eta_b > 0.0);
+  REQUIRE(std::isfinite(eta_b));
+  Matrix xt(today.size(), 2);
+  xt << today.inputs, Vector::Ones(today.size());
+  const double c = eta_b / static_cast<double>(today.size());
+  const Matrix g = xt.transpose() * xt;
+  const Matrix want = (xt.transpose() * w.asDiagonal() * xt + c * g)
+                          .ldlt()
+                          .solve(xt.transpose() * w.asDiagonal() * today.targets + c * g * ref.beta);
+  CHECK((beta - want).norm() < 1e-9 * want.norm());
+  // KL_k = ‖X̃(β − β_ref)‖² / (2σ²N) = ε
+  const double kl = (xt * (beta - ref.beta)).squaredNorm() / (2.0 * ref.variance * static_cast<double>(today.size()));
+  CHECK(kl == doctest::Approx(eps).epsilon(1e-6));
+  CHECK(expert_kl(beta, ref.beta, ref.variance, gram, centre, today.size()) == doctest::Approx(kl).epsilon(1e-10));
+}
+
+TEST_CASE("trust_region_bounds: ε_k = max_bound·ζ_k, divided by t_k² with time consolidation") {
+  Model model(1, 1);
+  for (const double age : {1.0, 2.0, 5.0}) {
+    Expert e;
+    e.gate = Gaussian(Vector::Zero(1), Matrix::Identity(1, 1));
+    e.beta = Matrix::Zero(2, 1);
+    e.rls_p = Matrix::Identity(2, 2);
+    e.age = age;
+    model.add_expert(e);
+  }
+  Vector zeta(3);
+  zeta << 0.5, 0.3, 0.2;
+  const Vector plain = trust_region_bounds(model, zeta, 2.0, false);
+  CHECK(plain(0) == doctest::Approx(1.0).epsilon(1e-15));
+  CHECK(plain(1) == doctest::Approx(0.6).epsilon(1e-15));
+  CHECK(plain(2) == doctest::Approx(0.4).epsilon(1e-15));
+  const Vector aged = trust_region_bounds(model, zeta, 2.0, true);
+  CHECK(aged(0) == doctest::Approx(1.0).epsilon(1e-15));
+  CHECK(aged(1) == doctest::Approx(0.6 / 4.0).epsilon(1e-15));
+  CHECK(aged(2) == doctest::Approx(0.4 / 25.0).epsilon(1e-15));
+  // and through the optimisation phase (bounds off: none)
+  OptimizationOptions options;
+  options.max_bound = 2.0;
+  CHECK((make_optimization_phase(options)->bounds(model, zeta) - aged).norm() < 1e-15);
+  options.bounds = false;
+  CHECK(make_optimization_phase(options)->bounds(model, zeta).size() == 0);
+}
+
+TEST_CASE("solve_multiplier on a simple monotone function") {
+  auto kl = [](double eta) { return 1.0 / (1.0 + eta); };
+  SUBCASE("active bound: kl(η) = ε at η = 1/ε − 1") {
+    for (const double scale : {1e-6, 1.0, 3.0, 1e6}) {
+      CAPTURE(scale);
+      const double eta = solve_multiplier(kl, 0.25, scale);
+      CHECK(eta == doctest::Approx(3.0).epsilon(1e-9));
+      CHECK(kl(eta) <= 0.25);  // the returned η is feasible
+    }
+    CHECK(solve_multiplier(kl, 1e-8, 1.0) == doctest::Approx(1e8 - 1.0).epsilon(1e-9));
+    CHECK(solve_multiplier(kl, 0.999999, 1.0) == doctest::Approx(1.0 / 0.999999 - 1.0).epsilon(1e-6));
+  }
+  SUBCASE("inactive bound: η = 0") {
+    CHECK(solve_multiplier(kl, 1.0, 1.0) == 0.0);
+    CHECK(solve_multiplier(kl, 2.0, 1.0) == 0.0);
+  }
+  SUBCASE("infeasible: +∞") {
+    CHECK(solve_multiplier([](double) { return 1.0; }, 0.5, 1.0) == std::numeric_limits<double>::infinity());
+  }
+  SUBCASE("a steep function: kl(η) = exp(−η)") {
+    const double eta = solve_multiplier([](double e) { return std::exp(-e); }, 1e-3, 1.0);
+    CHECK(eta == doctest::Approx(-std::log(1e-3)).epsilon(1e-9));
+  }
+}
