@@ -116,6 +116,9 @@ WakeSleepLearner::WakeSleepLearner(LearnerOptions options, int input_dim, int ou
       rng_(seed),
       evaluation_(evaluation),
       observer_(observer),
+      evaluator_(evaluation != nullptr && evaluation->size() > 0
+                     ? Evaluator([evaluation](const Model& m) { return evaluate(m, *evaluation); })
+                     : Evaluator()),
       wake_(make_wake_phase(options.online)),
       pruning_(make_pruning_phase(options.pruning)),
       optimization_(make_optimization_phase(options.optimization)),
@@ -134,8 +137,8 @@ void WakeSleepLearner::check_stop() const {
 void WakeSleepLearner::report(int day, Phase phase, int iteration, int accepted) {
   if (observer_ == nullptr) return;
   CurvePoint point{day, phase, iteration, model_.size(), 0.0, 0.0, accepted};
-  if (evaluation_ != nullptr && evaluation_->size() > 0 && !model_.empty()) {
-    const Evaluation e = evaluate(model_, *evaluation_);
+  if (evaluator_ && !model_.empty()) {
+    const Evaluation e = evaluator_(model_);
     point.ll = e.log_likelihood;
     point.rmse = e.rmse;
   }
@@ -225,7 +228,7 @@ void WakeSleepLearner::sleep(const Data& data, int day_number) {
   }
 }
 
-Model fit_em(const Data& train, const EmOptions& options, std::uint64_t seed, const Data* evaluation,
+Model fit_em(const Data& train, const EmOptions& options, std::uint64_t seed, const Evaluator& evaluator,
              Observer* observer) {
   Rng rng(seed);
   Model model = initial_em_model(train, options, rng);
@@ -242,8 +245,8 @@ Model fit_em(const Data& train, const EmOptions& options, std::uint64_t seed, co
     }
     if (observer != nullptr) {
       CurvePoint point{1, Phase::optimize, i, model.size(), 0.0, 0.0, -1};
-      if (evaluation != nullptr && evaluation->size() > 0) {
-        const Evaluation e = evaluate(model, *evaluation);
+      if (evaluator) {
+        const Evaluation e = evaluator(model);
         point.ll = e.log_likelihood;
         point.rmse = e.rmse;
       }

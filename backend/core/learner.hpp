@@ -68,6 +68,9 @@ struct Cancelled : std::runtime_error {
   Cancelled() : std::runtime_error("cancelled") {}
 };
 
+/// Computes the figures a curve point reports for a model.
+using Evaluator = std::function<Evaluation(const Model&)>;
+
 // ---- the replaceable phases -------------------------------------------------
 
 /// Online learning by day.
@@ -141,6 +144,9 @@ class WakeSleepLearner {
   void set_pruning_phase(std::unique_ptr<PruningPhase> phase) { pruning_ = std::move(phase); }
   void set_optimization_phase(std::unique_ptr<OptimizationPhase> phase) { optimization_ = std::move(phase); }
   void set_validation_phase(std::unique_ptr<ValidationPhase> phase) { validation_ = std::move(phase); }
+  /// Replaces how the curves' LL and RMSE are computed (default: evaluate() on `evaluation`),
+  /// e.g. to report them in the original units of standardised data.
+  void set_evaluator(Evaluator evaluator) { evaluator_ = std::move(evaluator); }
 
   /// A whole day: wake on `day`, then (if enabled) the night, then ageing.
   void learn_day(const Data& day);
@@ -161,6 +167,7 @@ class WakeSleepLearner {
   Rng rng_;
   const Data* evaluation_;
   Observer* observer_;
+  Evaluator evaluator_;
   Data held_;
   long fresh_samples_ = 0;  // samples seen while the model had no completed day
   std::unique_ptr<WakePhase> wake_;
@@ -170,8 +177,9 @@ class WakeSleepLearner {
 };
 
 /// Method `em` (§5, Table 6.3): `iterations` plain EM steps on all data from
-/// initial_em_model; reports an `optimize` row after each iteration (day 1).
-Model fit_em(const Data& train, const EmOptions& options, std::uint64_t seed, const Data* evaluation,
+/// initial_em_model; reports an `optimize` row after each iteration (day 1),
+/// with the figures of `evaluator` (none when it is empty).
+Model fit_em(const Data& train, const EmOptions& options, std::uint64_t seed, const Evaluator& evaluator,
              Observer* observer);
 
 }  // namespace wsmoe

@@ -1,0 +1,9 @@
+# The `wsmoe` command line, built at build/wsmoe.
+find_package(CLI11 REQUIRED)
+add_library(wsmoe_cli_commands STATIC commands.cpp progress.cpp)
+target_include_directories(wsmoe_cli_commands PUBLIC ${PROJECT_SOURCE_DIR}/backend)
+target_link_libraries(wsmoe_cli_commands PUBLIC wsmoe_experiment CLI11::CLI11 PRIVATE wsmoe_flags)
+
+add_executable(wsmoe main.cpp)
+target_link_libraries(wsmoe PRIVATE wsmoe_cli_commands wsmoe_flags)
+set_target_properties(wsmoe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,203 @@
+#include "cli/commands.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli/progress.hpp"
+#include "experiment/config_json.hpp"
+#include "experiment/dataset.hpp"
+#include "experiment/model_json.hpp"
+#include "experiment/outputs.hpp"
+#include "experiment/presets.hpp"
+#include "experiment/reproduce.hpp"
+#include "experiment/runner.hpp"
+
+namespace wsmoe::cli {
+namespace {
+
+constexpr int kBadInput = 2;
+
+/// Bad input, already phrased for the user.
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+nlohmann::json read_json_file(const std::string& path) {
+  const std::string text = read_text_file(path);
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path + ": not valid JSON: " + e.what());
+  }
+}
+
+SavedModel read_model_file(const std::string& path, double p_init) {
+  try {
+    return model_from_json(read_json_file(path), p_init);
+  } catch (const ModelFormatError& e) {
+    throw InputError(path + ": " + (e.field().empty() ? "" : "field '" + e.field() + "': ") + e.what());
+  }
+}
+
+/// Runs `action`, turning every kind of bad input into a message and exit status 2.
+int guarded(const std::function<int()>& action) {
+  try {
+    return action();
+  } catch (const ConfigError& e) {
+    std::cerr << "error: config" << (e.field().empty() ? "" : " key '" + e.field() + "'") << ": " << e.what() << "\n";
+  } catch (const CsvError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+  } catch (const InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "error: " << e.what() << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  return kBadInput;
+}
+
+std::string summary_table(const RunResult& run) {
+  const Summary& s = run.summary;
+  char buffer[1024];
+  std::snprintf(buffer, sizeof buffer,
+                "%s, %s, %d day(s), %d trial(s) in %.2f s\n"
+                "  model size  %.2f (mean)\n"
+                "  test LL     best %.6g  avg %.6g  std %.4g\n"
+                "  RMSE        best %.6g  avg %.6g  std %.4g\n"
+                "  MSE         best %.6g  avg %.6g  std %.4g\n"
+                "  best trial  %d (seed %llu)\n",
+                s.dataset.c_str(), s.method.c_str(), s.days, s.trials, s.seconds, s.model_size_avg, s.ll_best,
+                s.ll_avg, s.ll_std, s.rmse_best, s.rmse_avg, s.rmse_std, s.mse_best, s.mse_avg, s.mse_std,
+                run.best_trial,
+                static_cast<unsigned long long>(run.trials[static_cast<std::size_t>(run.best_trial)].seed));
+  return buffer;
+}
+
+RunResult run_with_progress(const RunConfig& config, RunOptions options, const std::string& label) {
+  ProgressLine progress(label, config.trials, effective_days(config));
+  options.listener = &progress;
+  return run_experiment(config, options);
+}
+
+}  // namespace
+
+int run_command(const RunArgs& args) {
+  return guarded([&] {
+    nlohmann::json document = args.config_path.empty() ? nlohmann::json::object() : read_json_file(args.config_path);
+    if (!document.is_object()) throw InputError(args.config_path + ": the config must be a JSON object");
+    for (const auto& assignment : args.overrides) apply_override(document, assignment);
+    if (!args.init_model_path.empty()) document["init_model"] = args.init_model_path;
+    const RunConfig config = parse_config(document, ConfigSource::cli);
+    RunOptions options;
+    options.snapshots = args.snapshots;
+    if (config.init_model) options.init_model = read_model_file(config.init_model->path, config.online.p_init);
+    const RunResult run = run_with_progress(config, options, "run");
+    if (!args.out_dir.empty()) write_run_outputs(args.out_dir, run);
+    std::cout << summary_table(run);
+    if (!args.out_dir.empty()) std::cout << "  files in    " << args.out_dir << "\n";
+    return 0;
+  });
+}
+
+int predict_command(const PredictArgs& args) {
+  return guarded([&] {
+    const SavedModel saved = read_model_file(args.model_path, 200.0);
+    const Table table = read_csv_file(args.input_path);
+    const int d = saved.model.input_dim();
+    if (table.values.cols() < d)
+      throw InputError(args.input_path + ": has " + std::to_string(table.values.cols()) +
+                       " column(s), the model needs " + std::to_string(d) + " input(s)");
+    const Matrix inputs = table.values.leftCols(d);
+    const Matrix predictions =
+        predict_original(saved.model, saved.standardizer ? &*saved.standardizer : nullptr, inputs);
+    std::ostringstream csv;
+    for (int i = 0; i < d; ++i) csv << table.columns[static_cast<std::size_t>(i)] << ",";
+    for (Eigen::Index m = 0; m < predictions.cols(); ++m) csv << (m ? "," : "") << "pred_" << m;
+    csv << "\n";
+    for (Eigen::Index n = 0; n < inputs.rows(); ++n) {
+      for (int i = 0; i < d; ++i) csv << format_number(inputs(n, i)) << ",";
+      for (Eigen::Index m = 0; m < predictions.cols(); ++m) csv << (m ? "," : "") << format_number(predictions(n, m));
+      csv << "\n";
+    }
+    if (args.out_path.empty()) std::cout << csv.str();
+    else write_file_atomically(args.out_path, csv.str());
+    return 0;
+  });
+}
+
+int reproduce_command(const ReproduceArgs& args) {
+  return guarded([&] {
+    const std::vector<Preset> presets = presets_for_table(args.table);
+    if (presets.empty()) throw InputError("--table must be one of 6.1, 6.2, 6.3, 6.4, 6.5, all (got '" + args.table + "')");
+    std::vector<ReproducedRow> rows;
+    std::vector<Summary> summaries;
+    double total_seconds = 0.0;
+    for (const Preset& preset : presets) {
+      nlohmann::json document = preset.config;
+      document["trials"] = args.trials;
+      document["threads"] = args.threads;
+      const RunConfig config = parse_config(document, ConfigSource::cli);
+      const RunResult run = run_with_progress(config, {}, preset.name);
+      total_seconds += run.summary.seconds;
+      rows.push_back({preset, run.summary});
+      summaries.push_back(run.summary);
+      if (!args.out_dir.empty()) write_run_outputs(args.out_dir + "/" + preset.name, run);
+    }
+    std::ostringstream report;
+    report << "wsmoe reproduce --table " << args.table << " --trials " << args.trials << "\n";
+    report << format_tables(rows) << format_claims(evaluate_claims(rows));
+    char timing[128];
+    std::snprintf(timing, sizeof timing, "\nTotal time: %.2f s\n", total_seconds);
+    report << timing;
+    std::cout << report.str();
+    if (!args.out_dir.empty()) {
+      write_file_atomically(args.out_dir + "/reproduction.txt", report.str());
+      write_file_atomically(args.out_dir + "/summary.csv", summary_csv(summaries));
+    }
+    return 0;
+  });
+}
+
+void register_commands(CLI::App& app, std::function<int()>& dispatch) {
+  static RunArgs run_args;
+  static PredictArgs predict_args;
+  static ReproduceArgs reproduce_args;
+
+  CLI::App* run = app.add_subcommand("run", "Run one configuration's trials and write its result files");
+  run->add_option("--config", run_args.config_path, "config JSON file (every key optional)");
+  run->add_option("--set", run_args.overrides, "override a key: key.path=value (repeatable)");
+  run->add_option("--out", run_args.out_dir, "folder for the output files");
+  run->add_flag("--snapshots", run_args.snapshots, "also write each night's before/after models");
+  run->add_option("--init-model", run_args.init_model_path, "start from a saved model.json");
+  run->callback([&] { dispatch = [] { return run_command(run_args); }; });
+
+  CLI::App* predict = app.add_subcommand("predict", "Predict with a saved model");
+  predict->add_option("--model", predict_args.model_path, "model.json")->required();
+  predict->add_option("--input", predict_args.input_path, "CSV of inputs (header row; first D columns)")->required();
+  predict->add_option("--out", predict_args.out_path, "predictions CSV (default: standard output)");
+  predict->callback([&] { dispatch = [] { return predict_command(predict_args); }; });
+
+  CLI::App* reproduce = app.add_subcommand("reproduce", "Run the thesis' Tables 6.1-6.5 and check its claims");
+  reproduce->add_option("--table", reproduce_args.table, "6.1, 6.2, 6.3, 6.4, 6.5 or all")->default_val("all");
+  reproduce->add_option("--trials", reproduce_args.trials, "trials per configuration")
+      ->default_val(10)->check(CLI::Range(1, 1000));
+  reproduce->add_option("--threads", reproduce_args.threads, "threads (0 = all cores)")
+      ->default_val(0)->check(CLI::Range(0, 1024));
+  reproduce->add_option("--out", reproduce_args.out_dir, "folder for each configuration's files and the report");
+  reproduce->callback([&] { dispatch = [] { return reproduce_command(reproduce_args); }; });
+}
+
+}  // namespace wsmoe::cli

@@ -1,0 +1,40 @@
+#pragma once
+/// The `wsmoe` subcommands, thin over backend/experiment. Each returns the
+/// process exit status: 0 on success, 2 for bad input (config, CSV, model),
+/// 1 for any other failure.
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace wsmoe::cli {
+
+struct RunArgs {
+  std::string config_path;
+  std::vector<std::string> overrides;
+  std::string out_dir;
+  bool snapshots = false;
+  std::string init_model_path;
+};
+
+struct PredictArgs {
+  std::string model_path;
+  std::string input_path;
+  std::string out_path;
+};
+
+struct ReproduceArgs {
+  std::string table = "all";
+  int trials = 10;
+  int threads = 0;
+  std::string out_dir;
+};
+
+int run_command(const RunArgs& args);
+int predict_command(const PredictArgs& args);
+int reproduce_command(const ReproduceArgs& args);
+
+/// Adds the subcommands to `app`; `dispatch` is set to the chosen command's action.
+void register_commands(CLI::App& app, std::function<int()>& dispatch);
+
+}  // namespace wsmoe::cli

@@ -1,0 +1,180 @@
+#include "experiment/outputs.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <system_error>
+
+#include "experiment/config_json.hpp"
+#include "experiment/model_json.hpp"
+#include "experiment/version.hpp"
+
+namespace wsmoe {
+namespace {
+
+/// Builds a CSV one row at a time.
+class CsvBuilder {
+ public:
+  explicit CsvBuilder(const std::vector<std::string>& header) {
+    for (std::size_t i = 0; i < header.size(); ++i) cell(header[i]);
+    end_row();
+  }
+  CsvBuilder& cell(const std::string& text) {
+    if (!first_) out_ += ',';
+    first_ = false;
+    out_ += text;
+    return *this;
+  }
+  CsvBuilder& cell(double value) { return cell(format_number(value)); }
+  CsvBuilder& cell(int value) { return cell(std::to_string(value)); }
+  CsvBuilder& cell(std::uint64_t value) { return cell(std::to_string(value)); }
+  void end_row() {
+    out_ += '\n';
+    first_ = true;
+  }
+  [[nodiscard]] const std::string& text() const { return out_; }
+
+ private:
+  std::string out_;
+  bool first_ = true;
+};
+
+}  // namespace
+
+std::string format_number(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
+}
+
+std::string summary_csv(const std::vector<Summary>& rows) {
+  CsvBuilder csv({"dataset", "method", "days", "bounds", "splitting_threshold", "trials", "model_size_avg", "ll_best",
+                  "ll_avg", "ll_std", "rmse_best", "rmse_avg", "rmse_std", "mse_best", "mse_avg", "mse_std",
+                  "seconds"});
+  for (const Summary& s : rows) {
+    csv.cell(s.dataset).cell(s.method).cell(s.days).cell(s.bounds ? 1 : 0).cell(s.splitting_threshold).cell(s.trials);
+    csv.cell(s.model_size_avg).cell(s.ll_best).cell(s.ll_avg).cell(s.ll_std);
+    csv.cell(s.rmse_best).cell(s.rmse_avg).cell(s.rmse_std).cell(s.mse_best).cell(s.mse_avg).cell(s.mse_std);
+    csv.cell(s.seconds).end_row();
+  }
+  return csv.text();
+}
+
+std::string trials_csv(const RunResult& run) {
+  CsvBuilder csv({"trial", "seed", "model_size", "ll", "rmse", "mse", "seconds"});
+  for (const TrialResult& t : run.trials) {
+    csv.cell(t.trial).cell(t.seed).cell(t.model_size).cell(t.evaluation.log_likelihood).cell(t.evaluation.rmse);
+    csv.cell(t.evaluation.mse).cell(t.seconds).end_row();
+  }
+  return csv.text();
+}
+
+std::string curves_csv(const RunResult& run) {
+  CsvBuilder csv({"trial", "step", "day", "phase", "iteration", "model_size", "ll", "rmse", "accepted"});
+  for (const TrialResult& t : run.trials)
+    for (const CurveRow& row : t.curves) {
+      const CurvePoint& p = row.point;
+      csv.cell(row.trial).cell(row.step).cell(p.day).cell(phase_name(p.phase)).cell(p.iteration).cell(p.model_size);
+      csv.cell(p.ll).cell(p.rmse).cell(p.accepted < 0 ? std::string() : std::to_string(p.accepted)).end_row();
+    }
+  return csv.text();
+}
+
+std::string retention_csv(const RunResult& run) {
+  CsvBuilder csv({"trial", "after_day", "region_day", "rmse"});
+  for (const TrialResult& t : run.trials)
+    for (const RetentionRow& r : t.retention) csv.cell(r.trial).cell(r.after_day).cell(r.region_day).cell(r.rmse).end_row();
+  return csv.text();
+}
+
+std::string predictions_csv(const RunResult& run) {
+  std::vector<std::string> header = run.input_names;
+  header.insert(header.end(), run.output_names.begin(), run.output_names.end());
+  for (const auto& name : run.output_names) header.push_back("pred_" + name);
+  CsvBuilder csv(header);
+  if (run.trials.empty()) return csv.text();
+  const TrialResult& best = run.trials[static_cast<std::size_t>(run.best_trial)];
+  for (Eigen::Index n = 0; n < best.test.size(); ++n) {
+    for (Eigen::Index d = 0; d < best.test.input_dim(); ++d) csv.cell(best.test.inputs(n, d));
+    for (Eigen::Index m = 0; m < best.test.output_dim(); ++m) csv.cell(best.test.targets(n, m));
+    for (Eigen::Index m = 0; m < best.predictions.cols(); ++m) csv.cell(best.predictions(n, m));
+    csv.end_row();
+  }
+  return csv.text();
+}
+
+nlohmann::json best_model_json(const RunResult& run) {
+  const TrialResult& best = run.trials.at(static_cast<std::size_t>(run.best_trial));
+  return model_to_json(best.model, best.standardizer);
+}
+
+nlohmann::json config_file_json(const RunConfig& config) {
+  return {{"config", config_to_json(config)}, {"version", version()}, {"commit", git_commit()}};
+}
+
+nlohmann::json snapshot_json(const SnapshotRecord& snapshot, const std::optional<Standardizer>& standardizer) {
+  nlohmann::json doc = model_to_json(snapshot.model, standardizer);
+  for (int k = 0; k < snapshot.model.size(); ++k)
+    doc["experts"][static_cast<std::size_t>(k)]["epsilon"] =
+        snapshot.epsilon.size() > k ? nlohmann::json(snapshot.epsilon(k)) : nlohmann::json(nullptr);
+  doc["trial"] = snapshot.trial;
+  doc["cycle"] = snapshot.cycle;
+  doc["accepted"] = snapshot.accepted < 0 ? nlohmann::json(nullptr) : nlohmann::json(snapshot.accepted == 1);
+  return doc;
+}
+
+std::string snapshot_file_name(const SnapshotRecord& s) {
+  return "trial-" + std::to_string(s.trial) + "-day-" + std::to_string(s.day) + "-cycle-" + std::to_string(s.cycle) +
+         (s.after ? "-after.json" : "-before.json");
+}
+
+const std::vector<std::string>& run_file_names() {
+  static const std::vector<std::string> names{"config.json",   "summary.csv",     "trials.csv", "curves.csv",
+                                              "retention.csv", "predictions.csv", "model.json"};
+  return names;
+}
+
+std::string run_file(const RunResult& run, const std::string& name) {
+  if (name == "config.json") return config_file_json(run.config).dump(2) + "\n";
+  if (name == "summary.csv") return summary_csv({run.summary});
+  if (name == "trials.csv") return trials_csv(run);
+  if (name == "curves.csv") return curves_csv(run);
+  if (name == "retention.csv") return retention_csv(run);
+  if (name == "predictions.csv") return predictions_csv(run);
+  if (name == "model.json") return best_model_json(run).dump(2) + "\n";
+  throw std::out_of_range("no run file named '" + name + "'");
+}
+
+void write_file_atomically(const std::string& path, const std::string& contents) {
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write " + temporary);
+    out << contents;
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + temporary);
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error) throw std::runtime_error("cannot rename " + temporary + " to " + path + ": " + error.message());
+}
+
+void write_run_outputs(const std::string& directory, const RunResult& run) {
+  namespace fs = std::filesystem;
+  fs::create_directories(directory);
+  for (const auto& name : run_file_names()) write_file_atomically((fs::path(directory) / name).string(), run_file(run, name));
+  bool any_snapshot = false;
+  for (const auto& t : run.trials) any_snapshot = any_snapshot || !t.snapshots.empty();
+  if (!any_snapshot) return;
+  const fs::path folder = fs::path(directory) / "snapshots";
+  fs::create_directories(folder);
+  for (const auto& t : run.trials)
+    for (const auto& s : t.snapshots)
+      write_file_atomically((folder / snapshot_file_name(s)).string(), snapshot_json(s, t.standardizer).dump(2) + "\n");
+}
+
+}  // namespace wsmoe

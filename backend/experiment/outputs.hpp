@@ -1,0 +1,45 @@
+#pragma once
+/// The output files of DESIGN.md §8, as text, and writing them to a folder.
+/// Identical for the same config and seed apart from the `seconds` columns.
+///   summary.csv     dataset, method, days, bounds, splitting_threshold, trials, model_size_avg,
+///                   ll_best, ll_avg, ll_std, rmse_best, rmse_avg, rmse_std, mse_best, mse_avg, mse_std, seconds
+///   trials.csv      trial, seed, model_size, ll, rmse, mse, seconds
+///   curves.csv      trial, step, day, phase, iteration, model_size, ll, rmse, accepted
+///   retention.csv   trial, after_day, region_day, rmse
+///   predictions.csv the test inputs, targets and the best trial's predictions (pred_<target>)
+///   model.json      the best trial's final model
+///   config.json     {"config": resolved config, "version", "commit"}
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "experiment/runner.hpp"
+
+namespace wsmoe {
+
+/// A number as the shortest text that reads back to the same double.
+std::string format_number(double value);
+
+std::string summary_csv(const std::vector<Summary>& rows);
+std::string trials_csv(const RunResult& run);
+std::string curves_csv(const RunResult& run);
+std::string retention_csv(const RunResult& run);
+std::string predictions_csv(const RunResult& run);
+nlohmann::json best_model_json(const RunResult& run);
+nlohmann::json config_file_json(const RunConfig& config);
+nlohmann::json snapshot_json(const SnapshotRecord& snapshot, const std::optional<Standardizer>& standardizer);
+/// snapshots/trial-T-day-D-cycle-C-before.json / -after.json
+std::string snapshot_file_name(const SnapshotRecord& snapshot);
+
+/// The names of the run files, in the order they are listed.
+const std::vector<std::string>& run_file_names();
+/// The contents of one run file by name ("summary.csv", …); throws std::out_of_range for another name.
+std::string run_file(const RunResult& run, const std::string& name);
+
+/// Writes `contents` to `path` through a temporary file and a rename, so a crash never leaves half a file.
+void write_file_atomically(const std::string& path, const std::string& contents);
+/// Writes every run file (and snapshots, when the run has them) into `directory`, creating it.
+void write_run_outputs(const std::string& directory, const RunResult& run);
+
+}  // namespace wsmoe

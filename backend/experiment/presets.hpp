@@ -1,0 +1,33 @@
+#pragma once
+/// The thesis' configurations, Tables 6.1–6.5 (DESIGN.md §6), shared by
+/// `wsmoe reproduce` and GET /api/presets. Each preset is a config document
+/// (JSON, every unnamed key at its default) plus the published figures.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace wsmoe {
+
+/// The thesis' printed figures for a configuration (DESIGN.md §7); absent for our extra baselines.
+struct PublishedFigures {
+  double size = 0.0;  ///< 0 where the thesis gives none
+  double ll_avg = 0.0, ll_best = 0.0;
+  double rmse_avg = 0.0, rmse_best = 0.0;  ///< the thesis' "RMSE" column
+};
+
+struct Preset {
+  std::string name;   ///< e.g. "table-6.1-1e-50"
+  std::string title;  ///< e.g. "Online, 1 epoch, threshold 1e-50"
+  std::string table;  ///< "6.1" … "6.5"
+  nlohmann::json config;
+  std::optional<PublishedFigures> published;
+};
+
+/// Every preset, in table order.
+const std::vector<Preset>& thesis_presets();
+/// The presets of one table ("6.1" … "6.5") or of all ("all"); empty for an unknown table.
+std::vector<Preset> presets_for_table(const std::string& table);
+
+}  // namespace wsmoe

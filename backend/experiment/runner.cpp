@@ -1,0 +1,247 @@
+#include "experiment/runner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+
+#include "experiment/config_json.hpp"
+#include "experiment/splits.hpp"
+
+#ifdef WSMOE_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+namespace wsmoe {
+namespace {
+
+/// An independent seed for one use (`stream`) of a trial's seed, so that the
+/// data, the split and the learner never share a random sequence.
+std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) {
+  std::uint64_t z = seed + 0x9e3779b97f4a7c15ULL * (stream + 1);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+constexpr std::uint64_t kLearnerStream = 1;
+constexpr std::uint64_t kSplitStream = 2;
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// Collects one trial's curves, snapshots and retention and forwards them to the listener.
+class TrialObserver final : public Observer {
+ public:
+  TrialObserver(TrialResult& result, RunListener* listener, bool snapshots, const Standardizer* standardizer,
+                const Data& test, int split_column, std::vector<std::pair<double, double>> ranges)
+      : result_(result),
+        listener_(listener),
+        snapshots_(snapshots),
+        standardizer_(standardizer),
+        test_(test),
+        split_column_(split_column),
+        ranges_(std::move(ranges)) {}
+
+  void on_phase(int day, Phase phase) override {
+    if (listener_ != nullptr) listener_->on_phase(result_.trial, day, phase);
+  }
+
+  void on_curve(const CurvePoint& point, const Model& model) override {
+    const CurveRow row{result_.trial, static_cast<int>(result_.curves.size()), point};
+    result_.curves.push_back(row);
+    if (listener_ != nullptr) listener_->on_curve(row, model);
+  }
+
+  [[nodiscard]] bool wants_snapshots() const override { return snapshots_; }
+
+  void on_snapshot(const Snapshot& s) override {
+    result_.snapshots.push_back({result_.trial, s.day, s.cycle, s.after, *s.model, *s.epsilon, s.accepted});
+  }
+
+  void on_day_end(int day, const Model& model) override {
+    record_retention(day, model);
+    if (listener_ != nullptr) listener_->on_day_done(result_.trial, day, model);
+  }
+
+  [[nodiscard]] bool stop_requested() const override { return listener_ != nullptr && listener_->stop_requested(); }
+
+  /// Retention after `day`: RMSE on the test points inside each day's range of the split column.
+  void record_retention(int day, const Model& model) {
+    const int regions = std::min<int>(day, static_cast<int>(ranges_.size()));
+    for (int region = 1; region <= regions; ++region) {
+      const auto [lo, hi] = ranges_[static_cast<std::size_t>(region - 1)];
+      std::vector<Eigen::Index> rows;
+      for (Eigen::Index n = 0; n < test_.size(); ++n) {
+        const double v = test_.inputs(n, split_column_);
+        if (v >= lo && v <= hi) rows.push_back(n);
+      }
+      if (rows.empty()) continue;
+      const Matrix inputs = test_.inputs(rows, Eigen::placeholders::all);
+      const Matrix targets = test_.targets(rows, Eigen::placeholders::all);
+      const double mse = mean_squared_error(predict_original(model, standardizer_, inputs), targets);
+      result_.retention.push_back({result_.trial, day, region, std::sqrt(mse)});
+    }
+  }
+
+ private:
+  TrialResult& result_;
+  RunListener* listener_;
+  bool snapshots_;
+  const Standardizer* standardizer_;
+  const Data& test_;
+  int split_column_;
+  std::vector<std::pair<double, double>> ranges_;
+};
+
+void check_data_fits(const RunConfig& config, const TrialData& data) {
+  const auto d = data.train.input_dim();
+  if (config.split_column < 0 || config.split_column >= d)
+    throw ConfigError("split_column", "split_column " + std::to_string(config.split_column) + " is out of range: '" +
+                                          data.name + "' has " + std::to_string(d) + " input column(s)");
+  if (config.method != MethodKind::em && config.days > data.train.size())
+    throw ConfigError("days", "days (" + std::to_string(config.days) + ") exceeds the number of training samples (" +
+                                  std::to_string(data.train.size()) + ")");
+  if (config.method == MethodKind::em && config.em.experts > data.train.size())
+    throw ConfigError("em.experts", "em.experts (" + std::to_string(config.em.experts) +
+                                        ") exceeds the number of training samples (" +
+                                        std::to_string(data.train.size()) + ")");
+}
+
+std::vector<std::pair<double, double>> column_range(const Data& data, int column) {
+  return {{data.inputs.col(column).minCoeff(), data.inputs.col(column).maxCoeff()}};
+}
+
+TrialResult run_trial(const RunConfig& config, const RunOptions& options, int trial, RunResult* names) {
+  const auto start = std::chrono::steady_clock::now();
+  TrialResult result;
+  result.trial = trial;
+  result.seed = config.seed + static_cast<std::uint64_t>(trial);
+  if (options.listener != nullptr) options.listener->on_trial_started(trial);
+
+  TrialData data = load_trial_data(config.dataset, result.seed, options.lookup);
+  check_data_fits(config, data);
+  if (names != nullptr) {
+    names->dataset_name = data.name;
+    names->input_names = data.input_names;
+    names->output_names = data.output_names;
+  }
+  if (options.init_model && options.init_model->standardizer) result.standardizer = options.init_model->standardizer;
+  else if (config.standardize) result.standardizer = Standardizer::fit(data.train);
+  const Standardizer* standardizer = result.standardizer ? &*result.standardizer : nullptr;
+  auto to_model_units = [&](const Data& d) { return standardizer != nullptr ? standardizer->apply(d) : d; };
+  const Data test_units = to_model_units(data.test);
+  const Evaluator evaluator = [&](const Model& m) { return evaluate_original(m, standardizer, data.test); };
+  const std::uint64_t learner_seed = derive_seed(result.seed, kLearnerStream);
+
+  if (config.method == MethodKind::em) {
+    TrialObserver observer(result, options.listener, false, standardizer, data.test, config.split_column,
+                           column_range(data.train, config.split_column));
+    result.model = fit_em(to_model_units(data.train), em_options(config), learner_seed, evaluator, &observer);
+    observer.on_day_end(1, result.model);
+  } else {
+    const DaySplit split =
+        split_days(data.train, config.days, config.split, config.split_column, derive_seed(result.seed, kSplitStream));
+    TrialObserver observer(result, options.listener, options.snapshots, standardizer, data.test, config.split_column,
+                           split.ranges);
+    WakeSleepLearner learner(learner_options(config), static_cast<int>(data.train.input_dim()),
+                             static_cast<int>(data.train.output_dim()), learner_seed, &test_units, &observer);
+    learner.set_evaluator(evaluator);
+    if (options.init_model) learner.start_from(options.init_model->model);
+    for (const Data& day : split.days) learner.learn_day(to_model_units(day));
+    result.model = learner.model();
+  }
+  result.model_size = result.model.size();
+  result.evaluation = evaluate_original(result.model, standardizer, data.test);
+  result.predictions = predict_original(result.model, standardizer, data.test.inputs);
+  result.test = std::move(data.test);
+  result.seconds = seconds_since(start);
+  if (options.listener != nullptr) options.listener->on_trial_finished(result);
+  return result;
+}
+
+struct Moments {
+  double best_min, best_max, mean, std;
+};
+
+Moments moments(const std::vector<double>& values) {
+  Moments m{values.front(), values.front(), 0.0, 0.0};
+  for (const double v : values) {
+    m.best_min = std::min(m.best_min, v);
+    m.best_max = std::max(m.best_max, v);
+    m.mean += v;
+  }
+  m.mean /= static_cast<double>(values.size());
+  for (const double v : values) m.std += (v - m.mean) * (v - m.mean);
+  m.std = std::sqrt(m.std / static_cast<double>(values.size()));  // population std
+  return m;
+}
+
+}  // namespace
+
+int effective_days(const RunConfig& config) { return config.method == MethodKind::em ? 1 : config.days; }
+
+int best_trial(const std::vector<TrialResult>& trials) {
+  int best = 0;
+  for (int t = 1; t < static_cast<int>(trials.size()); ++t)
+    if (trials[static_cast<std::size_t>(t)].evaluation.rmse < trials[static_cast<std::size_t>(best)].evaluation.rmse)
+      best = t;
+  return best;
+}
+
+Summary summarize(const RunConfig& config, const std::string& dataset_name, const std::vector<TrialResult>& trials,
+                  double seconds) {
+  Summary s;
+  s.dataset = dataset_name;
+  s.method = to_string(config.method);
+  s.days = effective_days(config);
+  s.bounds = config.optimization.bounds;
+  s.splitting_threshold = config.online.splitting_threshold;
+  s.trials = static_cast<int>(trials.size());
+  s.seconds = seconds;
+  if (trials.empty()) return s;
+  std::vector<double> size, ll, rmse, mse;
+  for (const auto& t : trials) {
+    size.push_back(t.model_size);
+    ll.push_back(t.evaluation.log_likelihood);
+    rmse.push_back(t.evaluation.rmse);
+    mse.push_back(t.evaluation.mse);
+  }
+  s.model_size_avg = moments(size).mean;
+  const Moments l = moments(ll), r = moments(rmse), e = moments(mse);
+  s.ll_best = l.best_max, s.ll_avg = l.mean, s.ll_std = l.std;
+  s.rmse_best = r.best_min, s.rmse_avg = r.mean, s.rmse_std = r.std;
+  s.mse_best = e.best_min, s.mse_avg = e.mean, s.mse_std = e.std;
+  return s;
+}
+
+RunResult run_experiment(const RunConfig& config, const RunOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  RunResult run;
+  run.config = config;
+  run.trials.resize(static_cast<std::size_t>(config.trials));
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(config.trials));
+  int threads = config.threads;
+#ifdef WSMOE_HAVE_OPENMP
+  if (threads <= 0) threads = omp_get_max_threads();
+#endif
+  threads = std::max(1, std::min(threads, config.trials));
+  // Trial 0 also records the dataset's names; every trial writes only its own slot.
+#ifdef WSMOE_HAVE_OPENMP
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+#endif
+  for (int t = 0; t < config.trials; ++t) {
+    try {
+      run.trials[static_cast<std::size_t>(t)] = run_trial(config, options, t, t == 0 ? &run : nullptr);
+    } catch (...) {
+      errors[static_cast<std::size_t>(t)] = std::current_exception();
+    }
+  }
+  for (const auto& error : errors)
+    if (error) std::rethrow_exception(error);
+  run.best_trial = best_trial(run.trials);
+  run.summary = summarize(config, run.dataset_name, run.trials, seconds_since(start));
+  return run;
+}
+
+}  // namespace wsmoe

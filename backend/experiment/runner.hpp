@@ -1,0 +1,116 @@
+#pragma once
+/// The deterministic trial runner (DESIGN.md §6): `trials` independent trials
+/// with seeds seed…seed+trials−1, in parallel with OpenMP across trials.
+/// Each trial owns its data and random generators and writes only its own
+/// result, so results are bitwise identical for any thread count.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/learner.hpp"
+#include "experiment/config.hpp"
+#include "experiment/dataset.hpp"
+#include "experiment/model_json.hpp"
+#include "experiment/standardize.hpp"
+
+namespace wsmoe {
+
+/// A row of curves.csv.
+struct CurveRow {
+  int trial = 0;
+  int step = 0;  ///< per-trial counter from 0
+  CurvePoint point;
+};
+
+/// A row of retention.csv: RMSE on the test points in `region_day`'s range of the split column.
+struct RetentionRow {
+  int trial = 0;
+  int after_day = 1;
+  int region_day = 1;
+  double rmse = 0.0;
+};
+
+/// A per-cycle model of a night (wsmoe run --snapshots).
+struct SnapshotRecord {
+  int trial = 0;
+  int day = 1;
+  int cycle = 1;
+  bool after = false;
+  Model model;
+  Vector epsilon;
+  int accepted = -1;
+};
+
+struct TrialResult {
+  int trial = 0;
+  std::uint64_t seed = 0;
+  int model_size = 0;
+  Evaluation evaluation;  ///< on the test set, original units
+  double seconds = 0.0;
+  Model model;
+  std::optional<Standardizer> standardizer;
+  std::vector<CurveRow> curves;
+  std::vector<RetentionRow> retention;
+  std::vector<SnapshotRecord> snapshots;
+  Data test;           ///< the trial's test set (original units)
+  Matrix predictions;  ///< the model's predictions on test.inputs
+};
+
+/// The per-configuration figures of §6 (summary.csv).
+struct Summary {
+  std::string dataset;
+  std::string method;
+  int days = 1;
+  bool bounds = true;
+  double splitting_threshold = 0.0;
+  int trials = 0;
+  double model_size_avg = 0.0;
+  double ll_best = 0.0, ll_avg = 0.0, ll_std = 0.0;        ///< best = max
+  double rmse_best = 0.0, rmse_avg = 0.0, rmse_std = 0.0;  ///< best = min
+  double mse_best = 0.0, mse_avg = 0.0, mse_std = 0.0;     ///< best = min
+  double seconds = 0.0;
+};
+
+struct RunResult {
+  RunConfig config;
+  std::string dataset_name;
+  std::vector<std::string> input_names, output_names;
+  std::vector<TrialResult> trials;
+  Summary summary;
+  int best_trial = 0;  ///< lowest RMSE, lowest index on ties
+};
+
+/// Receives progress from the trials. Called from the trials' threads: implementations must be thread-safe.
+class RunListener {
+ public:
+  virtual ~RunListener() = default;
+  virtual void on_trial_started(int /*trial*/) {}
+  virtual void on_phase(int /*trial*/, int /*day*/, Phase /*phase*/) {}
+  virtual void on_curve(const CurveRow& /*row*/, const Model& /*model*/) {}
+  virtual void on_day_done(int /*trial*/, int /*day*/, const Model& /*model*/) {}
+  virtual void on_trial_finished(const TrialResult& /*result*/) {}
+  [[nodiscard]] virtual bool stop_requested() const { return false; }
+};
+
+struct RunOptions {
+  bool snapshots = false;
+  DatasetLookup lookup;                   ///< uploaded datasets (server); empty for the CLI
+  std::optional<SavedModel> init_model;   ///< resolved init_model
+  RunListener* listener = nullptr;
+};
+
+/// Number of days a config runs (em: 1).
+int effective_days(const RunConfig& config);
+
+/// Runs every trial. Throws ConfigError / CsvError for bad input, Cancelled when the listener stops it.
+RunResult run_experiment(const RunConfig& config, const RunOptions& options);
+
+/// Aggregates trials as §6 defines (population std; best per column).
+Summary summarize(const RunConfig& config, const std::string& dataset_name, const std::vector<TrialResult>& trials,
+                  double seconds);
+
+/// Index of the trial with the lowest RMSE (lowest index on ties).
+int best_trial(const std::vector<TrialResult>& trials);
+
+}  // namespace wsmoe
