@@ -221,29 +221,32 @@ std::vector<std::string> names_of() {
   return names;
 }
 
-/// "\"a\", \"b\" or \"c\"".
-std::string list_names(const std::vector<std::string>& names) {
+/// The allowed values as messages list them: "\"a\", \"b\" or \"c\"", plus an
+/// unquoted `alternative` at the end when the field takes something else too.
+std::string list_names(const std::vector<std::string>& names, std::string_view alternative = "") {
+  std::vector<std::string> items;
+  for (const std::string& name : names) items.push_back('"' + name + '"');
+  if (!alternative.empty()) items.emplace_back(alternative);
   std::string text;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    if (i > 0) text += i + 1 == names.size() ? " or " : ", ";
-    text += '"' + names[i] + '"';
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i > 0) text += i + 1 == items.size() ? " or " : ", ";
+    text += items[i];
   }
   return text;
 }
 
-/// One of the enum's config names; `extra` widens the message for fields that take more ("or a positive number").
+/// One of the enum's config names; `alternative` names what else the field takes ("a positive number").
 template <class Enum>
-Enum as_enum(const json& value, const std::string& path, const std::string& extra = "") {
+Enum as_enum(const json& value, const std::string& path, std::string_view alternative = "") {
   const std::vector<std::string> names = names_of<Enum>();
-  if (value.is_string()) {
-    const auto& text = value.get_ref<const std::string&>();
-    for (Enum candidate : all_values(Enum{})) {
-      if (text == to_string(candidate)) return candidate;
-    }
-    throw ConfigError(path, display(path) + " must be " + list_names(names) + extra + " (got " + quote(value) + ")" +
-                                did_you_mean(text, names));
+  const std::string allowed = list_names(names, alternative);
+  if (!value.is_string()) fail(path, allowed, value);
+  const auto& text = value.get_ref<const std::string&>();
+  for (Enum candidate : all_values(Enum{})) {
+    if (text == to_string(candidate)) return candidate;
   }
-  fail(path, list_names(names) + extra, value);
+  throw ConfigError(path, display(path) + " must be " + allowed + " (got " + quote(value) + ")" +
+                              did_you_mean(text, names));
 }
 
 // ---- the reader ---------------------------------------------------------------
@@ -436,7 +439,7 @@ void read_em(Reader& reader, EmOptions& em) {
     if (value->is_number()) {
       em.gate_variance = as_number(*value, path, positive());
     } else {
-      em.gate_variance = as_enum<GateVarianceRule>(*value, path, " or a positive number");
+      em.gate_variance = as_enum<GateVarianceRule>(*value, path, "a positive number");
     }
   }
   reader.read_number("expert_init_range", em.expert_init_range, at_least(0.0));

@@ -335,7 +335,7 @@ TEST_CASE("values of the wrong type are rejected with the key named") {
       {R"({"validation": {"data": "train"}})", "validation.data", R"("test" or "day")"},
       {R"({"em": {"init": "kmeans"}})", "em.init", "did you mean 'kmeans++'?"},
       {R"({"em": {"gate_variance": "automatic"}})", "em.gate_variance",
-       R"("auto" or "per_input" or a positive number)"},
+       R"(em.gate_variance must be "auto", "per_input" or a positive number (got "automatic"))"},
       {R"({"em": {"gate_variance": true}})", "em.gate_variance", "or a positive number (got true)"},
       {R"({"online": {"enabled": 0}})", "online.enabled", "true or false"},
       {R"({"dataset": 3})", "dataset", "dataset must be a name or an object (got 3)"},
