@@ -35,8 +35,20 @@ struct SavedModel {
   std::optional<Standardizer> standardizer;
 };
 
+/// Numbers are written with round-trip precision, so writing and reading gives back the same bits.
 nlohmann::json model_to_json(const Model& model, const std::optional<Standardizer>& standardizer);
 /// Validates shapes, finiteness, α ≥ 0, σ² > 0 and positive definite covariances.
+///
+/// Required: input_dim, output_dim ≥ 1, day ≥ 0 (integers); gates and experts, arrays of the
+/// same length ≥ 1; per gate alpha ≥ 0, mean (D), covariance (D×D, symmetric within 1e-9 of
+/// its largest entry, positive definite), age ≥ 1, swa ≥ 0; per expert beta ((D+1)×M) and
+/// variance > 0. Optional: rls_p ((D+1)×(D+1); absent: p_init·I), rls_denominator (≥ 0;
+/// absent: 1), standardize (every std > 0). Priors summing to within 1e-12 of 1 are kept as
+/// they are, within 1e-6 renormalised, otherwise rejected (field "gates"). Keys the schema
+/// does not know (a snapshot's epsilon, accepted) are ignored. Throws ModelFormatError with
+/// the JSON path of the first bad field ("" for the document itself, "gates[2].covariance",
+/// "experts[0].beta[1][0]") and a what() that starts with it; std::invalid_argument for
+/// p_init ≤ 0.
 SavedModel model_from_json(const nlohmann::json& document, double p_init);
 
 }  // namespace wsmoe

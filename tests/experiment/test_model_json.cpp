@@ -1,0 +1,270 @@
+// model.json: a bit-exact round trip, optional parts, and validation naming the bad field.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "core/rng.hpp"
+#include "experiment/model_json.hpp"
+
+using namespace wsmoe;
+using nlohmann::json;
+
+namespace {
+
+constexpr double kPInit = 200.0;
+
+/// A random symmetric positive definite n×n matrix with full-precision entries.
+Matrix random_spd(Rng& rng, Eigen::Index n) {
+  Matrix a(n, n);
+  for (Eigen::Index i = 0; i < a.size(); ++i) a(i) = rng.normal();
+  Matrix spd = a * a.transpose() + 0.1 * Matrix::Identity(n, n);
+  return 0.5 * (spd + spd.transpose());
+}
+
+Matrix random_matrix(Rng& rng, Eigen::Index rows, Eigen::Index cols) {
+  Matrix m(rows, cols);
+  for (Eigen::Index i = 0; i < m.size(); ++i) m(i) = rng.normal() * 3.0;
+  return m;
+}
+
+/// Three experts on 2 inputs and 2 outputs; priors 0.7, 0.2, 0.1 (whose double sum is not exactly 1).
+Model sample_model() {
+  Rng rng(2024);
+  Model model(2, 2);
+  model.set_day(3);
+  const double alphas[] = {0.7, 0.2, 0.1};
+  for (const double alpha : alphas) {
+    Expert e;
+    e.alpha = alpha;
+    e.gate = Gaussian(random_matrix(rng, 2, 1), random_spd(rng, 2));
+    e.beta = random_matrix(rng, 3, 2);
+    e.variance = 0.1 + rng.uniform();
+    e.rls_p = random_spd(rng, 3);
+    e.rls_denominator = rng.uniform(0.5, 3.0);
+    e.age = 1.0 + rng.uniform(0.0, 4.0);
+    e.swa = rng.uniform(0.0, 50.0);
+    model.add_expert(e);
+  }
+  return model;
+}
+
+Standardizer sample_standardizer() {
+  Standardizer s;
+  s.input_mean = (Vector(2) << 0.3, -7.25).finished();
+  s.input_std = (Vector(2) << 1.0 / 3.0, 2.5).finished();
+  s.output_mean = (Vector(2) << std::sqrt(2.0), 0.0).finished();
+  s.output_std = (Vector(2) << 1e-3, std::acos(-1.0)).finished();
+  return s;
+}
+
+/// Serialises to text and back, as a file would.
+SavedModel through_text(const Model& model, const std::optional<Standardizer>& standardizer) {
+  return model_from_json(json::parse(model_to_json(model, standardizer).dump()), kPInit);
+}
+
+/// The field named by the ModelFormatError that `document` raises, or "(accepted)".
+std::string error_field(const json& document) {
+  try {
+    model_from_json(document, kPInit);
+  } catch (const ModelFormatError& e) {
+    CHECK_MESSAGE(std::string(e.what()).find(e.field()) != std::string::npos, e.what());
+    return e.field();
+  }
+  return "(accepted)";
+}
+
+/// The sample's JSON with one change applied.
+json mutated(const std::function<void(json&)>& change) {
+  json document = model_to_json(sample_model(), sample_standardizer());
+  change(document);
+  return document;
+}
+
+}  // namespace
+
+TEST_CASE("a round trip through text is bit-exact") {
+  const Model model = sample_model();
+  double sum = 0.0;
+  for (const Expert& e : model.experts()) sum += e.alpha;
+  REQUIRE(sum != 1.0);  // the priors must survive as they are, not renormalised
+
+  const SavedModel saved = through_text(model, sample_standardizer());
+  const Model& back = saved.model;
+  REQUIRE(back.size() == model.size());
+  CHECK(back.input_dim() == 2);
+  CHECK(back.output_dim() == 2);
+  CHECK(back.day() == 3);
+  for (int j = 0; j < model.size(); ++j) {
+    const Expert& a = model.expert(j);
+    const Expert& b = back.expert(j);
+    CHECK(b.alpha == a.alpha);
+    CHECK(b.gate.mean() == a.gate.mean());
+    CHECK(b.gate.covariance() == a.gate.covariance());
+    CHECK(b.gate.cholesky() == a.gate.cholesky());
+    CHECK(b.gate.log_det() == a.gate.log_det());
+    CHECK(b.beta == a.beta);
+    CHECK(b.variance == a.variance);
+    CHECK(b.rls_p == a.rls_p);
+    CHECK(b.rls_denominator == a.rls_denominator);
+    CHECK(b.age == a.age);
+    CHECK(b.swa == a.swa);
+  }
+  // Predictions and likelihoods are identical, not merely close.
+  Rng rng(7);
+  Matrix x(50, 2);
+  Matrix y(50, 2);
+  for (Eigen::Index i = 0; i < x.size(); ++i) x(i) = rng.normal() * 2.0;
+  for (Eigen::Index i = 0; i < y.size(); ++i) y(i) = rng.normal() * 2.0;
+  CHECK(back.predict_rows(x) == model.predict_rows(x));
+  CHECK(back.log_likelihood(Data{x, y}) == model.log_likelihood(Data{x, y}));
+
+  REQUIRE(saved.standardizer.has_value());
+  const Standardizer s = sample_standardizer();
+  CHECK(saved.standardizer->input_mean == s.input_mean);
+  CHECK(saved.standardizer->input_std == s.input_std);
+  CHECK(saved.standardizer->output_mean == s.output_mean);
+  CHECK(saved.standardizer->output_std == s.output_std);
+  // Writing again gives the same text.
+  CHECK(model_to_json(back, saved.standardizer).dump() == model_to_json(model, s).dump());
+}
+
+TEST_CASE("the written document follows the schema of DESIGN.md §8") {
+  const json document = model_to_json(sample_model(), std::nullopt);
+  CHECK(document.at("input_dim") == 2);
+  CHECK(document.at("output_dim") == 2);
+  CHECK(document.at("day") == 3);
+  CHECK_FALSE(document.contains("standardize"));
+  REQUIRE(document.at("gates").size() == 3);
+  REQUIRE(document.at("experts").size() == 3);
+  const json& gate = document["gates"][0];
+  for (const char* key : {"alpha", "mean", "covariance", "age", "swa"}) CHECK_MESSAGE(gate.contains(key), key);
+  CHECK(gate["alpha"] == 0.7);
+  CHECK(gate["mean"].size() == 2);
+  CHECK(gate["covariance"].size() == 2);
+  CHECK(gate["covariance"][1].size() == 2);
+  const json& expert = document["experts"][2];
+  for (const char* key : {"beta", "variance", "rls_p", "rls_denominator"}) CHECK_MESSAGE(expert.contains(key), key);
+  CHECK(expert["beta"].size() == 3);     // D inputs, then the bias
+  CHECK(expert["beta"][0].size() == 2);  // M outputs
+  const Model model = sample_model();
+  CHECK(expert["beta"][2][1] == model.expert(2).beta(2, 1));
+  CHECK(document["gates"][1]["covariance"][0][1] == model.expert(1).gate.covariance()(0, 1));
+  CHECK_FALSE(through_text(model, std::nullopt).standardizer.has_value());
+}
+
+TEST_CASE("without RLS state a model restarts RLS at P = p_init·I, D = 1; unknown keys are ignored") {
+  json document = model_to_json(sample_model(), std::nullopt);
+  for (json& expert : document["experts"]) {
+    expert.erase("rls_p");
+    expert.erase("rls_denominator");
+    expert["epsilon"] = 0.5;  // snapshots carry extra keys
+  }
+  document["accepted"] = true;
+  const SavedModel saved = model_from_json(document, 50.0);
+  for (const Expert& e : saved.model.experts()) {
+    CHECK(e.rls_p == 50.0 * Matrix::Identity(3, 3));
+    CHECK(e.rls_denominator == 1.0);
+  }
+  CHECK_THROWS_AS(model_from_json(document, 0.0), std::invalid_argument);
+}
+
+TEST_CASE("priors off 1 by at most 1e-6 are renormalised, further off rejected") {
+  const json close = mutated([](json& d) { d["gates"][2]["alpha"] = 0.1000005; });
+  const SavedModel saved = model_from_json(close, kPInit);
+  double sum = 0.0;
+  for (const Expert& e : saved.model.experts()) sum += e.alpha;
+  CHECK(sum == doctest::Approx(1.0).epsilon(1e-15));
+  CHECK(saved.model.expert(2).alpha < 0.1000005);
+  CHECK(error_field(mutated([](json& d) { d["gates"][2]["alpha"] = 0.11; })) == "gates");
+  CHECK(error_field(mutated([](json& d) {
+          for (json& g : d["gates"]) g["alpha"] = 0.0;
+        })) == "gates");
+}
+
+TEST_CASE("a covariance within 1e-9 of symmetric is accepted and symmetrised") {
+  const json nearly = mutated([](json& d) {
+    json& c = d["gates"][0]["covariance"];
+    c[0][1] = c[0][1].get<double>() * (1.0 + 1e-12);
+  });
+  const SavedModel saved = model_from_json(nearly, kPInit);
+  const Matrix& c = saved.model.expert(0).gate.covariance();
+  CHECK(c(0, 1) == c(1, 0));
+}
+
+TEST_CASE("each validation failure names its field") {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  struct Case {
+    const char* field;
+    std::function<void(json&)> change;
+  };
+  const std::vector<Case> cases = {
+      {"", [](json& d) { d = json::array(); }},
+      {"input_dim", [](json& d) { d.erase("input_dim"); }},
+      {"input_dim", [](json& d) { d["input_dim"] = 0; }},
+      {"input_dim", [](json& d) { d["input_dim"] = 2.5; }},
+      {"input_dim", [](json& d) { d["input_dim"] = "2"; }},
+      {"output_dim", [](json& d) { d.erase("output_dim"); }},
+      {"output_dim", [](json& d) { d["output_dim"] = -1; }},
+      {"day", [](json& d) { d.erase("day"); }},
+      {"day", [](json& d) { d["day"] = -1; }},
+      {"gates", [](json& d) { d.erase("gates"); }},
+      {"gates", [](json& d) { d["gates"] = json::object(); }},
+      {"gates", [](json& d) {
+         d["gates"] = json::array();
+         d["experts"] = json::array();
+       }},
+      {"experts", [](json& d) { d.erase("experts"); }},
+      {"experts", [](json& d) { d["experts"].erase(2); }},
+      {"gates[1]", [](json& d) { d["gates"][1] = 3; }},
+      {"experts[1]", [](json& d) { d["experts"][1] = json::array(); }},
+      {"gates[1].alpha", [](json& d) { d["gates"][1].erase("alpha"); }},
+      {"gates[1].alpha", [](json& d) { d["gates"][1]["alpha"] = -0.1; }},
+      {"gates[1].alpha", [](json& d) { d["gates"][1]["alpha"] = "0.2"; }},
+      {"gates[1].alpha", [](json& d) { d["gates"][1]["alpha"] = nullptr; }},  // NaN as nlohmann writes it
+      {"gates[1].alpha", [nan](json& d) { d["gates"][1]["alpha"] = nan; }},
+      {"gates[2].mean", [](json& d) { d["gates"][2].erase("mean"); }},
+      {"gates[2].mean", [](json& d) { d["gates"][2]["mean"].push_back(1.0); }},
+      {"gates[2].mean", [](json& d) { d["gates"][2]["mean"] = 1.0; }},
+      {"gates[2].mean[0]", [](json& d) { d["gates"][2]["mean"][0] = "x"; }},
+      {"gates[2].mean[1]", [](json& d) { d["gates"][2]["mean"][1] = std::numeric_limits<double>::infinity(); }},
+      {"gates[2].covariance", [](json& d) { d["gates"][2].erase("covariance"); }},
+      {"gates[2].covariance", [](json& d) { d["gates"][2]["covariance"].erase(1); }},
+      {"gates[2].covariance[1]", [](json& d) { d["gates"][2]["covariance"][1].erase(0); }},
+      {"gates[2].covariance[1]", [](json& d) { d["gates"][2]["covariance"][1] = 2.0; }},
+      {"gates[2].covariance[0][1]", [](json& d) { d["gates"][2]["covariance"][0][1] = nullptr; }},
+      {"gates[2].covariance", [](json& d) { d["gates"][2]["covariance"] = {{1.0, 0.5}, {0.4, 1.0}}; }},
+      {"gates[2].covariance", [](json& d) { d["gates"][2]["covariance"] = {{1.0, 2.0}, {2.0, 1.0}}; }},
+      {"gates[2].covariance", [](json& d) { d["gates"][2]["covariance"] = {{1.0, 0.0}, {0.0, 0.0}}; }},
+      {"gates[2].covariance", [](json& d) { d["gates"][2]["covariance"] = {{-1.0, 0.0}, {0.0, -1.0}}; }},
+      {"gates[0].age", [](json& d) { d["gates"][0].erase("age"); }},
+      {"gates[0].age", [](json& d) { d["gates"][0]["age"] = 0.5; }},
+      {"gates[0].swa", [](json& d) { d["gates"][0].erase("swa"); }},
+      {"gates[0].swa", [](json& d) { d["gates"][0]["swa"] = -1.0; }},
+      {"experts[1].beta", [](json& d) { d["experts"][1].erase("beta"); }},
+      {"experts[1].beta", [](json& d) { d["experts"][1]["beta"].erase(2); }},  // the bias row missing
+      {"experts[1].beta[0]", [](json& d) { d["experts"][1]["beta"][0].push_back(1.0); }},
+      {"experts[1].beta[2][1]", [](json& d) { d["experts"][1]["beta"][2][1] = false; }},
+      {"experts[1].variance", [](json& d) { d["experts"][1].erase("variance"); }},
+      {"experts[1].variance", [](json& d) { d["experts"][1]["variance"] = 0.0; }},
+      {"experts[1].variance", [](json& d) { d["experts"][1]["variance"] = -0.1; }},
+      {"experts[0].rls_p", [](json& d) { d["experts"][0]["rls_p"].erase(0); }},
+      {"experts[0].rls_p[2]", [](json& d) { d["experts"][0]["rls_p"][2] = {1.0}; }},
+      {"experts[0].rls_denominator", [](json& d) { d["experts"][0]["rls_denominator"] = -1.0; }},
+      {"experts[0].rls_denominator", [](json& d) { d["experts"][0]["rls_denominator"] = "1"; }},
+      {"standardize", [](json& d) { d["standardize"] = 1; }},
+      {"standardize.input_mean", [](json& d) { d["standardize"].erase("input_mean"); }},
+      {"standardize.output_mean", [](json& d) { d["standardize"]["output_mean"] = {1.0}; }},
+      {"standardize.input_std[1]", [](json& d) { d["standardize"]["input_std"][1] = 0.0; }},
+      {"standardize.output_std[0]", [](json& d) { d["standardize"]["output_std"][0] = -2.0; }},
+      {"standardize.output_std[1]", [](json& d) { d["standardize"]["output_std"][1] = nullptr; }},
+  };
+  CHECK(error_field(mutated([](json&) {})) == "(accepted)");
+  for (const Case& c : cases) {
+    const json document = mutated(c.change);
+    CHECK_MESSAGE(error_field(document) == c.field, "expected a failure on '" << c.field << "'");
+  }
+}
