@@ -107,11 +107,17 @@ double parse_number(const Field& field, const Location& where, const std::string
   if (text.empty()) where.fail(field.column, "empty cell" + in_column);
   std::string_view digits = text;
   if (digits.size() > 1 && digits.front() == '+' && digits[1] != '-' && digits[1] != '+') digits.remove_prefix(1);
+  const char* const digits_end = digits.data() + digits.size();
   double value = 0.0;
-  const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
-  if (error == std::errc::result_out_of_range) where.fail(field.column, shown + " is out of the range of a double" + in_column);
-  if (error != std::errc{} || end != digits.data() + digits.size())
+  const auto [end, error] = std::from_chars(digits.data(), digits_end, value);
+  if (end != digits_end || (error != std::errc{} && error != std::errc::result_out_of_range))
     where.fail(field.column, shown + " is not a number" + in_column);
+  if (error == std::errc::result_out_of_range) {
+    // from_chars leaves `value` alone on over- and underflow; strtod tells them apart:
+    // an underflow gives a subnormal or zero, which is kept, an overflow ±HUGE_VAL.
+    value = std::strtod(std::string(digits).c_str(), nullptr);
+    if (!std::isfinite(value)) where.fail(field.column, shown + " is out of the range of a double" + in_column);
+  }
   if (!std::isfinite(value)) where.fail(field.column, shown + " is not a finite number" + in_column);
   return value;
 }

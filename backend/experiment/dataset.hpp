@@ -54,7 +54,8 @@ struct Table {
 /// "" for a quote. The header names must be distinct and non-empty, with at
 /// least 2 columns; every data row has as many fields as the header; a cell is
 /// a finite decimal number in the whole of its text ("1.5", "-2e3", "+7";
-/// not "nan", "inf", hex or a value beyond the range of a double). Blank
+/// not "nan", "inf", hex or a value beyond the range of a double; an underflow
+/// such as "1e-400" gives 0 as strtod does). Blank
 /// lines at the end are ignored, blank lines elsewhere are an error. At least
 /// one data row is required.
 Table parse_csv(const std::string& text, const std::string& source, const CsvLimits& limits = {});

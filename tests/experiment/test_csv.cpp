@@ -1,6 +1,7 @@
 // CSV parsing: the accepted syntax and every rejection with its line and column.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -63,10 +64,15 @@ TEST_CASE("a plain CSV gives its header and values") {
 }
 
 TEST_CASE("decimal text converts to the nearest double, without a final newline") {
-  const Table t = parse_csv("x,y\n0.1,1.7976931348623157e308", "data.csv");
-  REQUIRE(t.values.rows() == 1);
+  const Table t = parse_csv("x,y,z\n0.1,1.7976931348623157e308,4.9e-324\n1e-400,-1e-400,.5", "data.csv");
+  REQUIRE(t.values.rows() == 2);
   CHECK(t.values(0, 0) == 0.1);
   CHECK(t.values(0, 1) == 1.7976931348623157e308);
+  CHECK(t.values(0, 2) == 4.9e-324);
+  CHECK(t.values(1, 0) == 0.0);  // underflow, as strtod
+  CHECK(t.values(1, 1) == 0.0);
+  CHECK(std::signbit(t.values(1, 1)));
+  CHECK(t.values(1, 2) == 0.5);
 }
 
 TEST_CASE("BOM, CRLF, quotes, blanks around fields and trailing blank lines are accepted") {
@@ -125,6 +131,8 @@ TEST_CASE("cells that are not finite numbers are rejected where they are") {
   check_error("a,b\n1,inf\n", 2, 2, "not a finite number");
   check_error("a,b\n1,-Infinity\n", 2, 2, "not a finite number");
   check_error("a,b\n1,2\n3,1e999\n", 3, 2, "out of the range");
+  check_error("a,b\n-1e400,2\n", 2, 1, "out of the range");
+  check_error("a,b\n1e400x,2\n", 2, 1, "not a number");
 }
 
 TEST_CASE("header names must be present, distinct and at least two") {
