@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "core/rls.hpp"
 
@@ -10,12 +11,16 @@ namespace wsmoe {
 bool OnlineLearner::needs_new_expert(const Model& model, const Eigen::Ref<const Vector>& x) const {
   if (model.empty()) return true;
   const double log_threshold = std::log(options_.splitting_threshold);
+  const auto dim = static_cast<double>(x.size());
+  const double v = options_.gate_variance;
+  const double initial_log_norm = -0.5 * dim * std::log(2.0 * std::numbers::pi * v);
+  const bool initial = options_.split_covariance == SplitCovariance::initial;
   for (const auto& e : model.experts()) {
-    if (options_.split_test == SplitTest::density) {
-      if (e.gate.log_density(x) >= log_threshold) return false;
-    } else if (log_chi2_survival(e.gate.mahalanobis2(x), model.input_dim()) >= log_threshold) {
-      return false;
-    }
+    const double mahalanobis2 = initial ? (x - e.gate.mean()).squaredNorm() / v : e.gate.mahalanobis2(x);
+    const double log_score = options_.split_test == SplitTest::density
+                                 ? (initial ? initial_log_norm - 0.5 * mahalanobis2 : e.gate.log_density(x))
+                                 : log_chi2_survival(mahalanobis2, model.input_dim());
+    if (log_score >= log_threshold) return false;
   }
   return true;
 }

@@ -2,7 +2,8 @@
 /// Day learning (§4.1.1, Algorithm 1; DESIGN.md §3): one sample at a time.
 ///
 /// For a sample (x, y):
-///  1. split test: when no gate covers x, add an expert at μ = x, Σ = gate_variance·I,
+///  1. split test: when no gate covers x (density ≥ threshold, or χ² tail probability ≥ threshold,
+///     measured with the covariance SplitCovariance names), add an expert at μ = x, Σ = gate_variance·I,
 ///     P = p_init·I, D_j = 1, age 1, α_new = 1/(K+1) and the others scaled by K/(K+1);
 ///  2. responsibilities h_j (2.12);
 ///  3. gating, for every expert

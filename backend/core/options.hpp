@@ -12,6 +12,12 @@ enum class SplitTest {
   mahalanobis,  ///< scale-free: for every gate P(χ²_D > d_j²(x)) < splitting_threshold ∈ (0, 1)
 };
 
+/// Which covariance the split test measures a gate's coverage with.
+enum class SplitCovariance {
+  initial,  ///< default: gate_variance·I around μ_j, the width every expert starts with
+  gate,     ///< literal: the gate's current Σ_j, which the night's EM may have widened
+};
+
 /// Whether the gates' means and covariances follow (4.2)–(4.3) by day (pitfall "gate widening").
 enum class GateAdaptation {
   fixed,  ///< default: μ_j and Σ_j stay where the expert was created (α_j and D_j still update)
@@ -35,6 +41,10 @@ enum class Forgetting {
 struct OnlineOptions {
   double splitting_threshold = 1e-60;
   SplitTest split_test = SplitTest::density;
+  /// With `gate`, gates that EM widened at night cover far beyond their data under a low density
+  /// threshold, so later days create few experts and retrain old ones on new regions (gate widening
+  /// across days); `initial` keeps the split test at the width the threshold was chosen for.
+  SplitCovariance split_covariance = SplitCovariance::initial;
   double forgetting_factor = 0.95;  ///< λ of (3.8)
   double window = 25.0;             ///< L of (4.1), (4.4)
   double p_init = 200.0;            ///< P = p_init·I for a new expert

@@ -98,6 +98,22 @@ const char* to_string(EmInit value) {
   return "?";
 }
 
+const char* to_string(SplitCovariance value) {
+  switch (value) {
+    case SplitCovariance::initial: return "initial";
+    case SplitCovariance::gate: return "gate";
+  }
+  return "?";
+}
+
+const char* to_string(EmFirstStep value) {
+  switch (value) {
+    case EmFirstStep::gating: return "gating";
+    case EmFirstStep::joint: return "joint";
+  }
+  return "?";
+}
+
 const char* to_string(GateVarianceRule value) {
   switch (value) {
     case GateVarianceRule::auto_: return "auto";

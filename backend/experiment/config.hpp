@@ -77,6 +77,8 @@ const char* to_string(ValidationRule value);
 const char* to_string(ValidationData value);
 const char* to_string(EmInit value);
 const char* to_string(GateVarianceRule value);
+const char* to_string(SplitCovariance value);
+const char* to_string(EmFirstStep value);
 
 /// The LearnerOptions / EmOptions a config implies.
 struct LearnerOptions;

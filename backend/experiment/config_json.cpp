@@ -210,6 +210,10 @@ constexpr std::array<ValidationData, 2> all_values(ValidationData) {
   return {ValidationData::test, ValidationData::day};
 }
 constexpr std::array<EmInit, 3> all_values(EmInit) { return {EmInit::even, EmInit::kmeanspp, EmInit::random}; }
+constexpr std::array<SplitCovariance, 2> all_values(SplitCovariance) {
+  return {SplitCovariance::initial, SplitCovariance::gate};
+}
+constexpr std::array<EmFirstStep, 2> all_values(EmFirstStep) { return {EmFirstStep::gating, EmFirstStep::joint}; }
 constexpr std::array<GateVarianceRule, 2> all_values(GateVarianceRule) {
   return {GateVarianceRule::auto_, GateVarianceRule::per_input};
 }
@@ -412,6 +416,7 @@ void read_online(Reader& reader, RunConfig& config) {
   reader.read_bool("enabled", config.online_enabled);
   reader.read_number("splitting_threshold", online.splitting_threshold, positive());
   reader.read_enum("split_test", online.split_test);
+  reader.read_enum("split_covariance", online.split_covariance);
   reader.read_number("forgetting_factor", online.forgetting_factor, left_open_interval(0.0, 1.0));
   reader.read_number("window", online.window, at_least(1.0));
   reader.read_number("p_init", online.p_init, positive());
@@ -443,6 +448,7 @@ void read_em(Reader& reader, EmOptions& em) {
     }
   }
   reader.read_number("expert_init_range", em.expert_init_range, at_least(0.0));
+  reader.read_enum("first_step", em.first_step);
 }
 
 // ---- writing ------------------------------------------------------------------
@@ -541,6 +547,7 @@ nlohmann::json config_to_json(const RunConfig& config) {
       {"enabled", config.online_enabled},
       {"splitting_threshold", online.splitting_threshold},
       {"split_test", to_string(online.split_test)},
+      {"split_covariance", to_string(online.split_covariance)},
       {"forgetting_factor", online.forgetting_factor},
       {"window", online.window},
       {"p_init", online.p_init},
@@ -578,6 +585,7 @@ nlohmann::json config_to_json(const RunConfig& config) {
       {"init", to_string(config.em.init)},
       {"gate_variance", gate_variance_to_json(config.em.gate_variance)},
       {"expert_init_range", config.em.expert_init_range},
+      {"first_step", to_string(config.em.first_step)},
   };
   return document;
 }

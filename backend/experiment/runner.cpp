@@ -77,8 +77,8 @@ class TrialObserver final : public Observer {
         if (v >= lo && v <= hi) rows.push_back(n);
       }
       if (rows.empty()) continue;
-      const Matrix inputs = test_.inputs(rows, Eigen::placeholders::all);
-      const Matrix targets = test_.targets(rows, Eigen::placeholders::all);
+      const Matrix inputs = test_.inputs(rows, Eigen::all);
+      const Matrix targets = test_.targets(rows, Eigen::all);
       const double mse = mean_squared_error(predict_original(model, standardizer_, inputs), targets);
       result_.retention.push_back({result_.trial, day, region, std::sqrt(mse)});
     }

@@ -73,6 +73,7 @@ const char* const kDefaults = R"({
   "days": 1, "split": "contiguous", "split_column": 0, "epochs": 1, "order": "shuffled",
   "standardize": false, "archiving": false, "init_model": null,
   "online": { "enabled": true, "splitting_threshold": 1e-60, "split_test": "density",
+              "split_covariance": "initial",
               "forgetting_factor": 0.95, "window": 25.0, "p_init": 200.0, "gate_variance": 0.001,
               "expert_variance": 0.1, "init_experts": 1, "gate_adaptation": "fixed",
               "new_expert": "own_point", "forgetting": "weighted", "active_threshold": 1e-10 },
@@ -82,7 +83,7 @@ const char* const kDefaults = R"({
   "sleep": { "max_cycles": 3 },
   "validation": { "enabled": true, "tolerance": 0.05, "rule": "relative", "data": "test" },
   "em": { "experts": 20, "iterations": 40, "init": "even", "gate_variance": "auto",
-          "expert_init_range": 1.0 } })";
+          "expert_init_range": 1.0, "first_step": "gating" } })";
 
 /// Every key away from its default.
 const char* const kEverythingChanged = R"({
@@ -91,6 +92,7 @@ const char* const kEverythingChanged = R"({
   "days": 4, "split": "random", "split_column": 1, "epochs": 5, "order": "sorted",
   "standardize": true, "archiving": true, "init_model": "runs/model.json",
   "online": { "enabled": false, "splitting_threshold": 0.01, "split_test": "mahalanobis",
+              "split_covariance": "gate",
               "forgetting_factor": 0.5, "window": 7.5, "p_init": 10.0, "gate_variance": 0.02,
               "expert_variance": 0.3, "init_experts": 0, "gate_adaptation": "full",
               "new_expert": "random", "forgetting": "literal", "active_threshold": 0.0 },
@@ -100,7 +102,7 @@ const char* const kEverythingChanged = R"({
   "sleep": { "max_cycles": 7 },
   "validation": { "enabled": false, "tolerance": 0.0, "rule": "per_point", "data": "day" },
   "em": { "experts": 5, "iterations": 12, "init": "kmeans++", "gate_variance": 0.125,
-          "expert_init_range": 0.5 } })";
+          "expert_init_range": 0.5, "first_step": "joint" } })";
 
 }  // namespace
 
