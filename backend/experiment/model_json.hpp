@@ -36,6 +36,8 @@ struct SavedModel {
 };
 
 /// Numbers are written with round-trip precision, so writing and reading gives back the same bits.
+/// rls_p is written when the expert has one. A non-finite number is written as null (nlohmann's
+/// rule), which model_from_json rejects, as it does a model without experts.
 nlohmann::json model_to_json(const Model& model, const std::optional<Standardizer>& standardizer);
 /// Validates shapes, finiteness, α ≥ 0, σ² > 0 and positive definite covariances.
 ///
