@@ -197,9 +197,10 @@ TEST_CASE("density split test") {
   CHECK(tiny_learner.needs_new_expert(model, vec({5.0 - 1.001 * r_tiny})));
 }
 
-TEST_CASE("mahalanobis split test") {
+TEST_CASE("mahalanobis split test, measured with the gate's Σ (split_covariance = gate)") {
   OnlineOptions options;
   options.split_test = SplitTest::mahalanobis;
+  options.split_covariance = SplitCovariance::gate;
   options.splitting_threshold = 0.05;
   OnlineLearner learner(options);
   SUBCASE("D = 1: new when d² exceeds the χ²_1 95% quantile 3.8415") {
@@ -224,6 +225,34 @@ TEST_CASE("mahalanobis split test") {
     CHECK_FALSE(learner.needs_new_expert(model, vec({0.0, 1e-3 * std::sqrt(q * 0.999)})));
     CHECK(learner.needs_new_expert(model, vec({0.0, 1e-3 * std::sqrt(q * 1.001)})));
   }
+}
+
+TEST_CASE("split_covariance = initial (default) measures every gate at gate_variance·I") {
+  OnlineOptions options;
+  REQUIRE(options.split_covariance == SplitCovariance::initial);
+  options.gate_variance = 0.001;
+  const double v = 0.001;
+  const double log_pmax = -0.5 * std::log(2.0 * std::numbers::pi * v);
+  const double r = std::sqrt(2.0 * v * (log_pmax - std::log(options.splitting_threshold)));
+  Model model(1, 1);
+  model.add_expert(scalar_expert(1.0, 5.0, 0.5, 0.0, 0.0, 0.1, 200.0, 1.0));  // a gate the night widened
+  OnlineLearner initial(options);
+  CHECK_FALSE(initial.needs_new_expert(model, vec({5.0 + 0.999 * r})));
+  CHECK(initial.needs_new_expert(model, vec({5.0 + 1.001 * r})));
+  CHECK(initial.needs_new_expert(model, vec({8.0})));
+  options.split_covariance = SplitCovariance::gate;
+  OnlineLearner gate(options);
+  CHECK_FALSE(gate.needs_new_expert(model, vec({5.0 + 1.001 * r})));
+  CHECK_FALSE(gate.needs_new_expert(model, vec({8.0})));  // 4.2 std away, density 1e-4 ≫ 1e-60
+  // Mahalanobis at the initial width: d² = (x − μ)²/gate_variance
+  OnlineOptions maha;
+  maha.split_test = SplitTest::mahalanobis;
+  maha.splitting_threshold = 0.05;
+  maha.gate_variance = 4.0;
+  OnlineLearner m(maha);
+  const double q = 3.841458820694124;
+  CHECK_FALSE(m.needs_new_expert(model, vec({5.0 + 2.0 * std::sqrt(q * 0.999)})));
+  CHECK(m.needs_new_expert(model, vec({5.0 + 2.0 * std::sqrt(q * 1.001)})));
 }
 
 TEST_CASE("a new expert starts as §3 step 1 says") {

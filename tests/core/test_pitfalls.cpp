@@ -1,14 +1,19 @@
 // The pitfalls of DESIGN.md §3: each default passes where the literal option fails.
 // Figures measured with this code (seeds 1–10, one shuffled pass, threshold 1e-60):
-//   gate widening: mean experts fixed 19.7 (18–22), full 7.3 (3–12), mean 22.0;
+//   gate widening: mean experts fixed 19.7 (18–22), full + split_covariance gate 7.3 (3–12),
+//                  full + split_covariance initial 25.0;
+//   across days:   10 contiguous days, 10 trials: initial 20.4 experts / RMSE 0.117, gate 15.8 / 0.164;
 //   dead experts:  mean test RMSE own_point 0.093 (0.075–0.118), random 2.18 (1.36–3.10);
 //   RLS windup:    tr P after 3000 steps at w = 1e-3: weighted 232 (p_init 200, D + 1 = 2),
 //                  literal ≈ 1e69 (β turns NaN after ~1000 steps); one full-weight sample after
 //                  300 weak ones: β weighted [−0.11, −0.19], literal [7.4, −37.8].
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
+#include "core/learner.hpp"
 #include "core/model.hpp"
 #include "core/online.hpp"
 #include "core/rls.hpp"
@@ -47,10 +52,16 @@ TEST_CASE("pitfall gate widening: fixed gates give the thesis' model size, liter
   OnlineOptions options;  // threshold 1e-60, gate variance 0.001
   REQUIRE(options.gate_adaptation == GateAdaptation::fixed);  // the default
   const SineRun fixed = run_sine(options);
+  // literal: (4.2)–(4.3) and the split test measured with the widened Σ_j
   options.gate_adaptation = GateAdaptation::full;
+  options.split_covariance = SplitCovariance::gate;
   const SineRun full = run_sine(options);
-  MESSAGE("experts at 1e-60: fixed ", fixed.mean_size, " [", fixed.min_size, ", ", fixed.max_size, "], full ",
-          full.mean_size, " [", full.min_size, ", ", full.max_size, "]");
+  // full gates but the split test at the creation width: the widening no longer suppresses splits
+  options.split_covariance = SplitCovariance::initial;
+  const SineRun full_initial = run_sine(options);
+  MESSAGE("experts at 1e-60: fixed ", fixed.mean_size, " [", fixed.min_size, ", ", fixed.max_size, "], full + gate ",
+          full.mean_size, " [", full.min_size, ", ", full.max_size, "], full + initial ", full_initial.mean_size);
+  CHECK(full_initial.mean_size > 0.9 * fixed.mean_size);
   // DESIGN.md §3: shuffled fixed-width gates ≈ 20 at 1e-60; the thesis reports 25; literal 5–8.
   CHECK(fixed.mean_size >= 16.0);
   CHECK(fixed.mean_size <= 30.0);
@@ -60,6 +71,44 @@ TEST_CASE("pitfall gate widening: fixed gates give the thesis' model size, liter
   // and the widened gates fit worse
   CHECK(fixed.mean_rmse < 0.15);
   CHECK(full.mean_rmse > 2.0 * fixed.mean_rmse);
+}
+
+TEST_CASE("pitfall gate widening across days: the split test at the creation width keeps adding experts") {
+  // Wake-sleep over 10 contiguous days (56 points each, sorted along x); the night's EM widens the
+  // gates, and measured with the widened Σ_j they "cover" the next day's region under 1e-60.
+  const Data test = sine_test();
+  auto run = [&](SplitCovariance split) {
+    double size = 0.0;
+    double error = 0.0;
+    const int trials = 10;
+    for (int s = 1; s <= trials; ++s) {
+      const Data all = sine_train(static_cast<std::uint64_t>(s));
+      std::vector<int> order(static_cast<std::size_t>(all.size()));
+      for (int i = 0; i < all.size(); ++i) order[static_cast<std::size_t>(i)] = i;
+      std::sort(order.begin(), order.end(), [&](int a, int b) { return all.inputs(a, 0) < all.inputs(b, 0); });
+      LearnerOptions options;
+      options.online.split_covariance = split;
+      WakeSleepLearner learner(options, 1, 1, static_cast<std::uint64_t>(s), &test, nullptr);
+      for (int day = 0; day < 10; ++day) {
+        Data d{Matrix(56, 1), Matrix(56, 1)};
+        for (int i = 0; i < 56; ++i) {
+          d.inputs(i, 0) = all.inputs(order[static_cast<std::size_t>(day * 56 + i)], 0);
+          d.targets(i, 0) = all.targets(order[static_cast<std::size_t>(day * 56 + i)], 0);
+        }
+        learner.learn_day(d);
+      }
+      size += learner.model().size() / static_cast<double>(trials);
+      error += rmse(learner.model(), test) / trials;
+    }
+    return std::make_pair(size, error);
+  };
+  REQUIRE(OnlineOptions{}.split_covariance == SplitCovariance::initial);  // the default
+  const auto initial = run(SplitCovariance::initial);
+  const auto gate = run(SplitCovariance::gate);
+  MESSAGE("10 contiguous days: initial ", initial.first, " experts, RMSE ", initial.second, "; gate ", gate.first,
+          " experts, RMSE ", gate.second);
+  CHECK(initial.first > gate.first + 2.0);
+  CHECK(initial.second < gate.second);
 }
 
 TEST_CASE("pitfall dead experts: a random new expert gives a much worse fit than one predicting its own point") {
