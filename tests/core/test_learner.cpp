@@ -254,6 +254,52 @@ TEST_CASE("the curves: wake, then prune / optimize... / validate per cycle, in o
   CHECK(recorder.phases.front() == std::make_pair(1, Phase::wake));
 }
 
+TEST_CASE("snapshots: before EM after pruning, after EM with the cycle's verdict") {
+  struct Snapshots final : Observer {
+    std::vector<std::string> events;
+    Model last_optimised;
+    int size_at_prune = -1;
+    int mismatches = 0;
+    [[nodiscard]] bool wants_snapshots() const override { return true; }
+    void on_curve(const CurvePoint& p, const Model& model) override {
+      events.push_back(std::string(phase_name(p.phase)) + (p.phase == Phase::validate ? std::to_string(p.accepted) : ""));
+      if (p.phase == Phase::prune) size_at_prune = model.size();
+      if (p.phase == Phase::optimize) last_optimised = model;
+    }
+    void on_snapshot(const Snapshot& s) override {
+      events.push_back(s.after ? "after" + std::to_string(s.accepted) : "before");
+      if (s.model == nullptr || s.epsilon == nullptr) {
+        ++mismatches;
+        return;
+      }
+      if (s.epsilon->size() != s.model->size()) ++mismatches;  // bounds on: one ε per expert
+      if (!s.after && s.model->size() != size_at_prune) ++mismatches;
+      if (s.after) {
+        if (s.model->size() != last_optimised.size()) ++mismatches;
+        for (int j = 0; j < s.model->size() && j < last_optimised.size(); ++j)
+          if (s.model->expert(j).beta != last_optimised.expert(j).beta) ++mismatches;
+      }
+    }
+  } observer;
+  const Data train = sine_train(10);
+  const Data test = sine_test();
+  LearnerOptions options;
+  options.optimization.iterations = 2;
+  options.sleep.max_cycles = 1;
+  WakeSleepLearner learner(options, 1, 1, 10, &test, &observer);
+  learner.learn_day(train);
+  CHECK(observer.mismatches == 0);
+  REQUIRE(observer.events.size() == 7u);
+  CHECK(observer.events[0] == "wake");
+  CHECK(observer.events[1] == "prune");
+  CHECK(observer.events[2] == "before");
+  CHECK(observer.events[3] == "optimize");
+  CHECK(observer.events[4] == "optimize");
+  REQUIRE(observer.events[5].rfind("validate", 0) == 0);
+  // the after snapshot comes once the verdict is known, with the same verdict
+  CHECK(observer.events[6] == "after" + observer.events[5].substr(8));
+}
+
 TEST_CASE("without a night only wake rows are reported; fit_em reports optimize rows") {
   const Data train = sine_train(7);
   const Data test = sine_test();
