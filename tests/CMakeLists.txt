@@ -20,3 +20,12 @@ endfunction()
 
 wsmoe_add_tests(core wsmoe_core)
 wsmoe_add_tests(experiment wsmoe_experiment)
+wsmoe_add_tests(cli wsmoe_experiment)
+# The CLI tests run the built binary.
+file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.cpp)
+foreach(source ${cli_tests})
+  get_filename_component(stem ${source} NAME_WE)
+  string(REPLACE "test_" "cli_" target ${stem})
+  target_compile_definitions(${target} PRIVATE WSMOE_BINARY="$<TARGET_FILE:wsmoe>")
+  add_dependencies(${target} wsmoe)
+endforeach()
