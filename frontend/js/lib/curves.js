@@ -1,0 +1,199 @@
+// Shaping curve points (the rows of curves.csv, the `curve` events and
+// GET /api/runs/{id}/curves) and retention rows into chart series.
+// Pure functions (unit tested).
+//
+// A curve point: {seq?, trial, step, day, phase, iteration, model_size, ll, rmse, accepted}
+// with phase wake|prune|optimize|validate and accepted 1|0 on validate rows, null elsewhere.
+
+const NUMERIC = ['seq', 'trial', 'step', 'day', 'iteration', 'model_size', 'll', 'rmse'];
+
+/** A number from a JSON or CSV cell: "nan"/"inf" as NaN/±Infinity, "" and null as null. */
+export function toNumber(value) {
+  if (value === null || value === undefined || value === '') return null;
+  if (typeof value === 'number') return value;
+  const text = String(value).trim().toLowerCase();
+  if (text === 'nan') return NaN;
+  if (text === 'inf' || text === '+inf') return Infinity;
+  if (text === '-inf') return -Infinity;
+  const n = Number(text);
+  return Number.isNaN(n) ? null : n;
+}
+
+/** A curve point with numeric fields and accepted as 1, 0 or null. */
+export function normalizePoint(raw) {
+  const point = { ...raw };
+  for (const key of NUMERIC) if (key in point) point[key] = toNumber(point[key]);
+  const accepted = raw.accepted;
+  point.accepted =
+    accepted === true || accepted === 1 || accepted === '1' ? 1
+      : accepted === false || accepted === 0 || accepted === '0' ? 0
+        : null;
+  return point;
+}
+
+/**
+ * Parses a CSV with a header row (the files of DESIGN.md §8: no quoting is
+ * needed, but quoted cells are handled). Returns {header, rows} with each row
+ * an object keyed by the header; cells are kept as strings.
+ */
+export function parseCsv(text) {
+  const lines = splitCsvRows(text);
+  if (lines.length === 0) return { header: [], rows: [] };
+  const header = lines[0];
+  const rows = lines.slice(1).filter((cells) => !(cells.length === 1 && cells[0] === ''))
+    .map((cells) => Object.fromEntries(header.map((name, i) => [name, cells[i] ?? ''])));
+  return { header, rows };
+}
+
+function splitCsvRows(text) {
+  const rows = [];
+  let row = [];
+  let cell = '';
+  let quoted = false;
+  for (let i = 0; i < text.length; i++) {
+    const ch = text[i];
+    if (quoted) {
+      if (ch === '"' && text[i + 1] === '"') { cell += '"'; i++; }
+      else if (ch === '"') quoted = false;
+      else cell += ch;
+    } else if (ch === '"') quoted = true;
+    else if (ch === ',') { row.push(cell); cell = ''; }
+    else if (ch === '\n' || ch === '\r') {
+      if (ch === '\r' && text[i + 1] === '\n') i++;
+      row.push(cell); rows.push(row); row = []; cell = '';
+    } else cell += ch;
+  }
+  if (cell !== '' || row.length > 0) { row.push(cell); rows.push(row); }
+  return rows;
+}
+
+/**
+ * Curve points of a run, kept per trial in step order. Adding the same point
+ * twice (a replayed event after a reconnect, or polling after streaming) is a
+ * no-op: points are keyed by seq when they carry one, else by (trial, step).
+ */
+export class CurveStore {
+  constructor() {
+    this.byTrial = new Map();
+    this.keys = new Set();
+    this.lastSeq = -1;
+    this.version = 0;
+  }
+
+  /** Adds points; returns how many were new. */
+  add(points) {
+    let added = 0;
+    const touched = new Set();
+    for (const raw of points) {
+      const p = normalizePoint(raw);
+      const key = `${p.trial}:${p.step}`;
+      if (this.keys.has(key)) continue;
+      this.keys.add(key);
+      if (p.seq !== null && p.seq !== undefined && p.seq > this.lastSeq) this.lastSeq = p.seq;
+      if (!this.byTrial.has(p.trial)) this.byTrial.set(p.trial, []);
+      const list = this.byTrial.get(p.trial);
+      if (list.length > 0 && list[list.length - 1].step > p.step) touched.add(p.trial);
+      list.push(p);
+      added++;
+    }
+    for (const trial of touched) this.byTrial.get(trial).sort((a, b) => a.step - b.step);
+    if (added > 0) this.version++;
+    return added;
+  }
+
+  trials() {
+    return [...this.byTrial.keys()].sort((a, b) => a - b);
+  }
+
+  points(trial) {
+    return this.byTrial.get(trial) ?? [];
+  }
+
+  get size() {
+    return this.keys.size;
+  }
+}
+
+/** {x: step, y: point[metric]} for each point with a finite value. */
+export function metricSeries(points, metric) {
+  const out = [];
+  for (const p of points) {
+    const y = p[metric];
+    if (y === null || y === undefined || !Number.isFinite(y)) continue;
+    out.push({ x: p.step, y });
+  }
+  return out;
+}
+
+/**
+ * Where a new day starts in a trial's points: [{x, day}] with x half a step
+ * before the day's first point (so the line sits between two days' points).
+ * The first day gets no boundary.
+ */
+export function dayBoundaries(points) {
+  const out = [];
+  for (let i = 1; i < points.length; i++) {
+    if (points[i].day !== points[i - 1].day) out.push({ x: points[i].step - 0.5, day: points[i].day });
+  }
+  return out;
+}
+
+/** Rejected night cycles: validate rows with accepted 0, as {x: step, y: point[metric], day, cycle}. */
+export function rejectedNights(points, metric) {
+  return points
+    .filter((p) => p.phase === 'validate' && p.accepted === 0)
+    .map((p) => ({ x: p.step, y: Number.isFinite(p[metric]) ? p[metric] : null, day: p.day, cycle: p.iteration }));
+}
+
+/** Model size at the end of each day: [{x: day, y: model_size}] from a trial's points. */
+export function sizeByDay(points) {
+  const last = new Map();
+  for (const p of points) if (Number.isFinite(p.model_size)) last.set(p.day, p.model_size);
+  return [...last.entries()].sort((a, b) => a[0] - b[0]).map(([day, size]) => ({ x: day, y: size }));
+}
+
+/** The mean over trials of per-day series ([{x, y}] lists): [{x, y}] for every x present in any. */
+export function meanSeries(seriesList) {
+  const sums = new Map();
+  for (const series of seriesList) {
+    for (const { x, y } of series) {
+      if (!Number.isFinite(y)) continue;
+      const entry = sums.get(x) ?? { sum: 0, n: 0 };
+      entry.sum += y;
+      entry.n++;
+      sums.set(x, entry);
+    }
+  }
+  return [...sums.entries()].sort((a, b) => a[0] - b[0]).map(([x, { sum, n }]) => ({ x, y: sum / n }));
+}
+
+/**
+ * Retention rows ({trial, after_day, region_day, rmse}) of one trial (or of
+ * every trial, averaged, when trial is null) as one series per region day:
+ * [{region, points: [{x: after_day, y: rmse}]}] sorted by region.
+ */
+export function retentionSeries(rows, trial = null) {
+  const byRegion = new Map();
+  for (const raw of rows) {
+    const r = {
+      trial: toNumber(raw.trial), after_day: toNumber(raw.after_day),
+      region_day: toNumber(raw.region_day), rmse: toNumber(raw.rmse),
+    };
+    if (trial !== null && r.trial !== trial) continue;
+    if (!byRegion.has(r.region_day)) byRegion.set(r.region_day, new Map());
+    const perTrial = byRegion.get(r.region_day);
+    if (!perTrial.has(r.trial)) perTrial.set(r.trial, []);
+    perTrial.get(r.trial).push({ x: r.after_day, y: r.rmse });
+  }
+  return [...byRegion.entries()].sort((a, b) => a[0] - b[0]).map(([region, perTrial]) => ({
+    region,
+    points: meanSeries([...perTrial.values()]),
+  }));
+}
+
+/** Splits curve points by phase: {wake: [...], prune: [...], optimize: [...], validate: [...]}. */
+export function byPhase(points) {
+  const out = { wake: [], prune: [], optimize: [], validate: [] };
+  for (const p of points) (out[p.phase] ??= []).push(p);
+  return out;
+}

@@ -1,0 +1,94 @@
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import {
+  parseCsv, normalizePoint, CurveStore, metricSeries, dayBoundaries, rejectedNights, sizeByDay, meanSeries,
+  retentionSeries, toNumber, byPhase,
+} from '../js/lib/curves.js';
+
+const CSV = `trial,step,day,phase,iteration,model_size,ll,rmse,accepted
+0,0,1,wake,1,20,40.5,0.11,
+0,1,1,prune,1,19,40.1,0.12,
+0,2,1,optimize,1,19,41.0,0.10,
+0,3,1,validate,1,19,41.0,0.10,1
+0,4,2,wake,1,25,30.0,0.2,
+0,5,2,prune,1,24,30.0,0.2,
+0,6,2,optimize,1,24,20.0,0.3,
+0,7,2,validate,1,24,20.0,0.3,0
+1,0,1,wake,1,18,nan,inf,
+`;
+
+test('parseCsv reads the header and rows', () => {
+  const { header, rows } = parseCsv(CSV);
+  assert.deepEqual(header, ['trial', 'step', 'day', 'phase', 'iteration', 'model_size', 'll', 'rmse', 'accepted']);
+  assert.equal(rows.length, 9);
+  assert.equal(rows[3].accepted, '1');
+  assert.equal(rows[0].accepted, '');
+  const quoted = parseCsv('a,b\r\n"x,1","say ""hi"""\r\n');
+  assert.deepEqual(quoted.rows, [{ a: 'x,1', b: 'say "hi"' }]);
+  assert.deepEqual(parseCsv('').rows, []);
+});
+
+test('normalizePoint converts cells', () => {
+  const p = normalizePoint(parseCsv(CSV).rows[8]);
+  assert.equal(p.trial, 1);
+  assert.ok(Number.isNaN(p.ll));
+  assert.equal(p.rmse, Infinity);
+  assert.equal(p.accepted, null);
+  assert.equal(normalizePoint({ accepted: true }).accepted, 1);
+  assert.equal(normalizePoint({ accepted: 0 }).accepted, 0);
+  assert.equal(toNumber('-inf'), -Infinity);
+  assert.equal(toNumber(''), null);
+});
+
+test('CurveStore splits per trial, orders by step and ignores repeats', () => {
+  const rows = parseCsv(CSV).rows;
+  const store = new CurveStore();
+  // Out of order arrival, then a replay of what was seen.
+  assert.equal(store.add(rows.slice(4, 8).map((r, i) => ({ ...r, seq: 10 + i }))), 4);
+  assert.equal(store.add(rows.slice(0, 4)), 4);
+  assert.equal(store.add(rows.slice(0, 6)), 0);
+  assert.equal(store.add([rows[8]]), 1);
+  assert.deepEqual(store.trials(), [0, 1]);
+  assert.deepEqual(store.points(0).map((p) => p.step), [0, 1, 2, 3, 4, 5, 6, 7]);
+  assert.equal(store.lastSeq, 13);
+  assert.equal(store.size, 9);
+  assert.deepEqual(store.points(7), []);
+});
+
+test('series, day boundaries and rejected nights', () => {
+  const store = new CurveStore();
+  store.add(parseCsv(CSV).rows);
+  const points = store.points(0);
+  assert.deepEqual(metricSeries(points, 'll').map((p) => p.y), [40.5, 40.1, 41, 41, 30, 30, 20, 20]);
+  assert.deepEqual(dayBoundaries(points), [{ x: 3.5, day: 2 }]);
+  assert.deepEqual(rejectedNights(points, 'rmse'), [{ x: 7, y: 0.3, day: 2, cycle: 1 }]);
+  // Non-finite values are left out of a series (Chart.js cannot scale them).
+  assert.deepEqual(metricSeries(store.points(1), 'll'), []);
+  assert.deepEqual(byPhase(points).validate.map((p) => p.step), [3, 7]);
+});
+
+test('model size over days takes each day’s last point', () => {
+  const store = new CurveStore();
+  store.add(parseCsv(CSV).rows);
+  assert.deepEqual(sizeByDay(store.points(0)), [{ x: 1, y: 19 }, { x: 2, y: 24 }]);
+  assert.deepEqual(meanSeries([[{ x: 1, y: 2 }, { x: 2, y: 4 }], [{ x: 1, y: 4 }]]), [{ x: 1, y: 3 }, { x: 2, y: 4 }]);
+});
+
+test('retention rows become one series per region day', () => {
+  const { rows } = parseCsv(`trial,after_day,region_day,rmse
+0,1,1,0.1
+0,2,1,0.2
+0,2,2,0.15
+1,1,1,0.3
+1,2,1,0.4
+1,2,2,0.25
+`);
+  assert.deepEqual(retentionSeries(rows, 0), [
+    { region: 1, points: [{ x: 1, y: 0.1 }, { x: 2, y: 0.2 }] },
+    { region: 2, points: [{ x: 2, y: 0.15 }] },
+  ]);
+  const mean = retentionSeries(rows, null);
+  assert.equal(mean.length, 2);
+  assert.ok(Math.abs(mean[0].points[1].y - 0.3) < 1e-12);
+  assert.ok(Math.abs(mean[1].points[0].y - 0.2) < 1e-12);
+});
