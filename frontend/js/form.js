@@ -1,0 +1,503 @@
+// The run form: every config key of docs/config.md, the common ones up front
+// and the rest in folded groups, a preset menu, dataset upload, and the
+// server's field errors next to their fields.
+
+import { FIELDS, GROUPS, configToValues, valuesToConfig, fieldForError, describeConfig } from './lib/config.js';
+import { parseNumber, formatNumber, valueToSlider, sliderToValue } from './lib/sci.js';
+import { api, ApiError } from './api.js';
+import { el, clear } from './dom.js';
+
+const BUILTINS = [
+  { name: 'sine', builtin: true, title: 'sine — sin(x) + noise (thesis §6)' },
+  { name: 'nelson', builtin: true, title: 'nelson — NIST Nelson (thesis Table 6.5)' },
+];
+
+const idFor = (key) => `f-${key.replace(/[^a-z0-9]+/gi, '-')}`;
+
+export class RunForm {
+  /**
+   * @param {HTMLFormElement} form
+   * @param {{onSubmitted(id, config), onDatasetChange(name), onUploaded(name), notify(text, kind)}} hooks
+   */
+  constructor(form, hooks) {
+    this.form = form;
+    this.hooks = hooks;
+    this.inputs = new Map(); // key → the element holding its value
+    this.fieldRoots = new Map(); // key → the .field element (errors go there)
+    this.presets = [];
+    this.datasets = [...BUILTINS];
+    this.finishedRuns = [];
+    this.columnNames = ['x'];
+    this.build();
+    this.setValues(configToValues({}));
+  }
+
+  // ---------------------------------------------------------------- building
+
+  build() {
+    const form = this.form;
+    form.noValidate = true;
+    clear(form);
+
+    // Preset menu.
+    this.presetSelect = el('select', { id: 'f-preset', 'data-testid': 'preset' },
+      el('option', { value: '' }, 'Defaults (thesis sine set-up)'));
+    form.append(el('div', { class: 'field preset-field' },
+      el('label', { for: 'f-preset' }, 'Preset'),
+      this.presetSelect,
+      el('p', { class: 'hint', id: 'f-preset-hint' }, 'The configurations of the thesis’ Tables 6.1–6.5')));
+    this.presetSelect.addEventListener('change', () => this.applyPreset(this.presetSelect.value));
+
+    this.formError = el('div', { class: 'form-error', role: 'alert', hidden: true });
+    form.append(this.formError);
+
+    for (const group of GROUPS) {
+      const fields = FIELDS.filter((f) => f.group === group.id);
+      const body = el('div', { class: 'group-body' });
+      for (const field of fields) body.append(this.buildField(field));
+      if (group.id === 'common') {
+        form.append(el('fieldset', { class: 'group group-common' }, el('legend', {}, group.title), body));
+      } else {
+        const details = el('details', { class: 'group', 'data-group': group.id },
+          el('summary', {}, group.title), body);
+        form.append(details);
+      }
+    }
+
+    this.submitButton = el('button', { type: 'submit', class: 'primary', 'data-testid': 'start-run' }, 'Start run');
+    this.resetButton = el('button', { type: 'button', class: 'ghost' }, 'Reset');
+    form.append(el('div', { class: 'form-actions' }, this.submitButton, this.resetButton));
+    this.resetButton.addEventListener('click', () => {
+      this.presetSelect.value = '';
+      this.setValues(configToValues({}));
+      this.clearErrors();
+      this.hooks.onDatasetChange?.(this.value('dataset'));
+    });
+    form.addEventListener('submit', (event) => {
+      event.preventDefault();
+      this.submit();
+    });
+    // An edit clears that field's error.
+    form.addEventListener('input', (event) => {
+      const key = event.target?.dataset?.key;
+      if (key) this.clearError(key);
+    });
+  }
+
+  buildField(field) {
+    const id = idFor(field.key);
+    const hintId = `${id}-hint`;
+    const root = el('div', { class: `field field-${field.type}`, 'data-field': field.key });
+    const testid = field.testid ? { 'data-testid': field.testid } : {};
+    const described = field.help ? { 'aria-describedby': hintId } : {};
+    const common = { id, name: field.key, 'data-key': field.key, ...testid, ...described };
+    let control;
+    switch (field.type) {
+      case 'bool': {
+        control = el('input', { type: 'checkbox', ...common });
+        root.classList.add('field-check');
+        root.append(el('label', { class: 'check', for: id }, control, el('span', {}, field.label)));
+        break;
+      }
+      case 'enum': {
+        control = el('select', common, ...field.options.map(([value, label]) => el('option', { value }, label)));
+        root.append(el('label', { for: id }, field.label), control);
+        break;
+      }
+      case 'int':
+      case 'number': {
+        control = el('input', {
+          type: 'text', inputmode: field.type === 'int' ? 'numeric' : 'decimal', autocomplete: 'off', spellcheck: 'false', ...common,
+        });
+        root.append(el('label', { for: id }, field.label), control);
+        break;
+      }
+      case 'sci': {
+        control = el('input', { type: 'text', inputmode: 'decimal', autocomplete: 'off', spellcheck: 'false', ...common });
+        const slider = el('input', {
+          type: 'range', min: String(field.slider.min), max: String(field.slider.max), step: '1',
+          'aria-label': `${field.label}, log10 scale`, 'data-slider-for': field.key,
+          ...(field.testid ? { 'data-testid': `${field.testid}-slider` } : {}),
+        });
+        const exponent = el('output', { class: 'exponent', for: id });
+        const sync = () => {
+          const v = parseNumber(control.value);
+          if (!Number.isNaN(v)) slider.value = String(Math.round(valueToSlider(v, field.slider.min, field.slider.max)));
+          exponent.textContent = Number.isNaN(v) ? '' : v > 0 ? `10^${Math.log10(v).toFixed(1).replace(/\.0$/, '')}` : '0';
+        };
+        control.addEventListener('input', sync);
+        slider.addEventListener('input', () => {
+          control.value = formatNumber(sliderToValue(slider.value));
+          this.clearError(field.key);
+          sync();
+        });
+        control.syncSlider = sync;
+        root.append(el('label', { for: id }, field.label), el('div', { class: 'sci-row' }, control, exponent), slider);
+        break;
+      }
+      case 'dataset':
+        control = this.buildDataset(root, field, common);
+        break;
+      case 'dataset_test': {
+        control = el('select', common);
+        this.testSelect = control;
+        root.append(el('label', { for: id }, field.label), control);
+        break;
+      }
+      case 'column': {
+        control = el('select', common);
+        this.columnSelect = control;
+        root.append(el('label', { for: id }, field.label), control);
+        break;
+      }
+      case 'em_gate_variance': {
+        const mode = el('select', { id, 'data-key': field.key, 'aria-label': field.label, ...described },
+          el('option', { value: 'auto' }, 'auto (input variance / K)'),
+          el('option', { value: 'per_input' }, 'per_input (input variance / D)'),
+          el('option', { value: 'number' }, 'a number…'));
+        const number = el('input', { type: 'text', inputmode: 'decimal', 'data-key': field.key,
+          'aria-label': `${field.label} value`, hidden: true, autocomplete: 'off' });
+        mode.addEventListener('change', () => { number.hidden = mode.value !== 'number'; if (!number.hidden) number.focus(); });
+        control = { mode, number, focus: () => (mode.value === 'number' ? number : mode).focus() };
+        root.append(el('label', { for: id }, field.label), el('div', { class: 'inline-pair' }, mode, number));
+        break;
+      }
+      case 'init_model': {
+        const run = el('select', { id, 'data-key': 'init_model', 'data-testid': 'init-model', ...described },
+          el('option', { value: '' }, 'None: a fresh model'));
+        const trialId = `${id}-trial`;
+        const trial = el('input', { id: trialId, type: 'text', inputmode: 'numeric', 'data-key': 'init_model.trial',
+          'data-testid': 'init-model-trial', autocomplete: 'off' });
+        this.initRunSelect = run;
+        this.inputs.set('init_model.trial', trial);
+        this.fieldRoots.set('init_model.trial', root);
+        control = run;
+        root.append(el('label', { for: id }, 'Finished run'), run,
+          el('label', { for: trialId, class: 'sub-label' }, 'Its trial'), trial);
+        break;
+      }
+      default:
+        throw new Error(`unknown field type ${field.type}`);
+    }
+    if (field.help) root.append(el('p', { class: 'hint', id: hintId }, field.help));
+    this.inputs.set(field.key, control);
+    this.fieldRoots.set(field.key, root);
+    return root;
+  }
+
+  buildDataset(root, field, common) {
+    const select = el('select', common);
+    this.datasetSelect = select;
+    select.addEventListener('change', () => {
+      this.syncDatasetDependents();
+      this.hooks.onDatasetChange?.(select.value);
+    });
+    root.append(el('label', { for: common.id }, field.label), select);
+
+    // Upload: a CSV with a header row and numeric columns, the last `outputs` ones the targets.
+    const file = el('input', { type: 'file', id: 'f-upload-file', accept: '.csv,text/csv', 'data-testid': 'dataset-upload' });
+    const name = el('input', { type: 'text', id: 'f-upload-name', autocomplete: 'off', spellcheck: 'false',
+      placeholder: 'name', 'data-testid': 'dataset-upload-name', 'data-key': 'upload.name' });
+    const outputs = el('input', { type: 'text', id: 'f-upload-outputs', inputmode: 'numeric', value: '1',
+      'data-testid': 'dataset-upload-outputs', 'data-key': 'upload.outputs' });
+    const button = el('button', { type: 'button', class: 'secondary', 'data-testid': 'dataset-upload-submit' }, 'Upload');
+    const status = el('p', { class: 'hint', role: 'status' });
+    file.addEventListener('change', () => {
+      const f = file.files?.[0];
+      if (f && !name.value) name.value = f.name.replace(/\.csv$/i, '').replace(/[^A-Za-z0-9_.-]+/g, '_').slice(0, 64);
+      this.clearError('upload');
+    });
+    button.addEventListener('click', () => this.upload(file, name, outputs, button, status));
+    const upload = el('details', { class: 'upload' },
+      el('summary', {}, 'Upload a CSV…'),
+      el('div', { class: 'upload-body', 'data-field': 'upload' },
+        el('label', { for: 'f-upload-file' }, 'CSV file (header row, numeric columns)'), file,
+        el('div', { class: 'inline-pair' },
+          el('div', {}, el('label', { for: 'f-upload-name' }, 'Name'), name),
+          el('div', { class: 'narrow' }, el('label', { for: 'f-upload-outputs' }, 'Outputs'), outputs)),
+        button, status));
+    this.uploadRoot = upload.querySelector('.upload-body');
+    this.fieldRoots.set('upload', this.uploadRoot);
+    root.append(upload);
+    this.renderDatasetOptions();
+    return select;
+  }
+
+  async upload(file, name, outputs, button, status) {
+    this.clearError('upload');
+    const f = file.files?.[0];
+    if (!f) return this.showError('upload', 'Choose a CSV file first.');
+    if (!name.value.trim()) return this.showError('upload', 'Give the dataset a name.');
+    button.disabled = true;
+    status.textContent = `Uploading ${f.name}…`;
+    try {
+      const text = await f.text();
+      const result = await api.uploadDataset(name.value.trim(), outputs.value.trim() || '1', text);
+      status.textContent = `Uploaded “${result?.name ?? name.value}”.`;
+      await this.hooks.onUploaded?.(result?.name ?? name.value.trim());
+      this.datasetSelect.value = result?.name ?? name.value.trim();
+      this.syncDatasetDependents();
+      this.hooks.onDatasetChange?.(this.datasetSelect.value);
+      file.value = '';
+      name.value = '';
+    } catch (error) {
+      status.textContent = '';
+      this.showError('upload', error.message);
+    } finally {
+      button.disabled = false;
+    }
+  }
+
+  // ---------------------------------------------------------------- options from the server
+
+  setPresets(presets) {
+    this.presets = presets;
+    const select = this.presetSelect;
+    const current = select.value;
+    clear(select);
+    select.append(el('option', { value: '' }, 'Defaults (thesis sine set-up)'));
+    const byTable = new Map();
+    for (const p of presets) {
+      const table = p.table ?? '';
+      if (!byTable.has(table)) byTable.set(table, []);
+      byTable.get(table).push(p);
+    }
+    for (const [table, list] of byTable) {
+      const group = el('optgroup', { label: table ? `Table ${table}` : 'Other' });
+      for (const p of list) group.append(el('option', { value: p.name }, p.title ?? p.name));
+      select.append(group);
+    }
+    if ([...select.options].some((o) => o.value === current)) select.value = current;
+  }
+
+  applyPreset(name) {
+    const preset = this.presets.find((p) => p.name === name);
+    const keep = { trials: this.value('trials'), seed: this.value('seed'), threads: this.value('threads') };
+    this.setValues(configToValues(preset ? preset.config : {}));
+    // A preset describes a configuration; how many trials to spend on it stays the user's choice
+    // unless the preset names it.
+    for (const [key, value] of Object.entries(keep)) if (!preset || preset.config[key] === undefined) this.setValue(key, value);
+    this.clearErrors();
+    this.hooks.onDatasetChange?.(this.value('dataset'));
+    const hint = this.form.querySelector('#f-preset-hint');
+    if (hint) hint.textContent = preset ? `${preset.title} — fills the form; edit anything before starting` : 'The configurations of the thesis’ Tables 6.1–6.5';
+  }
+
+  /** Datasets from GET /api/datasets: names or {name, builtin, outputs, ...}. */
+  setDatasets(list) {
+    const seen = new Set();
+    const all = [];
+    for (const item of [...BUILTINS, ...list]) {
+      const d = typeof item === 'string' ? { name: item } : item;
+      if (!d?.name || seen.has(d.name)) continue;
+      seen.add(d.name);
+      const builtin = d.builtin ?? BUILTINS.some((b) => b.name === d.name);
+      all.push({ ...BUILTINS.find((b) => b.name === d.name), ...d, builtin });
+    }
+    this.datasets = all;
+    this.renderDatasetOptions();
+  }
+
+  renderDatasetOptions() {
+    const select = this.datasetSelect;
+    const current = select.value || 'sine';
+    clear(select);
+    const builtins = el('optgroup', { label: 'Built-in' });
+    const uploaded = el('optgroup', { label: 'Uploaded' });
+    for (const d of this.datasets) {
+      const meta = d.builtin ? '' : [d.rows !== undefined ? `${d.rows} rows` : '', d.outputs > 1 ? `${d.outputs} outputs` : ''].filter(Boolean).join(', ');
+      (d.builtin ? builtins : uploaded).append(el('option', { value: d.name }, d.title ?? (meta ? `${d.name} (${meta})` : d.name)));
+    }
+    select.append(builtins);
+    if (uploaded.children.length > 0) select.append(uploaded);
+    if (![...select.options].some((o) => o.value === current)) select.append(el('option', { value: current }, `${current} (not on this server)`));
+    select.value = current;
+    this.renderTestOptions();
+  }
+
+  renderTestOptions() {
+    const select = this.testSelect;
+    if (!select) return;
+    const current = select.value || 'default';
+    clear(select);
+    const name = this.datasetSelect?.value ?? 'sine';
+    select.append(el('option', { value: 'default' }, name === 'sine' ? 'Its own test set (200 points)' : 'Its training points (as the thesis for Nelson)'));
+    select.append(el('option', { value: 'fraction' }, 'Hold out a fraction of it'));
+    for (const d of this.datasets) if (!d.builtin && d.name !== name) select.append(el('option', { value: `named:${d.name}` }, `Uploaded: ${d.name}`));
+    if (![...select.options].some((o) => o.value === current)) select.append(el('option', { value: current }, current.replace('named:', 'Uploaded: ')));
+    select.value = current;
+  }
+
+  /** The uploaded dataset's number of outputs goes into dataset.outputs. */
+  syncDatasetDependents() {
+    const d = this.datasets.find((x) => x.name === this.datasetSelect.value);
+    if (d && !d.builtin && Number.isInteger(d.outputs)) this.setValue('dataset.outputs', String(d.outputs));
+    else if (d?.builtin) this.setValue('dataset.outputs', '1');
+    this.renderTestOptions();
+  }
+
+  /** The input names of the chosen dataset (for the split column menu). */
+  setColumns(names) {
+    this.columnNames = names?.length ? names : ['x'];
+    this.renderColumns(this.columnSelect.value || '0');
+  }
+
+  renderColumns(current) {
+    const select = this.columnSelect;
+    clear(select);
+    this.columnNames.forEach((n, i) => select.append(el('option', { value: String(i) }, `${i}: ${n}`)));
+    if (![...select.options].some((o) => o.value === String(current))) select.append(el('option', { value: String(current) }, `${current}`));
+    select.value = String(current);
+  }
+
+  /** Finished runs, for init_model. */
+  setFinishedRuns(runs) {
+    const select = this.initRunSelect;
+    const current = select.value;
+    const key = runs.map((r) => r.id).join(',');
+    if (key === this.finishedKey) return;
+    this.finishedKey = key;
+    clear(select);
+    select.append(el('option', { value: '' }, 'None: a fresh model'));
+    for (const r of runs) select.append(el('option', { value: String(r.id) }, `#${r.id} ${describeConfig(r.config)}`));
+    if (current && ![...select.options].some((o) => o.value === current)) select.append(el('option', { value: current }, `#${current}`));
+    select.value = current;
+  }
+
+  // ---------------------------------------------------------------- values
+
+  value(key) {
+    const control = this.inputs.get(key);
+    if (!control) return undefined;
+    if (control.mode) return control.mode.value === 'number' ? control.number.value : control.mode.value;
+    if (control.type === 'checkbox') return control.checked;
+    return control.value;
+  }
+
+  setValue(key, value) {
+    const control = this.inputs.get(key);
+    if (!control) return;
+    if (control.mode) {
+      if (value === 'auto' || value === 'per_input') {
+        control.mode.value = value;
+        control.number.hidden = true;
+      } else {
+        control.mode.value = 'number';
+        control.number.hidden = false;
+        control.number.value = value;
+      }
+    } else if (control.type === 'checkbox') {
+      control.checked = Boolean(value);
+    } else if (control === this.columnSelect) {
+      this.renderColumns(String(value));
+    } else if (control.tagName === 'SELECT' && ![...control.options].some((o) => o.value === String(value))) {
+      control.append(el('option', { value: String(value) }, String(value)));
+      control.value = String(value);
+    } else {
+      control.value = value;
+    }
+    control.syncSlider?.();
+  }
+
+  values() {
+    const out = {};
+    for (const key of this.inputs.keys()) out[key] = this.value(key);
+    return out;
+  }
+
+  setValues(values) {
+    // The dataset first: the test-set menu depends on it.
+    if ('dataset' in values) {
+      this.setValue('dataset', values.dataset);
+      this.renderTestOptions();
+    }
+    for (const [key, value] of Object.entries(values)) if (key !== 'dataset') this.setValue(key, value);
+  }
+
+  /** The config the form describes: {config, errors}. */
+  config() {
+    return valuesToConfig(this.values());
+  }
+
+  // ---------------------------------------------------------------- errors
+
+  clearErrors() {
+    for (const key of this.fieldRoots.keys()) this.clearError(key);
+    this.formError.hidden = true;
+    clear(this.formError);
+  }
+
+  clearError(key) {
+    const root = this.fieldRoots.get(key);
+    if (!root) return;
+    const controls = root.querySelectorAll('[aria-invalid]');
+    // Only this key's controls: a field can hold two keys (init_model and its trial).
+    for (const c of controls) if (c.dataset.key === key || key === 'upload') c.removeAttribute('aria-invalid');
+    root.querySelectorAll(`.field-error[data-error-for="${CSS.escape(key)}"]`).forEach((e) => e.remove());
+    if (!root.querySelector('.field-error')) root.classList.remove('has-error');
+  }
+
+  /** Shows `message` next to the field of config path `field`; returns whether a field took it. */
+  showError(field, message) {
+    const key = field === 'upload' ? 'upload' : fieldForError(field);
+    const root = key && this.fieldRoots.get(key);
+    if (!root) {
+      this.formError.hidden = false;
+      this.formError.append(el('p', { 'data-testid': 'field-error' }, field ? `${field}: ${message}` : message));
+      return false;
+    }
+    this.clearError(key);
+    const errorId = `${idFor(key)}-error`;
+    const error = el('p', { class: 'field-error', id: errorId, 'data-testid': 'field-error', 'data-error-for': key, 'data-field': field }, message);
+    root.classList.add('has-error');
+    root.append(error);
+    const control = root.querySelector(`[data-key="${CSS.escape(key)}"]:not([hidden])`) ?? root.querySelector('input, select');
+    if (control) {
+      control.setAttribute('aria-invalid', 'true');
+      const described = new Set((control.getAttribute('aria-describedby') ?? '').split(' ').filter(Boolean));
+      described.add(errorId);
+      control.setAttribute('aria-describedby', [...described].join(' '));
+    }
+    // Unfold the group that holds it.
+    const details = root.closest('details.group');
+    if (details) details.open = true;
+    return true;
+  }
+
+  focusFirstError() {
+    const error = this.form.querySelector('.field-error, .form-error:not([hidden]) p');
+    const root = error?.closest('.field, .upload-body');
+    const control = root?.querySelector('[aria-invalid="true"]') ?? root?.querySelector('input, select');
+    control?.focus();
+    error?.scrollIntoView({ block: 'nearest' });
+  }
+
+  // ---------------------------------------------------------------- submit
+
+  async submit() {
+    this.clearErrors();
+    const { config, errors } = this.config();
+    if (errors.length > 0) {
+      for (const e of errors) this.showError(e.field, e.message);
+      this.focusFirstError();
+      return;
+    }
+    this.submitButton.disabled = true;
+    this.submitButton.textContent = 'Starting…';
+    try {
+      const result = await api.createRun(config);
+      const id = result?.id;
+      this.hooks.onSubmitted?.(id, config);
+    } catch (error) {
+      if (error instanceof ApiError && (error.status === 400 || error.status === 404 || error.status === 409 || error.status === 413)) {
+        this.showError(error.field, error.message);
+        this.focusFirstError();
+      } else {
+        this.showError(null, error.message);
+      }
+    } finally {
+      this.submitButton.disabled = false;
+      this.submitButton.textContent = 'Start run';
+    }
+  }
+}
