@@ -37,7 +37,7 @@ const state = {
 
 function notify(text, kind = 'error') {
   const notice = $('notice');
-  notice.textContent = text;
+  $('notice-text').textContent = text;
   notice.className = `notice ${kind}`;
   notice.hidden = !text;
   clearTimeout(notify.timer);
@@ -275,6 +275,7 @@ function closeRun() {
   $('run-controls').hidden = true;
   $('run-error').hidden = true;
   renderSummary($('summary-table'), []);
+  $('summary-table').closest('.table-wrap').hidden = true;
   renderEmptyCharts();
 }
 
@@ -347,6 +348,8 @@ function startFollowing(v) {
     },
     progress: (progress) => {
       v.run.progress = progress;
+      // Progress means it runs, even if its `status` event is still to come.
+      if (v.run.status === 'queued' && (progress?.fraction > 0 || progress?.trials?.length > 0)) v.run.status = 'running';
       renderHeader(v);
       updateListRow(v);
     },
@@ -561,8 +564,11 @@ function summaryRow(run) {
 
 function renderSummaryFor(v) {
   const run = v.run;
-  renderSummary($('summary-table'), run.summary ? [summaryRow(run)] : [],
-    { caption: run.summary ? `Summary over ${run.summary.trials ?? run.config?.trials} trials (test set)` : '' });
+  const row = run.summary ? summaryRow(run) : null;
+  renderSummary($('summary-table'), row ? [row] : [], {
+    caption: row ? `Summary over ${run.summary.trials ?? run.config?.trials} trials on the test set${row.published ? '; beneath, the thesis’ figures as printed (its “RMSE” behaves like an MSE, DESIGN.md §7)' : ''}` : '',
+  });
+  $('summary-table').closest('.table-wrap').hidden = !row;
 }
 
 // ------------------------------------------------------------------ rendering (throttled)
@@ -693,6 +699,7 @@ document.querySelector('.downloads').addEventListener('click', async (event) => 
 });
 
 $('refresh-runs').addEventListener('click', () => refreshRuns());
+$('notice-close').addEventListener('click', () => { $('notice').hidden = true; });
 
 // ------------------------------------------------------------------ compare
 

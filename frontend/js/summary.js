@@ -18,7 +18,7 @@ export const COLUMNS = [
   { key: 'mse_best', label: 'best', group: 'MSE', title: 'Best (lowest) test MSE' },
 ];
 
-const PUBLISHED = { model_size_avg: 'size', ll_avg: 'll_avg', ll_best: 'll_best', mse_avg: 'rmse_avg', mse_best: 'rmse_best' };
+const PUBLISHED = { model_size_avg: 'size', ll_avg: 'll_avg', ll_best: 'll_best', rmse_avg: 'rmse_avg', rmse_best: 'rmse_best' };
 
 /**
  * Fills `table` (a <table data-testid="summary-table">).
@@ -60,7 +60,7 @@ export function renderSummary(table, rows, { caption } = {}) {
       for (const c of COLUMNS) {
         const key = PUBLISHED[c.key];
         const v = key ? p[key] : undefined;
-        thesis.append(el('td', { title: c.key.startsWith('mse') ? 'The thesis’ “RMSE” column' : '' },
+        thesis.append(el('td', { title: c.key.startsWith('rmse') ? 'The thesis’ “RMSE” column as printed; for Tables 6.1–6.4 it behaves like an MSE' : '' },
           v === undefined || v === null || (key === 'size' && v === 0) ? '' : formatMetric(v, 4)));
       }
       body.append(thesis);

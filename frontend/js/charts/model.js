@@ -3,7 +3,7 @@
 // line over the region its gate covers (μ ± 2σ), one colour per expert.
 // D ≥ 2: the inputs on two chosen dimensions with each gate's 1σ and 2σ ellipses.
 
-import { axis, colour, withAlpha, resizeDatasets, recordPoints, setEmpty, thin, INK } from './base.js';
+import { axis, colour, withAlpha, resizeDatasets, recordPoints, setEmpty, thin } from './base.js';
 import { linspace, expertSegments, predictionCurve, extent } from '../lib/gaussian.js';
 import { ellipsePoints, marginal2 } from '../lib/ellipse.js';
 
@@ -16,7 +16,7 @@ export class ModelChart {
       data: {
         datasets: [
           { label: 'Training data', data: [], pointRadius: 2, pointHoverRadius: 3, backgroundColor: 'rgba(91, 101, 119, 0.45)', borderWidth: 0, order: 3 },
-          { label: 'Mixture prediction', data: [], showLine: true, borderColor: INK, borderWidth: 2, pointRadius: 0, order: 0 },
+          { label: 'Mixture prediction', data: [], showLine: true, borderColor: 'rgba(29, 36, 51, 0.75)', borderWidth: 1.5, pointRadius: 0, order: 2 },
         ],
       },
       options: {
@@ -104,6 +104,6 @@ export class ModelChart {
 
   expertDataset(k) {
     return { label: `Expert ${k + 1}`, data: [], showLine: true, borderColor: colour(k), backgroundColor: withAlpha(colour(k), 0.8),
-      borderWidth: 2.5, pointRadius: 0, order: 1 };
+      borderWidth: 3.5, borderCapStyle: 'round', pointRadius: 0, order: 0 };
   }
 }

@@ -1,0 +1,215 @@
+// Browser test of the dashboard against a real `wsmoe serve` (issue 5):
+// preset → threshold → start a run → progress and live charts → finished
+// summary equal to GET /api/runs/{id} → curves.csv download → compare → field
+// errors; no console errors, no request leaving the server; screenshots in
+// tests/e2e/artifacts/.
+//
+//   cd frontend && npm ci && npm run vendor && npm run test:e2e
+//   (WSMOE_BIN=path/to/wsmoe to test another binary; default build/wsmoe)
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { startServer, launchBrowser, watchPage, ensureArtifacts, sleep } from './helpers.mjs';
+
+let server;
+let browser;
+let context;
+let page;
+let watch;
+let runId;
+
+const tid = (id) => `[data-testid="${id}"]`;
+
+before(async () => {
+  server = await startServer();
+  browser = await launchBrowser();
+  context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
+  page = await context.newPage();
+  watch = watchPage(page, server.url);
+  await page.goto(server.url, { waitUntil: 'load' });
+});
+
+after(async () => {
+  await context?.close().catch(() => {});
+  await browser?.close().catch(() => {});
+  if (server) {
+    if (process.env.E2E_SERVER_LOG) console.log(server.log());
+    await server.stop();
+  }
+});
+
+async function api(path, options) {
+  const response = await fetch(`${server.url}${path}`, options);
+  const text = await response.text();
+  return { status: response.status, body: text ? JSON.parse(text) : null };
+}
+
+async function openGroup(name) {
+  const details = page.locator(`details[data-group="${name}"]`);
+  if (!(await details.evaluate((d) => d.open))) await details.locator('summary').click();
+}
+
+test('the dashboard loads with presets and built-in datasets', async () => {
+  await page.waitForFunction(() => document.querySelectorAll('[data-testid="preset"] option').length > 5);
+  const presets = await page.locator(`${tid('preset')} option`).evaluateAll((options) => options.map((o) => o.value));
+  const fromApi = (await api('/api/presets')).body;
+  for (const p of fromApi) assert.ok(presets.includes(p.name), `preset ${p.name} in the menu`);
+  const datasets = await page.locator(`${tid('dataset')} option`).evaluateAll((options) => options.map((o) => o.value));
+  assert.ok(datasets.includes('sine') && datasets.includes('nelson'));
+  // Every stable test id of the issue is on the page.
+  for (const id of ['preset', 'dataset', 'dataset-upload', 'method', 'splitting-threshold', 'pruning-threshold', 'bounds',
+    'max-bound', 'days', 'split', 'trials', 'seed', 'start-run', 'run-list', 'compare', 'chart-model', 'chart-gates',
+    'chart-ll', 'chart-rmse', 'chart-size', 'chart-retention', 'summary-table', 'download-summary', 'download-trials',
+    'download-curves', 'download-model']) {
+    assert.equal(await page.locator(tid(id)).count(), 1, `data-testid=${id}`);
+  }
+});
+
+test('a preset fills the form and the threshold slider follows the typed value', async () => {
+  await page.selectOption(tid('preset'), 'table-6.4-4days');
+  assert.equal(await page.inputValue(tid('days')), '4');
+  assert.equal(await page.inputValue(tid('method')), 'wake_sleep');
+  assert.equal(await page.isChecked(tid('bounds')), true);
+  assert.equal(await page.inputValue(tid('splitting-threshold')), '1e-60');
+  await page.fill(tid('splitting-threshold'), '1e-50');
+  assert.equal(await page.inputValue(tid('splitting-threshold-slider')), '-50');
+  // Moving the slider writes a power of ten back.
+  await page.locator(tid('splitting-threshold-slider')).focus();
+  await page.keyboard.press('ArrowLeft');
+  assert.equal(await page.inputValue(tid('splitting-threshold')), '1e-51');
+  await page.keyboard.press('ArrowRight');
+  assert.equal(await page.inputValue(tid('splitting-threshold')), '1e-50');
+  await page.fill(tid('trials'), '2');
+  // Long enough nights for the progress bar to be seen moving.
+  await openGroup('optimization');
+  await page.fill('#f-optimization-iterations', '150');
+});
+
+test('starting a run shows its progress and live charts, then the finished summary', async () => {
+  await page.click(tid('start-run'));
+  await page.waitForFunction(() => globalThis.wsmoe?.selectedRun !== null && globalThis.wsmoe?.selectedRun !== undefined);
+  runId = await page.evaluate(() => globalThis.wsmoe.selectedRun);
+  const run = (await api(`/api/runs/${runId}`)).body;
+  assert.equal(run.config.online.splitting_threshold, 1e-50, 'the typed threshold was sent');
+  assert.equal(run.config.days, 4);
+  assert.equal(run.config.trials, 2);
+
+  // The run's row in the list, its progress bar sampled until the run ends.
+  const row = page.locator(`${tid('run-list')} li[data-run-id="${runId}"]`);
+  await row.waitFor();
+  const fractions = [];
+  const deadline = Date.now() + 180_000;
+  let status = '';
+  while (Date.now() < deadline) {
+    fractions.push(Number(await row.locator(tid('run-progress')).getAttribute('data-fraction')));
+    status = await row.getAttribute('data-status');
+    if (status === 'finished' || status === 'failed') break;
+    await sleep(60);
+  }
+  assert.equal(status, 'finished', `run ended ${status}`);
+  await page.waitForFunction(() => document.querySelector('#run-status')?.textContent === 'finished');
+  assert.ok(fractions.some((f) => f > 0 && f < 1), `the progress bar moved through intermediate values: ${[...new Set(fractions)].join(' ')}`);
+  for (let i = 1; i < fractions.length; i++) assert.ok(fractions[i] >= fractions[i - 1] - 1e-12, 'progress never goes back');
+  assert.equal(fractions.at(-1), 1);
+
+  // Every chart received data.
+  for (const id of ['chart-model', 'chart-gates', 'chart-ll', 'chart-rmse', 'chart-size', 'chart-retention', 'chart-predicted']) {
+    await page.waitForFunction((sel) => Number(document.querySelector(sel)?.dataset.points ?? 0) > 0, tid(id), { timeout: 20_000 });
+  }
+  const curvesCount = await page.evaluate(() => globalThis.wsmoe.curvePoints);
+  const stored = (await api(`/api/runs/${runId}/curves?after=0`)).body;
+  assert.equal(curvesCount, stored.points.length, 'every curve point reached the page');
+
+  // The summary table holds exactly the numbers of GET /api/runs/{id}.
+  const finished = (await api(`/api/runs/${runId}`)).body;
+  await page.waitForSelector(`${tid('summary-table')} td[data-key="rmse_avg"]`);
+  const cells = await page.locator(`${tid('summary-table')} tbody tr:first-child td[data-key]`).evaluateAll((tds) =>
+    tds.map((td) => [td.dataset.key, td.dataset.value]));
+  assert.ok(cells.length >= 9);
+  for (const [key, value] of cells) {
+    assert.equal(Number(value), finished.summary[key], `${key}: table ${value}, API ${finished.summary[key]}`);
+  }
+});
+
+test('curves.csv downloads through fetch with its header', async () => {
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click(tid('download-curves'))]);
+  assert.match(download.suggestedFilename(), /curves\.csv$/);
+  assert.ok(download.url().startsWith('blob:'), 'downloaded from an object URL, not a URL with a token');
+  const text = readFileSync(await download.path(), 'utf8');
+  assert.equal(text.split('\n')[0], 'trial,step,day,phase,iteration,model_size,ll,rmse,accepted');
+  const fromApi = await (await fetch(`${server.url}/api/runs/${runId}/curves.csv`)).text();
+  assert.equal(text, fromApi);
+});
+
+test('the finished dashboard, wide and narrow (screenshots)', async () => {
+  const dir = ensureArtifacts();
+  await page.evaluate(() => window.scrollTo(0, 0));
+  await sleep(200);
+  await page.screenshot({ path: join(dir, 'dashboard.png'), fullPage: false });
+  await page.screenshot({ path: join(dir, 'dashboard-full.png'), fullPage: true });
+  await page.setViewportSize({ width: 420, height: 900 });
+  await sleep(300);
+  const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+  assert.ok(overflow <= 1, `no horizontal scrolling in a narrow window (overflow ${overflow}px)`);
+  await page.screenshot({ path: join(dir, 'dashboard-narrow.png'), fullPage: false });
+  await page.setViewportSize({ width: 1280, height: 800 });
+  await sleep(200);
+});
+
+test('compare overlays the curves and summaries of two runs', async () => {
+  // A second, small run through the API.
+  const created = await api('/api/runs', {
+    method: 'POST', headers: { 'Content-Type': 'application/json' },
+    body: JSON.stringify({ dataset: 'sine', method: 'online', trials: 2, epochs: 2, online: { splitting_threshold: 1e-60 } }),
+  });
+  assert.equal(created.status, 202);
+  const second = created.body.id;
+  for (let i = 0; i < 600; i++) {
+    if ((await api(`/api/runs/${second}`)).body.status === 'finished') break;
+    await sleep(100);
+  }
+  const secondRow = page.locator(`${tid('run-list')} li[data-run-id="${second}"]`);
+  await secondRow.waitFor({ timeout: 10_000 });
+  await page.waitForFunction((id) => document.querySelector(`li[data-run-id="${id}"]`)?.dataset.status === 'finished', second);
+  await secondRow.locator(tid('compare-check')).check();
+  await page.locator(`${tid('run-list')} li[data-run-id="${runId}"] ${tid('compare-check')}`).check();
+  await page.click(tid('compare'));
+  await page.waitForFunction(() => Number(document.querySelector('[data-testid="compare-ll"]')?.dataset.points ?? 0) > 0);
+  await page.waitForFunction(() => Number(document.querySelector('[data-testid="compare-rmse"]')?.dataset.points ?? 0) > 0);
+  const rows = await page.locator(`${tid('compare-table')} tbody tr[data-run-id]`).evaluateAll((trs) => trs.map((tr) => Number(tr.dataset.runId)));
+  assert.deepEqual(rows.sort(), [runId, second].sort());
+  await page.click('#compare-close');
+});
+
+test('bad values show field errors next to their fields', async () => {
+  // Typed nonsense: caught in the browser.
+  await page.fill(tid('splitting-threshold'), 'abc');
+  await page.click(tid('start-run'));
+  const thresholdError = page.locator(`[data-field="online.splitting_threshold"] ${tid('field-error')}`);
+  await thresholdError.waitFor();
+  assert.match(await thresholdError.textContent(), /number/);
+  assert.equal(await page.getAttribute(tid('splitting-threshold'), 'aria-invalid'), 'true');
+  await page.fill(tid('splitting-threshold'), '1e-50');
+  assert.equal(await thresholdError.count(), 0, 'editing the field clears its error');
+
+  // Out of range: the server's 400 {"error", "field"} lands next to the field.
+  const before = (await api('/api/runs?limit=1000')).body.total;
+  watch.allow((text) => /status of 400/.test(text));
+  await openGroup('online');
+  await page.fill('#f-online-window', '0');
+  await page.click(tid('start-run'));
+  const windowError = page.locator(`[data-field="online.window"] ${tid('field-error')}`);
+  await windowError.waitFor();
+  assert.match(await windowError.textContent(), /online\.window/);
+  assert.ok(await windowError.isVisible());
+  watch.allow(null);
+  assert.equal((await api('/api/runs?limit=1000')).body.total, before, 'no run was created');
+  await page.fill('#f-online-window', '25');
+  await page.screenshot({ path: join(ensureArtifacts(), 'field-error.png') });
+});
+
+test('no console errors and no request left the server', () => {
+  assert.deepEqual(watch.problems, []);
+  assert.deepEqual(watch.external, []);
+});
