@@ -108,6 +108,7 @@ test('starting a run shows its progress and live charts, then the finished summa
     await sleep(60);
   }
   assert.equal(status, 'finished', `run ended ${status}`);
+  fractions.push(Number(await row.locator(tid('run-progress')).getAttribute('data-fraction')));
   await page.waitForFunction(() => document.querySelector('#run-status')?.textContent === 'finished');
   assert.ok(fractions.some((f) => f > 0 && f < 1), `the progress bar moved through intermediate values: ${[...new Set(fractions)].join(' ')}`);
   for (let i = 1; i < fractions.length; i++) assert.ok(fractions[i] >= fractions[i - 1] - 1e-12, 'progress never goes back');
@@ -205,8 +206,10 @@ test('bad values show field errors next to their fields', async () => {
   assert.ok(await windowError.isVisible());
   watch.allow(null);
   assert.equal((await api('/api/runs?limit=1000')).body.total, before, 'no run was created');
-  await page.fill('#f-online-window', '25');
+  await windowError.scrollIntoViewIfNeeded();
   await page.screenshot({ path: join(ensureArtifacts(), 'field-error.png') });
+  await page.fill('#f-online-window', '25');
+  assert.equal(await windowError.count(), 0);
 });
 
 test('no console errors and no request left the server', () => {
