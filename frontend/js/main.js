@@ -27,6 +27,7 @@ const PREDICT_EVERY_MS = 1500;
 const state = {
   runs: [],
   presets: [],
+  datasets: [],
   charts: null, // created once Chart.js has loaded
   compareCharts: null,
   view: null, // the selected run's view (see openRun)
@@ -201,19 +202,19 @@ const form = new RunForm($('run-form'), {
 
 async function loadDatasets() {
   try {
-    form.setDatasets(await api.datasets());
+    state.datasets = await api.datasets();
+    form.setDatasets(state.datasets);
   } catch (error) {
     notify(`Datasets: ${error.message}`);
   }
 }
 
-async function loadColumns(name) {
-  try {
-    const data = await datasetPoints(name, 1);
-    form.setColumns(data.inputNames);
-  } catch {
-    form.setColumns(null);
-  }
+/** The input names of a dataset for the split column menu, from GET /api/datasets (its columns but the outputs). */
+function loadColumns(name) {
+  const d = state.datasets.find((x) => x.name === name);
+  const columns = Array.isArray(d?.columns) ? d.columns : null;
+  const outputs = Number.isInteger(d?.outputs) ? d.outputs : 1;
+  form.setColumns(columns && columns.length > outputs ? columns.slice(0, columns.length - outputs) : null);
 }
 
 // ------------------------------------------------------------------ dataset points
@@ -370,7 +371,7 @@ function startFollowing(v) {
     },
     poll: () => {
       // Polling mode: the live model comes from GET /model.
-      if (v.store.points(v.trial).length > 0) fetchModel(v, v.trial);
+      if (canFetchModel(v)) fetchModel(v, v.trial);
     },
     mode: (mode) => {
       v.mode = mode;
@@ -395,13 +396,18 @@ async function onRunEnded(v) {
   updateListRow(v);
   renderSummaryFor(v);
   markDirty(v, 'curves');
+  // Only a finished run keeps its models (a failed or cancelled one shows the last live model it sent).
   if (v.run.status === 'finished') {
     await fetchModel(v, v.trial);
     loadRetention(v);
-  } else if (v.store.points(v.trial).length > 0 && !v.models.has(v.trial)) {
-    await fetchModel(v, v.trial);
   }
   refreshRuns();
+}
+
+/** GET /model answers for a finished run, and for a running one once the trial has curve points. */
+function canFetchModel(v) {
+  if (v.run?.status === 'finished') return true;
+  return v.run?.status === 'running' && v.store.points(v.trial).length > 0;
 }
 
 async function fetchModel(v, trial) {
@@ -486,11 +492,12 @@ function setUpViewControls(v) {
 }
 
 function mergeRun(v, fresh) {
+  if (!v.run) return;
   const statusChanged = fresh.status !== v.run.status;
   v.run = { ...v.run, ...fresh };
   renderHeader(v);
-  if (statusChanged && !TERMINAL.has(fresh.status) && !v.follower) startFollowing(v);
-  if (statusChanged && TERMINAL.has(fresh.status)) onRunEnded(v);
+  // The stream reports the end itself; this catches it when the view is between streams.
+  if (statusChanged && TERMINAL.has(fresh.status) && v.mode !== 'loading') onRunEnded(v);
 }
 
 function updateListRow(v) {
@@ -597,7 +604,7 @@ function render(v, dirty) {
     c.rmse.update(v.store, v.trial, { logScale: $('rmse-log').checked });
     c.size.update(v.store, v.trial);
     // A trial with points but no model yet (polling, or a finished run): fetch it.
-    if (!v.models.has(v.trial) && v.store.points(v.trial).length > 0 && (v.mode === 'polling' || TERMINAL.has(v.run?.status))) fetchModel(v, v.trial);
+    if (!v.models.has(v.trial) && canFetchModel(v)) fetchModel(v, v.trial);
   }
   if (dirty.has('model')) {
     const raw = v.models.get(v.trial) ?? null;
@@ -662,7 +669,7 @@ $('trial-select').addEventListener('change', () => {
   v.data = null;
   v.predicted.trial = -1;
   loadTrialData(v);
-  if (!v.models.has(v.trial) && (v.store.points(v.trial).length > 0 || TERMINAL.has(v.run.status))) fetchModel(v, v.trial);
+  if (!v.models.has(v.trial) && canFetchModel(v)) fetchModel(v, v.trial);
   markDirty(v, 'curves');
   markDirty(v, 'model');
   markDirty(v, 'retention');
