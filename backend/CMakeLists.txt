@@ -1,3 +1,4 @@
 add_subdirectory(core)
 add_subdirectory(experiment)
+add_subdirectory(server)
 add_subdirectory(cli)

@@ -1,8 +1,8 @@
 # The `wsmoe` command line, built at build/wsmoe.
 find_package(CLI11 REQUIRED)
-add_library(wsmoe_cli_commands STATIC commands.cpp progress.cpp)
+add_library(wsmoe_cli_commands STATIC commands.cpp progress.cpp serve.cpp)
 target_include_directories(wsmoe_cli_commands PUBLIC ${PROJECT_SOURCE_DIR}/backend)
-target_link_libraries(wsmoe_cli_commands PUBLIC wsmoe_experiment CLI11::CLI11 PRIVATE wsmoe_flags)
+target_link_libraries(wsmoe_cli_commands PUBLIC wsmoe_experiment CLI11::CLI11 PRIVATE wsmoe_server wsmoe_flags)
 
 add_executable(wsmoe main.cpp)
 target_link_libraries(wsmoe PRIVATE wsmoe_cli_commands wsmoe_flags)

@@ -198,6 +198,8 @@ void register_commands(CLI::App& app, std::function<int()>& dispatch) {
       ->default_val(0)->check(CLI::Range(0, 1024));
   reproduce->add_option("--out", reproduce_args.out_dir, "folder for each configuration's files and the report");
   reproduce->callback([&] { dispatch = [] { return reproduce_command(reproduce_args); }; });
+
+  register_serve_command(app, dispatch);
 }
 
 }  // namespace wsmoe::cli

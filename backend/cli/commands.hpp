@@ -36,5 +36,7 @@ int reproduce_command(const ReproduceArgs& args);
 
 /// Adds the subcommands to `app`; `dispatch` is set to the chosen command's action.
 void register_commands(CLI::App& app, std::function<int()>& dispatch);
+/// Adds `serve` (serve.cpp).
+void register_serve_command(CLI::App& app, std::function<int()>& dispatch);
 
 }  // namespace wsmoe::cli

@@ -1,0 +1,46 @@
+#pragma once
+/// The JSON shapes of the REST API and of the event stream (DESIGN.md §8):
+/// curve points, progress, run records, results and datasets. Numbers that are
+/// not finite are written as null.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "experiment/runner.hpp"
+#include "server/store.hpp"
+
+namespace wsmoe::server {
+
+/// A running trial's position.
+struct TrialProgress {
+  int trial = 0;
+  int day = 1;
+  std::string phase = "starting";  ///< a curve phase once the trial has one
+};
+
+/// Progress: the fraction of trials × days done, and each running trial's day and phase.
+struct Progress {
+  double fraction = 0.0;
+  std::vector<TrialProgress> trials;
+};
+
+/// {seq, trial, step, day, phase, iteration, model_size, ll, rmse, accepted}; accepted is null off validate rows.
+nlohmann::json curve_to_json(const CurveRecord& point);
+/// {fraction, trials: [{trial, day, phase}]}
+nlohmann::json progress_to_json(const Progress& progress);
+/// The columns of summary.csv.
+nlohmann::json summary_to_json(const Summary& summary);
+/// {"summary", "best_trial", "trials": [the rows of trials.csv]}: what a finished run records.
+nlohmann::json results_to_json(const RunResult& run);
+/// A status event's data: {id, status, error}; error is null unless the run failed.
+nlohmann::json status_to_json(std::int64_t id, RunStatus status, const std::string& error);
+/// GET /api/runs/{id}: id, status, config, created/started/finished (null until then), progress,
+/// error (null unless failed), retry_of, and once finished summary, best_trial and trials.
+nlohmann::json run_to_json(const RunRecord& run, const Progress& progress);
+/// An uploaded dataset's description: {name, builtin: false, outputs, rows, columns, bytes, created}.
+nlohmann::json dataset_to_json(const DatasetRecord& dataset);
+
+}  // namespace wsmoe::server

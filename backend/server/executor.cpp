@@ -1,0 +1,224 @@
+#include "server/executor.hpp"
+
+#include <algorithm>
+#include <iostream>
+
+#include "core/learner.hpp"
+#include "experiment/config_json.hpp"
+#include "experiment/outputs.hpp"
+#include "server/api_json.hpp"
+
+namespace wsmoe::server {
+namespace {
+
+/// Everything a finished run leaves in the store.
+RunOutputs outputs_of(const RunResult& result) {
+  RunOutputs outputs;
+  outputs.results = results_to_json(result);
+  for (const std::string& name : run_file_names()) outputs.files[name] = run_file(result, name);
+  for (const TrialResult& trial : result.trials)
+    outputs.models.emplace_back(trial.trial, model_to_json(trial.model, trial.standardizer).dump());
+  return outputs;
+}
+
+bool reads_dataset(const RunConfig& config, const std::string& name) {
+  return config.dataset.name == name || config.dataset.test_name == name;
+}
+
+}  // namespace
+
+Executor::Executor(Store& store, EventHub& hub, DatasetLookup lookup, ExecutorOptions options)
+    : store_(store), hub_(hub), lookup_(std::move(lookup)), options_(options) {
+  const int workers = std::max(1, options_.max_concurrent_runs);
+  for (int w = 0; w < workers; ++w) workers_.emplace_back([this] { work(); });
+  ticker_ = std::thread([this] { tick_loop(); });
+}
+
+Executor::~Executor() { shutdown(); }
+
+std::int64_t Executor::submit(RunRequest request) {
+  std::int64_t id = 0;
+  {
+    const std::lock_guard lock(mutex_);
+    if (shutting_down_) throw QueueFull("the server is shutting down");
+    if (queue_.size() >= options_.max_queue)
+      throw QueueFull("the run queue is full (" + std::to_string(queue_.size()) + " runs waiting); try again later");
+    id = store_.create_run(config_to_json(request.config), request.retry_of);
+    hub_.open(id);
+    queue_.push_back({id, std::move(request)});
+  }
+  work_ready_.notify_one();
+  return id;
+}
+
+Executor::CancelOutcome Executor::cancel(std::int64_t id) {
+  {
+    const std::lock_guard lock(mutex_);
+    if (const auto live = running_.find(id); live != running_.end()) {
+      live->second->request_stop();
+      return CancelOutcome::stopping;
+    }
+    const auto queued = std::find_if(queue_.begin(), queue_.end(), [&](const Job& job) { return job.id == id; });
+    if (queued == queue_.end()) return CancelOutcome::inactive;
+    queue_.erase(queued);
+  }
+  end(id, RunStatus::cancelled, "");
+  run_ended_.notify_all();
+  return CancelOutcome::dequeued;
+}
+
+bool Executor::wait_inactive(std::int64_t id, std::chrono::milliseconds timeout) {
+  std::unique_lock lock(mutex_);
+  return run_ended_.wait_for(lock, timeout, [&] {
+    return !running_.contains(id) &&
+           std::none_of(queue_.begin(), queue_.end(), [&](const Job& job) { return job.id == id; });
+  });
+}
+
+void Executor::discard_when_done(std::int64_t id) {
+  {
+    const std::lock_guard lock(mutex_);
+    if (running_.contains(id)) {
+      discard_.insert(id);
+      return;
+    }
+  }
+  store_.delete_run(id);
+}
+
+std::shared_ptr<LiveRun> Executor::live(std::int64_t id) const {
+  const std::lock_guard lock(mutex_);
+  const auto found = running_.find(id);
+  return found == running_.end() ? nullptr : found->second;
+}
+
+bool Executor::is_queued(std::int64_t id) const {
+  const std::lock_guard lock(mutex_);
+  return std::any_of(queue_.begin(), queue_.end(), [&](const Job& job) { return job.id == id; });
+}
+
+bool Executor::uses_dataset(const std::string& name) const {
+  const std::lock_guard lock(mutex_);
+  return std::any_of(queue_.begin(), queue_.end(), [&](const Job& job) { return reads_dataset(job.request.config, name); }) ||
+         std::any_of(running_.begin(), running_.end(),
+                     [&](const auto& entry) { return reads_dataset(entry.second->config(), name); });
+}
+
+Executor::Counts Executor::counts() const {
+  const std::lock_guard lock(mutex_);
+  return {queue_.size(), running_.size()};
+}
+
+void Executor::shutdown() {
+  std::deque<Job> queued;
+  {
+    const std::lock_guard lock(mutex_);
+    if (!shutting_down_) {
+      shutting_down_ = true;
+      queued.swap(queue_);
+      for (const auto& [id, live] : running_) live->request_stop();
+    }
+  }
+  work_ready_.notify_all();
+  for (const Job& job : queued) end(job.id, RunStatus::interrupted, "");
+  for (std::thread& worker : workers_)
+    if (worker.joinable()) worker.join();
+  {
+    const std::lock_guard lock(tick_mutex_);
+    ticker_stop_ = true;
+  }
+  tick_wake_.notify_all();
+  if (ticker_.joinable()) ticker_.join();
+}
+
+void Executor::work() {
+  for (;;) {
+    Job job;
+    std::shared_ptr<LiveRun> live;
+    {
+      std::unique_lock lock(mutex_);
+      work_ready_.wait(lock, [&] { return shutting_down_ || !queue_.empty(); });
+      if (shutting_down_) return;
+      job = std::move(queue_.front());
+      queue_.pop_front();
+      live = std::make_shared<LiveRun>(job.id, job.request.config, job.request.init_model, lookup_, store_, hub_,
+                                       options_.live);
+      store_.mark_running(job.id);
+      running_[job.id] = live;
+    }
+    execute(job, live);
+  }
+}
+
+void Executor::execute(const Job& job, const std::shared_ptr<LiveRun>& live) {
+  const std::int64_t id = job.id;
+  hub_.publish(id, make_event("status", status_to_json(id, RunStatus::running, "")));
+  RunOptions options;
+  options.lookup = lookup_;
+  options.init_model = job.request.init_model;
+  options.listener = live.get();
+
+  RunStatus status = RunStatus::finished;
+  std::string error;
+  try {
+    const RunResult result = run_experiment(job.request.config, options);
+    live->flush();
+    store_.finish_run(id, outputs_of(result));
+  } catch (const Cancelled&) {
+    const std::lock_guard lock(mutex_);
+    status = shutting_down_ ? RunStatus::interrupted : RunStatus::cancelled;
+  } catch (const std::exception& e) {
+    status = RunStatus::failed;
+    error = e.what();
+  } catch (...) {
+    status = RunStatus::failed;
+    error = "unknown error";
+  }
+  try {
+    if (status != RunStatus::finished) {
+      live->flush();
+      store_.end_run(id, status, error, live->progress().fraction);
+    }
+    live->publish_models();
+  } catch (const std::exception& e) {
+    std::cerr << "wsmoe serve: run " << id << ": cannot record its end: " << e.what() << "\n";
+  }
+  bool discard = false;
+  {
+    const std::lock_guard lock(mutex_);
+    running_.erase(id);
+    discard = discard_.erase(id) > 0;
+  }
+  if (discard) store_.delete_run(id);
+  hub_.close(id, make_event("status", status_to_json(id, status, error)));
+  run_ended_.notify_all();
+}
+
+void Executor::end(std::int64_t id, RunStatus status, const std::string& error) {
+  store_.end_run(id, status, error, 0.0);
+  hub_.close(id, make_event("status", status_to_json(id, status, error)));
+}
+
+void Executor::tick_loop() {
+  std::unique_lock lock(tick_mutex_);
+  while (!ticker_stop_) {
+    tick_wake_.wait_for(lock, options_.tick, [&] { return ticker_stop_; });
+    if (ticker_stop_) break;
+    std::vector<std::shared_ptr<LiveRun>> runs;
+    {
+      const std::lock_guard running(mutex_);
+      for (const auto& [id, live] : running_) runs.push_back(live);
+    }
+    lock.unlock();
+    for (const auto& live : runs) {
+      try {
+        live->tick();
+      } catch (const std::exception& e) {
+        std::cerr << "wsmoe serve: run " << live->id() << ": " << e.what() << "\n";
+      }
+    }
+    lock.lock();
+  }
+}
+
+}  // namespace wsmoe::server

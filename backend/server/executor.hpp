@@ -1,0 +1,122 @@
+#pragma once
+/// Runs experiments on worker threads of their own, apart from the HTTP
+/// threads: a bounded queue (QueueFull beyond it: 429), `max_concurrent_runs`
+/// at a time, each run's trials in parallel with OpenMP as in the CLI.
+///
+/// Life of a run: submit() stores it `queued` and opens its event channel; a
+/// worker marks it `running`, runs it with a LiveRun as listener and stores
+/// the outcome: `finished` with its files, models and results; `cancelled`
+/// (cancel() → the listener's stop flag → the core throws Cancelled);
+/// `failed` with the exception's message; `interrupted` when the server shuts
+/// down under it. A ticker thread flushes curve points and publishes progress
+/// and model events of the running runs.
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "experiment/dataset.hpp"
+#include "experiment/model_json.hpp"
+#include "server/event_hub.hpp"
+#include "server/live_run.hpp"
+#include "server/store.hpp"
+
+namespace wsmoe::server {
+
+struct ExecutorOptions {
+  int max_concurrent_runs = 1;
+  std::size_t max_queue = 64;           ///< runs waiting (not counting the running ones)
+  std::chrono::milliseconds tick{100};  ///< flush and progress period
+  LiveRunOptions live;
+};
+
+/// The queue is full.
+class QueueFull : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A validated run to start.
+struct RunRequest {
+  RunConfig config;
+  std::optional<SavedModel> init_model;  ///< resolved from the config's init_model
+  std::optional<std::int64_t> retry_of;
+};
+
+class Executor {
+ public:
+  /// `lookup` resolves uploaded dataset names for the runs.
+  Executor(Store& store, EventHub& hub, DatasetLookup lookup, ExecutorOptions options);
+  ~Executor();
+  Executor(const Executor&) = delete;
+  Executor& operator=(const Executor&) = delete;
+
+  /// Stores the run as queued, opens its channel and queues it; returns its id. Throws QueueFull.
+  std::int64_t submit(RunRequest request);
+
+  enum class CancelOutcome {
+    inactive,  ///< neither queued nor running
+    dequeued,  ///< was queued: now cancelled
+    stopping,  ///< is running: asked to stop, ends cancelled shortly
+  };
+  CancelOutcome cancel(std::int64_t id);
+  /// Waits until the run is neither queued nor running; false on timeout.
+  bool wait_inactive(std::int64_t id, std::chrono::milliseconds timeout);
+  /// Deletes the run from the store as soon as it ends (DELETE of a run that is still stopping).
+  void discard_when_done(std::int64_t id);
+
+  /// The running run's live state; nullptr when it is not running.
+  [[nodiscard]] std::shared_ptr<LiveRun> live(std::int64_t id) const;
+  [[nodiscard]] bool is_queued(std::int64_t id) const;
+  /// Whether a queued or running run reads the uploaded dataset `name`.
+  [[nodiscard]] bool uses_dataset(const std::string& name) const;
+
+  struct Counts {
+    std::size_t queued = 0, running = 0;
+  };
+  [[nodiscard]] Counts counts() const;
+
+  /// Stops accepting runs; queued ones and running ones (once they stop) end interrupted. Idempotent.
+  void shutdown();
+
+ private:
+  struct Job {
+    std::int64_t id = 0;
+    RunRequest request;
+  };
+
+  void work();
+  void tick_loop();
+  void execute(const Job& job, const std::shared_ptr<LiveRun>& live);
+  void end(std::int64_t id, RunStatus status, const std::string& error);
+
+  Store& store_;
+  EventHub& hub_;
+  const DatasetLookup lookup_;
+  const ExecutorOptions options_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable work_ready_;
+  std::condition_variable run_ended_;
+  std::deque<Job> queue_;
+  std::map<std::int64_t, std::shared_ptr<LiveRun>> running_;
+  std::set<std::int64_t> discard_;
+  bool shutting_down_ = false;
+
+  std::mutex tick_mutex_;
+  std::condition_variable tick_wake_;
+  bool ticker_stop_ = false;
+
+  std::vector<std::thread> workers_;
+  std::thread ticker_;
+};
+
+}  // namespace wsmoe::server

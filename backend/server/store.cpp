@@ -1,0 +1,378 @@
+#include "server/store.hpp"
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <limits>
+
+#include "server/sqlite.hpp"
+
+namespace wsmoe::server {
+namespace {
+
+using nlohmann::json;
+
+constexpr std::array kStatuses{RunStatus::queued,    RunStatus::running,   RunStatus::finished,
+                               RunStatus::failed,    RunStatus::cancelled, RunStatus::interrupted};
+
+constexpr int kSchemaVersion = 1;
+
+constexpr const char* kSchema = R"sql(
+CREATE TABLE IF NOT EXISTS runs (
+  id       INTEGER PRIMARY KEY AUTOINCREMENT,
+  config   TEXT NOT NULL,
+  status   TEXT NOT NULL,
+  error    TEXT NOT NULL DEFAULT '',
+  created  TEXT NOT NULL,
+  started  TEXT NOT NULL DEFAULT '',
+  finished TEXT NOT NULL DEFAULT '',
+  retry_of INTEGER,
+  progress REAL NOT NULL DEFAULT 0,
+  results  TEXT
+);
+CREATE INDEX IF NOT EXISTS runs_by_status ON runs (status, id);
+CREATE TABLE IF NOT EXISTS curves (
+  run_id     INTEGER NOT NULL REFERENCES runs (id) ON DELETE CASCADE,
+  seq        INTEGER NOT NULL,
+  trial      INTEGER NOT NULL,
+  step       INTEGER NOT NULL,
+  day        INTEGER NOT NULL,
+  phase      TEXT NOT NULL,
+  iteration  INTEGER NOT NULL,
+  model_size INTEGER NOT NULL,
+  ll         REAL,
+  rmse       REAL,
+  accepted   INTEGER,
+  PRIMARY KEY (run_id, seq)
+) WITHOUT ROWID;
+CREATE TABLE IF NOT EXISTS models (
+  run_id INTEGER NOT NULL REFERENCES runs (id) ON DELETE CASCADE,
+  trial  INTEGER NOT NULL,
+  model  TEXT NOT NULL,
+  PRIMARY KEY (run_id, trial)
+) WITHOUT ROWID;
+CREATE TABLE IF NOT EXISTS run_files (
+  run_id  INTEGER NOT NULL REFERENCES runs (id) ON DELETE CASCADE,
+  name    TEXT NOT NULL,
+  content BLOB NOT NULL,
+  PRIMARY KEY (run_id, name)
+) WITHOUT ROWID;
+CREATE TABLE IF NOT EXISTS datasets (
+  name    TEXT PRIMARY KEY,
+  outputs INTEGER NOT NULL,
+  rows    INTEGER NOT NULL,
+  columns TEXT NOT NULL,
+  bytes   INTEGER NOT NULL,
+  created TEXT NOT NULL,
+  csv     TEXT NOT NULL
+);
+)sql";
+
+constexpr const char* kRunColumns =
+    "id, config, status, error, created, started, finished, retry_of, progress, results";
+
+RunRecord read_run(const Statement& row) {
+  RunRecord run;
+  run.id = row.integer(0);
+  run.config = json::parse(row.text(1));
+  run.status = parse_run_status(row.text(2)).value_or(RunStatus::interrupted);
+  run.error = row.text(3);
+  run.created = row.text(4);
+  run.started = row.text(5);
+  run.finished = row.text(6);
+  if (!row.is_null(7)) run.retry_of = row.integer(7);
+  run.progress = row.real(8);
+  if (!row.is_null(9)) run.results = json::parse(row.text(9));
+  return run;
+}
+
+Phase parse_phase(const std::string& name) {
+  for (const Phase phase : {Phase::wake, Phase::prune, Phase::optimize, Phase::validate})
+    if (name == phase_name(phase)) return phase;
+  throw SqliteError("unknown phase '" + name + "' in the curves table");
+}
+
+/// NULL for NaN (SQLite stores NaN as NULL anyway); read back as NaN.
+std::optional<double> finite_or_null(double value) {
+  if (value != value) return std::nullopt;
+  return value;
+}
+
+}  // namespace
+
+const char* to_string(RunStatus status) {
+  switch (status) {
+    case RunStatus::queued: return "queued";
+    case RunStatus::running: return "running";
+    case RunStatus::finished: return "finished";
+    case RunStatus::failed: return "failed";
+    case RunStatus::cancelled: return "cancelled";
+    case RunStatus::interrupted: return "interrupted";
+  }
+  return "unknown";
+}
+
+std::optional<RunStatus> parse_run_status(const std::string& name) {
+  for (const RunStatus status : kStatuses)
+    if (name == to_string(status)) return status;
+  return std::nullopt;
+}
+
+bool is_terminal(RunStatus status) { return status != RunStatus::queued && status != RunStatus::running; }
+
+std::string utc_timestamp() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t seconds = std::chrono::system_clock::to_time_t(now);
+  const auto millis =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", utc.tm_year + 1900, utc.tm_mon + 1,
+                utc.tm_mday, utc.tm_hour, utc.tm_min, utc.tm_sec, static_cast<int>(millis));
+  return buffer;
+}
+
+Store::Store(const std::string& data_dir) {
+  std::filesystem::create_directories(data_dir);
+  db_ = std::make_unique<Database>((std::filesystem::path(data_dir) / "wsmoe.sqlite").string());
+  Database::Transaction transaction(*db_);
+  db_->exec(kSchema);
+  Statement version = db_->prepare("PRAGMA user_version");
+  version.step();
+  const std::int64_t found = version.integer(0);
+  if (found > kSchemaVersion)
+    throw SqliteError("the store was written by a newer wsmoe (schema " + std::to_string(found) + ")");
+  db_->exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
+  transaction.commit();
+}
+
+Store::~Store() = default;
+
+int Store::interrupt_unfinished() {
+  const std::lock_guard lock(mutex_);
+  db_->prepare("UPDATE runs SET status = 'interrupted', finished = ?1 WHERE status IN ('queued', 'running')")
+      .bind(1, utc_timestamp())
+      .run();
+  return db_->changes();
+}
+
+std::int64_t Store::create_run(const json& config, std::optional<std::int64_t> retry_of) {
+  const std::lock_guard lock(mutex_);
+  db_->prepare("INSERT INTO runs (config, status, created, retry_of) VALUES (?1, 'queued', ?2, ?3)")
+      .bind(1, config.dump())
+      .bind(2, utc_timestamp())
+      .bind(3, retry_of)
+      .run();
+  return db_->last_insert_id();
+}
+
+void Store::mark_running(std::int64_t id) {
+  const std::lock_guard lock(mutex_);
+  db_->prepare("UPDATE runs SET status = 'running', started = ?2 WHERE id = ?1").bind(1, id).bind(2, utc_timestamp()).run();
+}
+
+void Store::finish_run(std::int64_t id, const RunOutputs& outputs) {
+  const std::lock_guard lock(mutex_);
+  Database::Transaction transaction(*db_);
+  Statement file = db_->prepare("INSERT OR REPLACE INTO run_files (run_id, name, content) VALUES (?1, ?2, ?3)");
+  for (const auto& [name, content] : outputs.files) {
+    file.bind(1, id).bind(2, name).bind_blob(3, content).run();
+    file.reset();
+  }
+  Statement model = db_->prepare("INSERT OR REPLACE INTO models (run_id, trial, model) VALUES (?1, ?2, ?3)");
+  for (const auto& [trial, text] : outputs.models) {
+    model.bind(1, id).bind(2, trial).bind(3, text).run();
+    model.reset();
+  }
+  db_->prepare(
+         "UPDATE runs SET status = 'finished', error = '', finished = ?2, progress = 1, results = ?3 WHERE id = ?1")
+      .bind(1, id)
+      .bind(2, utc_timestamp())
+      .bind(3, outputs.results.dump())
+      .run();
+  transaction.commit();
+}
+
+void Store::end_run(std::int64_t id, RunStatus status, const std::string& error, double progress) {
+  const std::lock_guard lock(mutex_);
+  db_->prepare("UPDATE runs SET status = ?2, error = ?3, finished = ?4, progress = ?5 WHERE id = ?1")
+      .bind(1, id)
+      .bind(2, to_string(status))
+      .bind(3, error)
+      .bind(4, utc_timestamp())
+      .bind(5, progress)
+      .run();
+}
+
+std::optional<RunRecord> Store::run(std::int64_t id) const {
+  const std::lock_guard lock(mutex_);
+  Statement query = db_->prepare(std::string("SELECT ") + kRunColumns + " FROM runs WHERE id = ?1");
+  query.bind(1, id);
+  if (!query.step()) return std::nullopt;
+  return read_run(query);
+}
+
+std::vector<RunRecord> Store::runs(int limit, std::int64_t offset, std::optional<RunStatus> status) const {
+  const std::lock_guard lock(mutex_);
+  Statement query = db_->prepare(std::string("SELECT ") + kRunColumns +
+                                 " FROM runs WHERE (?1 IS NULL OR status = ?1) ORDER BY id DESC LIMIT ?2 OFFSET ?3");
+  if (status) query.bind(1, to_string(*status));
+  query.bind(2, limit).bind(3, offset);
+  std::vector<RunRecord> result;
+  while (query.step()) result.push_back(read_run(query));
+  return result;
+}
+
+std::int64_t Store::count_runs(std::optional<RunStatus> status) const {
+  const std::lock_guard lock(mutex_);
+  Statement query = db_->prepare("SELECT COUNT(*) FROM runs WHERE (?1 IS NULL OR status = ?1)");
+  if (status) query.bind(1, to_string(*status));
+  query.step();
+  return query.integer(0);
+}
+
+bool Store::delete_run(std::int64_t id) {
+  const std::lock_guard lock(mutex_);
+  db_->prepare("DELETE FROM runs WHERE id = ?1").bind(1, id).run();
+  return db_->changes() > 0;
+}
+
+void Store::add_curves(std::int64_t id, const std::vector<CurveRecord>& points) {
+  if (points.empty()) return;
+  const std::lock_guard lock(mutex_);
+  Database::Transaction transaction(*db_);
+  Statement insert = db_->prepare(
+      "INSERT OR IGNORE INTO curves (run_id, seq, trial, step, day, phase, iteration, model_size, ll, rmse, accepted) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
+  for (const CurveRecord& point : points) {
+    const CurvePoint& p = point.row.point;
+    insert.bind(1, id).bind(2, point.seq).bind(3, point.row.trial).bind(4, point.row.step).bind(5, p.day);
+    insert.bind(6, phase_name(p.phase)).bind(7, p.iteration).bind(8, p.model_size);
+    insert.bind(9, finite_or_null(p.ll)).bind(10, finite_or_null(p.rmse));
+    if (p.accepted < 0) insert.bind_null(11);
+    else insert.bind(11, p.accepted);
+    insert.run();
+    insert.reset();
+  }
+  transaction.commit();
+}
+
+std::vector<CurveRecord> Store::curves(std::int64_t id, std::int64_t after, std::int64_t limit) const {
+  const std::lock_guard lock(mutex_);
+  Statement query = db_->prepare(
+      "SELECT seq, trial, step, day, phase, iteration, model_size, ll, rmse, accepted FROM curves "
+      "WHERE run_id = ?1 AND seq > ?2 ORDER BY seq LIMIT ?3");
+  query.bind(1, id).bind(2, after).bind(3, limit);
+  std::vector<CurveRecord> result;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  while (query.step()) {
+    CurveRecord point;
+    point.seq = query.integer(0);
+    point.row.trial = static_cast<int>(query.integer(1));
+    point.row.step = static_cast<int>(query.integer(2));
+    CurvePoint& p = point.row.point;
+    p.day = static_cast<int>(query.integer(3));
+    p.phase = parse_phase(query.text(4));
+    p.iteration = static_cast<int>(query.integer(5));
+    p.model_size = static_cast<int>(query.integer(6));
+    p.ll = query.is_null(7) ? nan : query.real(7);
+    p.rmse = query.is_null(8) ? nan : query.real(8);
+    p.accepted = query.is_null(9) ? -1 : static_cast<int>(query.integer(9));
+    result.push_back(point);
+  }
+  return result;
+}
+
+std::optional<std::string> Store::run_file(std::int64_t id, const std::string& name) const {
+  const std::lock_guard lock(mutex_);
+  Statement query = db_->prepare("SELECT content FROM run_files WHERE run_id = ?1 AND name = ?2");
+  query.bind(1, id).bind(2, name);
+  if (!query.step()) return std::nullopt;
+  return query.text(0);
+}
+
+std::optional<std::string> Store::model(std::int64_t id, int trial) const {
+  const std::lock_guard lock(mutex_);
+  Statement query = db_->prepare("SELECT model FROM models WHERE run_id = ?1 AND trial = ?2");
+  query.bind(1, id).bind(2, trial);
+  if (!query.step()) return std::nullopt;
+  return query.text(0);
+}
+
+std::vector<std::pair<int, std::string>> Store::models(std::int64_t id) const {
+  const std::lock_guard lock(mutex_);
+  Statement query = db_->prepare("SELECT trial, model FROM models WHERE run_id = ?1 ORDER BY trial");
+  query.bind(1, id);
+  std::vector<std::pair<int, std::string>> result;
+  while (query.step()) result.emplace_back(static_cast<int>(query.integer(0)), query.text(1));
+  return result;
+}
+
+bool Store::add_dataset(const DatasetRecord& dataset) {
+  const std::lock_guard lock(mutex_);
+  db_->prepare(
+         "INSERT OR IGNORE INTO datasets (name, outputs, rows, columns, bytes, created, csv) "
+         "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)")
+      .bind(1, dataset.name)
+      .bind(2, dataset.outputs)
+      .bind(3, dataset.rows)
+      .bind(4, json(dataset.columns).dump())
+      .bind(5, static_cast<std::int64_t>(dataset.csv.size()))
+      .bind(6, utc_timestamp())
+      .bind(7, dataset.csv)
+      .run();
+  return db_->changes() > 0;
+}
+
+namespace {
+
+DatasetRecord read_dataset(const Statement& row, bool with_csv) {
+  DatasetRecord dataset;
+  dataset.name = row.text(0);
+  dataset.outputs = static_cast<int>(row.integer(1));
+  dataset.rows = row.integer(2);
+  dataset.columns = json::parse(row.text(3)).get<std::vector<std::string>>();
+  dataset.bytes = row.integer(4);
+  dataset.created = row.text(5);
+  if (with_csv) dataset.csv = row.text(6);
+  return dataset;
+}
+
+}  // namespace
+
+std::vector<DatasetRecord> Store::datasets() const {
+  const std::lock_guard lock(mutex_);
+  Statement query = db_->prepare("SELECT name, outputs, rows, columns, bytes, created FROM datasets ORDER BY name");
+  std::vector<DatasetRecord> result;
+  while (query.step()) result.push_back(read_dataset(query, false));
+  return result;
+}
+
+std::optional<DatasetRecord> Store::dataset(const std::string& name, bool with_csv) const {
+  const std::lock_guard lock(mutex_);
+  Statement query = db_->prepare(with_csv
+                                     ? "SELECT name, outputs, rows, columns, bytes, created, csv FROM datasets WHERE name = ?1"
+                                     : "SELECT name, outputs, rows, columns, bytes, created FROM datasets WHERE name = ?1");
+  query.bind(1, name);
+  if (!query.step()) return std::nullopt;
+  return read_dataset(query, with_csv);
+}
+
+std::optional<std::string> Store::dataset_csv(const std::string& name) const {
+  const std::lock_guard lock(mutex_);
+  Statement query = db_->prepare("SELECT csv FROM datasets WHERE name = ?1");
+  query.bind(1, name);
+  if (!query.step()) return std::nullopt;
+  return query.text(0);
+}
+
+bool Store::delete_dataset(const std::string& name) {
+  const std::lock_guard lock(mutex_);
+  db_->prepare("DELETE FROM datasets WHERE name = ?1").bind(1, name).run();
+  return db_->changes() > 0;
+}
+
+}  // namespace wsmoe::server
