@@ -27,40 +27,16 @@ Matrix shift_matrix(const Vector& from, const Vector& to) {
 }  // namespace
 
 double e_step(const Model& model, const Data& data, Matrix& responsibilities) {
-  const auto n = data.size();
-  const int k = model.size();
-  const auto d = data.input_dim();
-  const auto m = static_cast<double>(data.output_dim());
-  constexpr double log_2pi = 1.8378770664093454835606594728112;
-  responsibilities.resize(n, k);
-  for (int j = 0; j < k; ++j) {
-    const Expert& e = model.expert(j);
-    // log p_j(x_n) for all n through one triangular solve on the centred inputs.
-    const Matrix z = e.gate.cholesky().triangularView<Eigen::Lower>().solve(
-        (data.inputs.rowwise() - e.gate.mean().transpose()).transpose());
-    const Vector mahalanobis = z.colwise().squaredNorm().transpose();
-    const Matrix residual = data.targets - ((data.inputs * e.beta.topRows(d)).rowwise() + e.beta.row(d));
-    const Vector sq = residual.rowwise().squaredNorm();
-    const double gate_const = safe_log(e.alpha) - 0.5 * (static_cast<double>(d) * log_2pi + e.gate.log_det());
-    const double expert_const = -0.5 * m * (log_2pi + std::log(e.variance));
-    responsibilities.col(j) = (gate_const + expert_const) - 0.5 * mahalanobis.array() - (0.5 / e.variance) * sq.array();
-  }
-  double total = 0.0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double joint = log_sum_exp(responsibilities.row(i).transpose());
-    total += joint;
-    responsibilities.row(i) = (responsibilities.row(i).array() - joint).exp();
-  }
-  return total;
+  responsibilities = model.log_joint_terms(data);  // (2.12), unnormalised, in log space
+  const Vector joint = row_log_sum_exp(responsibilities);
+  responsibilities = (responsibilities.colwise() - joint).array().exp();
+  return joint.sum();
 }
 
 void gating_responsibilities(const Model& model, const Data& data, Matrix& responsibilities) {
-  responsibilities.resize(data.size(), model.size());
-  Vector terms;
-  for (Eigen::Index n = 0; n < data.size(); ++n) {
-    const double total = model.log_gate_terms(data.inputs.row(n).transpose(), terms);
-    responsibilities.row(n) = (terms.array() - total).exp().transpose();
-  }
+  responsibilities = model.log_gate_terms(data.inputs);  // (2.6) in log space
+  const Vector totals = row_log_sum_exp(responsibilities);
+  responsibilities = (responsibilities.colwise() - totals).array().exp();
 }
 
 std::vector<ExpertStatistics> expert_statistics(const Model& model, const Data& data, const Matrix& responsibilities) {

@@ -56,6 +56,12 @@ double log_sum_exp(const Eigen::Ref<const Vector>& values) {
   return top + std::log((values.array() - top).exp().sum());
 }
 
+Vector row_log_sum_exp(const Matrix& values) {
+  Vector out(values.rows());
+  for (Eigen::Index n = 0; n < values.rows(); ++n) out(n) = log_sum_exp(values.row(n).transpose());
+  return out;
+}
+
 Gaussian::Gaussian(Vector mean, const Matrix& covariance) : mean_(std::move(mean)) {
   set_covariance(covariance);
 }
@@ -79,6 +85,12 @@ double Gaussian::mahalanobis2(const Eigen::Ref<const Vector>& x) const {
 double Gaussian::log_density(const Eigen::Ref<const Vector>& x) const {
   const auto dim = static_cast<double>(mean_.size());
   return -0.5 * (dim * kLog2Pi + log_det_ + mahalanobis2(x));
+}
+
+Vector Gaussian::log_density_rows(const Matrix& inputs) const {
+  const Matrix z = cholesky_.triangularView<Eigen::Lower>().solve((inputs.rowwise() - mean_.transpose()).transpose());
+  const auto dim = static_cast<double>(mean_.size());
+  return (-0.5 * (dim * kLog2Pi + log_det_)) - 0.5 * z.colwise().squaredNorm().transpose().array();
 }
 
 double kl_divergence(const Gaussian& p, const Gaussian& q) {

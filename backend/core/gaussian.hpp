@@ -17,6 +17,9 @@ namespace wsmoe {
 /// log Σ exp(v_i), exact for −∞ entries; −∞ for an empty or all −∞ input.
 double log_sum_exp(const Eigen::Ref<const Vector>& values);
 
+/// log Σ_k exp(M_nk) for every row n of M.
+Vector row_log_sum_exp(const Matrix& values);
+
 /// A Gaussian with its covariance kept factorised.
 class Gaussian {
  public:
@@ -39,6 +42,8 @@ class Gaussian {
   [[nodiscard]] double mahalanobis2(const Eigen::Ref<const Vector>& x) const;
   /// log N(x; μ, Σ) (2.5).
   [[nodiscard]] double log_density(const Eigen::Ref<const Vector>& x) const;
+  /// log N(x_n; μ, Σ) for every row x_n of `inputs`, through one triangular solve.
+  [[nodiscard]] Vector log_density_rows(const Matrix& inputs) const;
 
  private:
   Vector mean_;

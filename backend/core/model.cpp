@@ -68,26 +68,47 @@ double Model::log_responsibilities(const Eigen::Ref<const Vector>& x, const Eige
   return joint;
 }
 
+Matrix Model::log_gate_terms(const Matrix& inputs) const {
+  Matrix terms(inputs.rows(), size());
+  for (int k = 0; k < size(); ++k)
+    terms.col(k) = safe_log(expert(k).alpha) + expert(k).gate.log_density_rows(inputs).array();
+  return terms;
+}
+
+Matrix Model::expert_predictions(int k, const Matrix& inputs) const {
+  const Matrix& beta = expert(k).beta;
+  return (inputs * beta.topRows(inputs.cols())).rowwise() + beta.row(inputs.cols());
+}
+
+Matrix Model::log_joint_terms(const Data& data) const {
+  constexpr double log_2pi = 1.8378770664093454835606594728112;
+  Matrix terms = log_gate_terms(data.inputs);
+  const auto m = static_cast<double>(output_dim_);
+  for (int k = 0; k < size(); ++k) {
+    const double variance = expert(k).variance;
+    const Vector squared_error = (data.targets - expert_predictions(k, data.inputs)).rowwise().squaredNorm();
+    terms.col(k).array() += -0.5 * m * (log_2pi + std::log(variance)) - (0.5 / variance) * squared_error.array();
+  }
+  return terms;
+}
+
 Matrix Model::predict_rows(const Matrix& inputs) const {
-  Matrix out(inputs.rows(), output_dim_);
-  for (Eigen::Index n = 0; n < inputs.rows(); ++n) out.row(n) = predict(inputs.row(n).transpose()).transpose();
+  const Matrix log_gates = log_gate_terms(inputs);
+  const Vector totals = row_log_sum_exp(log_gates);
+  Matrix out = Matrix::Zero(inputs.rows(), output_dim_);
+  for (int k = 0; k < size(); ++k) {
+    const Vector g = (log_gates.col(k) - totals).array().exp();
+    out += (expert_predictions(k, inputs).array().colwise() * g.array()).matrix();
+  }
   return out;
 }
 
 double Model::log_likelihood(const Data& data) const {
-  double total = 0.0;
-  for (Eigen::Index n = 0; n < data.size(); ++n)
-    total += log_conditional(data.inputs.row(n).transpose(), data.targets.row(n).transpose());
-  return total;
+  // log p(y|x) = log p(x, y) − log p(x)
+  return row_log_sum_exp(log_joint_terms(data)).sum() - row_log_sum_exp(log_gate_terms(data.inputs)).sum();
 }
 
-double Model::joint_log_likelihood(const Data& data) const {
-  double total = 0.0;
-  Vector terms;
-  for (Eigen::Index n = 0; n < data.size(); ++n)
-    total += log_responsibilities(data.inputs.row(n).transpose(), data.targets.row(n).transpose(), terms);
-  return total;
-}
+double Model::joint_log_likelihood(const Data& data) const { return row_log_sum_exp(log_joint_terms(data)).sum(); }
 
 double mean_squared_error(const Matrix& predicted, const Matrix& targets) {
   if (targets.size() == 0) return 0.0;

@@ -71,6 +71,13 @@ class Model {
   double log_responsibilities(const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y,
                               Vector& out) const;
 
+  /// N×K matrix of log α_k + log p_k(x_n) for every row x_n of `inputs`.
+  [[nodiscard]] Matrix log_gate_terms(const Matrix& inputs) const;
+  /// N×K matrix of log α_k + log p_k(x_n) + log N(y_n; β_kᵀx̃_n, σ_k² I): row n's log-sum-exp is log p(x_n, y_n).
+  [[nodiscard]] Matrix log_joint_terms(const Data& data) const;
+  /// Every expert's predictions β_kᵀ x̃_n for the rows of `inputs` (N×M).
+  [[nodiscard]] Matrix expert_predictions(int k, const Matrix& inputs) const;
+
   /// Predictions for every row of `inputs` (N×M).
   [[nodiscard]] Matrix predict_rows(const Matrix& inputs) const;
   /// Σ_n log p(y_n | x_n): the test log likelihood.

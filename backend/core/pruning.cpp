@@ -25,9 +25,9 @@ Vector responsibility_mass(const Model& model, const Data& data) {
 }
 
 Vector gate_coverage(const Model& model, const Data& data) {
-  Vector coverage = Vector::Zero(model.size());
-  for (Eigen::Index n = 0; n < data.size(); ++n) coverage += model.gating(data.inputs.row(n).transpose());
-  return coverage;
+  Matrix g;
+  gating_responsibilities(model, data, g);
+  return g.colwise().sum().transpose();
 }
 
 std::vector<bool> experts_to_prune(const Model& model, const Vector& zeta, const Data& today,
