@@ -42,8 +42,10 @@ function notify(text, kind = 'error') {
   notice.className = `notice ${kind}`;
   notice.hidden = !text;
   clearTimeout(notify.timer);
-  if (text && kind !== 'error') notify.timer = setTimeout(() => { notice.hidden = true; }, 5000);
+  if (text && kind !== 'error') notify.timer = setTimeout(() => { notice.hidden = true; }, 3500);
 }
+
+const plural = (n, word) => `${n} ${n === 1 ? word : `${word}s`}`;
 
 function setServerStatus(text, ok) {
   const s = $('server-status');
@@ -489,6 +491,7 @@ function setUpViewControls(v) {
   }
   $('model-caption').textContent = D === 1 ? 'Experts and prediction' : `Inputs and gates (1σ solid, 2σ dashed)`;
   $('model-note').hidden = D !== 1;
+  $('model-note-nd').hidden = D === 1;
 }
 
 function mergeRun(v, fresh) {
@@ -514,7 +517,8 @@ function renderHeader(v) {
   $('run-title').textContent = `Run #${run.id}`;
   const times = [run.created ? `created ${formatTime(run.created)}` : '', run.started ? `started ${formatTime(run.started)}` : '',
     run.finished ? `ended ${formatTime(run.finished)}` : ''].filter(Boolean).join(' · ');
-  $('run-sub').textContent = [describeConfig(run.config), `${run.config?.trials ?? '?'} trials`, times].filter(Boolean).join(' · ');
+  const trials = run.config?.trials;
+  $('run-sub').textContent = [describeConfig(run.config), trials === 1 ? '1 trial' : `${trials ?? '?'} trials`, times].filter(Boolean).join(' · ');
   const badge = $('run-status');
   badge.hidden = false;
   badge.textContent = run.status;
@@ -573,7 +577,7 @@ function renderSummaryFor(v) {
   const run = v.run;
   const row = run.summary ? summaryRow(run) : null;
   renderSummary($('summary-table'), row ? [row] : [], {
-    caption: row ? `Summary over ${run.summary.trials ?? run.config?.trials} trials on the test set${row.published ? '; beneath, the thesis’ figures as printed (its “RMSE” behaves like an MSE, DESIGN.md §7)' : ''}` : '',
+    caption: row ? `Summary over ${plural(run.summary.trials ?? run.config?.trials, 'trial')} on the test set${row.published ? '; beneath, the thesis’ figures as printed (its “RMSE” behaves like an MSE, DESIGN.md §7)' : ''}` : '',
   });
   $('summary-table').closest('.table-wrap').hidden = !row;
 }
@@ -611,7 +615,7 @@ function render(v, dirty) {
     const model = raw ? toOriginalUnits(raw) : null;
     const view = { train: v.data?.train, names: v.data ? { inputs: v.data.inputNames, outputs: v.data.outputNames } : undefined, dims: v.dims, output: v.output };
     c.model.update(model, view);
-    c.gates.update(model, { ...view, range: c.model.range });
+    c.gates.update(model, { ...view, range: c.model.range, logScale: $('gates-log').checked });
     if (raw) requestPrediction(v);
   }
   if (dirty.has('predicted') || dirty.has('model')) {
@@ -690,6 +694,7 @@ $('output-select').addEventListener('change', () => {
   markDirty(v, 'model');
 });
 $('rmse-log').addEventListener('change', () => state.view && markDirty(state.view, 'curves'));
+$('gates-log').addEventListener('change', () => state.view && markDirty(state.view, 'model'));
 
 document.querySelector('.downloads').addEventListener('click', async (event) => {
   const button = event.target.closest('button[data-file]');

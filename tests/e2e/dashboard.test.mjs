@@ -67,8 +67,8 @@ test('the dashboard loads with presets and built-in datasets', async () => {
 });
 
 test('a preset fills the form and the threshold slider follows the typed value', async () => {
-  await page.selectOption(tid('preset'), 'table-6.4-4days');
-  assert.equal(await page.inputValue(tid('days')), '4');
+  await page.selectOption(tid('preset'), 'table-6.4-10days');
+  assert.equal(await page.inputValue(tid('days')), '10');
   assert.equal(await page.inputValue(tid('method')), 'wake_sleep');
   assert.equal(await page.isChecked(tid('bounds')), true);
   assert.equal(await page.inputValue(tid('splitting-threshold')), '1e-60');
@@ -81,9 +81,9 @@ test('a preset fills the form and the threshold slider follows the typed value',
   await page.keyboard.press('ArrowRight');
   assert.equal(await page.inputValue(tid('splitting-threshold')), '1e-50');
   await page.fill(tid('trials'), '2');
-  // Long enough nights for the progress bar to be seen moving.
+  // Nights long enough (a few seconds in all) for the progress bar to be seen moving.
   await openGroup('optimization');
-  await page.fill('#f-optimization-iterations', '150');
+  await page.fill('#f-optimization-iterations', '800');
 });
 
 test('starting a run shows its progress and live charts, then the finished summary', async () => {
@@ -92,7 +92,8 @@ test('starting a run shows its progress and live charts, then the finished summa
   runId = await page.evaluate(() => globalThis.wsmoe.selectedRun);
   const run = (await api(`/api/runs/${runId}`)).body;
   assert.equal(run.config.online.splitting_threshold, 1e-50, 'the typed threshold was sent');
-  assert.equal(run.config.days, 4);
+  assert.equal(run.config.days, 10);
+  assert.equal(run.config.optimization.iterations, 800);
   assert.equal(run.config.trials, 2);
 
   // The run's row in the list, its progress bar sampled until the run ends.

@@ -19,7 +19,11 @@ export class GatesChart {
     });
   }
 
-  /** @param {object|null} model in original units; view {dims, range?: [lo, hi], names} */
+  /**
+   * @param {object|null} model in original units
+   * @param {{dims, range?: [lo, hi], names, logScale?: boolean}} view  logScale shows gates whose α has
+   *   decayed to almost nothing (older days' experts), down to 1e-12 of the highest peak
+   */
   update(model, view) {
     const chart = this.chart;
     const gates = model?.gates ?? [];
@@ -54,6 +58,22 @@ export class GatesChart {
       chart.options.scales.x.min = range[0];
       chart.options.scales.x.max = range[1];
     }
+    const log = Boolean(view.logScale) && gates.length > 0;
+    if (log) {
+      let peak = 0;
+      for (const ds of chart.data.datasets) for (const p of ds.data) if (p.y > peak) peak = p.y;
+      const floor = peak > 0 ? peak * 1e-12 : 1e-300;
+      for (const ds of chart.data.datasets) {
+        ds.data = ds.data.map((p) => ({ x: p.x, y: Math.max(p.y, floor) }));
+        ds.fill = false;
+      }
+      chart.options.scales.y.min = floor;
+    } else {
+      for (const ds of chart.data.datasets) ds.fill = 'origin';
+      chart.options.scales.y.min = undefined;
+    }
+    chart.options.scales.y.type = log ? 'logarithmic' : 'linear';
+    chart.options.scales.y.beginAtZero = !log;
     const points = recordPoints(chart);
     setEmpty(chart.canvas, points === 0 ? 'No gates yet' : '');
     chart.update('none');

@@ -66,6 +66,7 @@ export class ModelChart {
           ds.data = seg;
           ds.label = `Expert ${k + 1}`;
           ds.borderDash = [];
+          ds.borderWidth = 3.5;
         });
         chart.options.scales.x.min = lo;
         chart.options.scales.x.max = hi;
@@ -94,7 +95,10 @@ export class ModelChart {
         const two = chart.data.datasets[FIXED + 2 * k + 1];
         Object.assign(one, { label: `Gate ${k + 1} (1σ)`, data: ellipsePoints(mean, cov, 1, 72), borderDash: [] });
         Object.assign(two, { label: `Gate ${k + 1} (2σ)`, data: ellipsePoints(mean, cov, 2, 72), borderDash: [5, 4] });
-        for (const ds of [one, two]) ds.borderColor = colour(k);
+        for (const ds of [one, two]) {
+          ds.borderColor = colour(k);
+          ds.borderWidth = 1.25;
+        }
       });
     }
     const n = recordPoints(chart);
