@@ -20,6 +20,7 @@ endfunction()
 
 wsmoe_add_tests(core wsmoe_core)
 wsmoe_add_tests(experiment wsmoe_experiment)
+wsmoe_add_tests(server wsmoe_server)
 wsmoe_add_tests(cli wsmoe_experiment)
 # The CLI tests run the built binary.
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.cpp)
