@@ -140,16 +140,37 @@ TEST_CASE("plain EM from random experts ascends wherever no gate has collapsed")
   MESSAGE(collapsed, " of 10 runs collapsed a gate");
 }
 
-TEST_CASE("KNOWN ISSUE: plain EM from random experts collapses a gate and then the LL falls" *
+TEST_CASE("KNOWN ISSUE: a gate collapsed on one point gets the ridge and the joint LL falls" *
           doctest::should_fail()) {
-  // Seed 4, K = 20, literal first E-step: at iteration 13 an expert holds one point (N ≈ 1, variance
-  // 2.3e-41); at 14 its M-step variance is 0, the ridge makes it 5e-13 and the joint LL falls by 1.4%.
-  // DESIGN.md §2 says the ridge-only-on-failure rule keeps plain EM monotone; at a collapse it cannot.
-  // This test fails (as expected) while the issue stands.
-  const Data train = sine_train(4);
-  Rng rng(4);
-  Model model = initial_em_model(train, sine_em_options(), rng);
-  check_ascent(model, train, MStepOptions{}, 40, false);
+  // Minimal reproduction. Six points y = 0 at x = 0..5; expert A is a spike on x = 2 (variance 1e-30),
+  // expert B already sits at the ML fit of the other five. One plain EM step: A's M-step variance is
+  // exactly 0, Gaussian::set_covariance adds the ridge 1e-12, and the joint LL falls by ½ ln(1e18) ≈ 20.7.
+  // DESIGN.md §2 says adding a ridge only where a factorisation fails keeps plain EM monotone; at a
+  // collapse it cannot (the likelihood is unbounded there). Seen in practice from random experts: see
+  // the measurements above. This test fails, as expected, while the issue stands.
+  Data data{Matrix(6, 1), Matrix::Zero(6, 1)};
+  data.inputs << 0.0, 1.0, 2.0, 3.0, 4.0, 5.0;
+  Model model(1, 1);
+  Expert spike;
+  spike.alpha = 1.0 / 6.0;
+  spike.gate = Gaussian(Vector::Constant(1, 2.0), Matrix::Constant(1, 1, 1e-30));
+  spike.beta = Matrix::Zero(2, 1);
+  spike.variance = 0.1;
+  spike.rls_p = Matrix::Identity(2, 2);
+  Expert rest = spike;
+  rest.alpha = 5.0 / 6.0;
+  const double mean = (0.0 + 1.0 + 3.0 + 4.0 + 5.0) / 5.0;
+  const double var = ((0.0 - mean) * (0.0 - mean) + (1.0 - mean) * (1.0 - mean) + (3.0 - mean) * (3.0 - mean) +
+                      (4.0 - mean) * (4.0 - mean) + (5.0 - mean) * (5.0 - mean)) / 5.0;
+  rest.gate = Gaussian(Vector::Constant(1, mean), Matrix::Constant(1, 1, var));
+  model.add_expert(spike);
+  model.add_expert(rest);
+  const double before = model.joint_log_likelihood(data);
+  Matrix h;
+  em_iteration(model, data, MStepOptions{}, h);
+  const double after = model.joint_log_likelihood(data);
+  MESSAGE("joint LL ", before, " -> ", after, ", spike variance ", model.expert(0).gate.covariance()(0, 0));
+  CHECK(after >= before - 1e-9 * std::abs(before));
 }
 
 TEST_CASE("plain EM also ascends with learned expert variances and with K = 30, kmeans++") {
