@@ -184,6 +184,39 @@ test('compare overlays the curves and summaries of two runs', async () => {
   await page.click('#compare-close');
 });
 
+test('cancel, retry and delete from the runs list', async () => {
+  const created = await api('/api/runs', {
+    method: 'POST', headers: { 'Content-Type': 'application/json' },
+    body: JSON.stringify({ dataset: 'sine', days: 20, trials: 2, optimization: { iterations: 5000 }, validation: { enabled: false } }),
+  });
+  assert.equal(created.status, 202);
+  const id = created.body.id;
+  const row = page.locator(`${tid('run-list')} li[data-run-id="${id}"]`);
+  await row.waitFor({ timeout: 10_000 });
+  await row.locator(tid('cancel-run')).click();
+  await page.waitForFunction((i) => document.querySelector(`li[data-run-id="${i}"]`)?.dataset.status === 'cancelled', id, { timeout: 30_000 });
+  assert.equal((await api(`/api/runs/${id}`)).body.status, 'cancelled');
+  assert.equal(await row.locator(tid('cancel-run')).isVisible(), false);
+
+  await row.locator(tid('retry-run')).click();
+  await page.waitForFunction((i) => globalThis.wsmoe.selectedRun > i, id);
+  const retried = await page.evaluate(() => globalThis.wsmoe.selectedRun);
+  assert.equal((await api(`/api/runs/${retried}`)).body.retry_of, id);
+
+  // Delete asks for a second click.
+  const retriedRow = page.locator(`${tid('run-list')} li[data-run-id="${retried}"]`);
+  await retriedRow.locator(tid('delete-run')).click();
+  assert.match(await retriedRow.locator(tid('delete-run')).textContent(), /Really/);
+  await retriedRow.locator(tid('delete-run')).click();
+  await retriedRow.waitFor({ state: 'detached', timeout: 15_000 });
+  assert.equal((await api(`/api/runs/${retried}`)).status, 404);
+  await row.locator(tid('delete-run')).click();
+  await row.locator(tid('delete-run')).click();
+  await row.waitFor({ state: 'detached', timeout: 15_000 });
+  await page.locator(`${tid('run-list')} li[data-run-id="${runId}"] ${tid('run-select')}`).click();
+  await page.waitForFunction((i) => globalThis.wsmoe.selectedRun === i, runId);
+});
+
 test('bad values show field errors next to their fields', async () => {
   // Typed nonsense: caught in the browser.
   await page.fill(tid('splitting-threshold'), 'abc');
