@@ -55,7 +55,12 @@ function setServerStatus(text, ok) {
 
 // ------------------------------------------------------------------ token dialog
 
+// After the user dismisses the dialog, requests that need a token fail quietly until
+// the "Enter access token" button in the top bar is used (no dialog every poll).
+let tokenDeclined = false;
+
 function askTokenWithDialog(rejected) {
+  if (tokenDeclined) return Promise.resolve(null);
   const dialog = $('token-dialog');
   const input = $('token-input');
   $('token-text').textContent = rejected
@@ -65,7 +70,10 @@ function askTokenWithDialog(rejected) {
   return new Promise((resolve) => {
     const done = () => {
       dialog.removeEventListener('close', done);
-      resolve(dialog.returnValue === 'ok' && input.value ? input.value : null);
+      const token = dialog.returnValue === 'ok' && input.value ? input.value : null;
+      tokenDeclined = !token;
+      $('token-button').hidden = Boolean(token);
+      resolve(token);
     };
     dialog.addEventListener('close', done);
     dialog.returnValue = '';
@@ -181,11 +189,13 @@ async function refreshRuns() {
       if (fresh && v.mode !== 'stream') mergeRun(v, fresh);
     }
   } catch (error) {
-    if (error instanceof ApiError && error.status === 401) setServerStatus('needs a token', false);
-    else setServerStatus('server unreachable', false);
-  } finally {
-    runsTimer = setTimeout(refreshRuns, RUNS_POLL_MS);
+    if (error instanceof ApiError && error.status === 401) {
+      setServerStatus('needs a token', false);
+      return; // no polling without a token; the top bar's button starts again
+    }
+    setServerStatus('server unreachable', false);
   }
+  runsTimer = setTimeout(refreshRuns, RUNS_POLL_MS);
 }
 
 // ------------------------------------------------------------------ the form
@@ -711,6 +721,10 @@ document.querySelector('.downloads').addEventListener('click', async (event) => 
 });
 
 $('refresh-runs').addEventListener('click', () => refreshRuns());
+$('token-button').addEventListener('click', async () => {
+  tokenDeclined = false;
+  await loadStartData();
+});
 $('notice-close').addEventListener('click', () => { $('notice').hidden = true; });
 
 // ------------------------------------------------------------------ compare
@@ -771,10 +785,19 @@ async function start() {
     const version = h?.version ? `wsmoe ${h.version}` : 'wsmoe';
     $('server-status').title = [version, h?.commit].filter(Boolean).join(' · ');
   }).catch(() => setServerStatus('server unreachable', false));
+  await loadStartData();
+}
+
+/** Presets, datasets and runs: at start-up, and again once a token is given. */
+async function loadStartData() {
   try {
     state.presets = await api.presets();
     form.setPresets(state.presets);
   } catch (error) {
+    if (error instanceof ApiError && error.status === 401) {
+      setServerStatus('needs a token', false);
+      return;
+    }
     notify(`Presets: ${error.message}`);
   }
   await loadDatasets();

@@ -60,6 +60,26 @@ test('the token is asked for once and then sent with every API request', async (
   assert.deepEqual(after.filter((r) => r.auth !== `Bearer ${TOKEN}`).map((r) => r.url), [], 'every request after the dialog carries the token');
 });
 
+test('dismissing the dialog stops asking until the top bar’s button is used', async () => {
+  const other = await (await browser.newContext({ viewport: { width: 1280, height: 800 } })).newPage();
+  const otherWatch = watchPage(other, server.url);
+  otherWatch.allow((text) => /status of 401/.test(text));
+  await other.goto(server.url);
+  await other.waitForSelector('#token-dialog[open]');
+  await other.keyboard.press('Escape');
+  await other.waitForSelector('#token-button:not([hidden])');
+  await other.waitForTimeout(2500); // a polling period: no new dialog
+  assert.equal(await other.isVisible('#token-dialog'), false);
+  await other.click('#token-button');
+  await other.waitForSelector('#token-dialog[open]');
+  await other.fill('#token-input', TOKEN);
+  await other.click('#token-dialog button[value="ok"]');
+  await other.waitForFunction(() => document.querySelectorAll('[data-testid="preset"] option').length > 5);
+  await other.waitForSelector('#token-button', { state: 'hidden' });
+  assert.deepEqual(otherWatch.problems, []);
+  await other.context().close();
+});
+
 test('no console errors and no request left the server', () => {
   assert.deepEqual(watch.problems, []);
   assert.deepEqual(watch.external, []);
