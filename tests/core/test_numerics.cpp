@@ -87,6 +87,50 @@ TEST_CASE("no density underflows: a point 1e3 standard deviations away") {
   CHECK(std::isfinite(model.joint_log_likelihood(far)));
 }
 
+TEST_CASE("the batched row functions agree with the per-point ones, near and far") {
+  Rng rng(3);
+  Model model(2, 2);
+  for (int k = 0; k < 4; ++k) {
+    Expert e;
+    e.alpha = 0.1 + 0.2 * k;
+    e.gate = Gaussian(vec({rng.normal(), rng.normal()}), random_spd(rng, 2) * 0.01);
+    e.beta = Matrix(3, 2);
+    for (Eigen::Index i = 0; i < e.beta.size(); ++i) e.beta.data()[i] = rng.normal();
+    e.variance = 0.05 + 0.1 * k;
+    e.rls_p = Matrix::Identity(3, 3);
+    model.add_expert(e);
+  }
+  model.normalise_priors();
+  Data data{Matrix(40, 2), Matrix(40, 2)};
+  for (int i = 0; i < 40; ++i) {
+    const double scale = i < 30 ? 1.0 : 1e3;  // the last ten are ~1e4 gate standard deviations away
+    for (int c = 0; c < 2; ++c) {
+      data.inputs(i, c) = scale * rng.normal();
+      data.targets(i, c) = rng.normal();
+    }
+  }
+  const Matrix predicted = model.predict_rows(data.inputs);
+  double ll = 0.0;
+  double joint = 0.0;
+  Vector log_h;
+  for (int i = 0; i < 40; ++i) {
+    const Vector x = data.inputs.row(i).transpose();
+    const Vector y = data.targets.row(i).transpose();
+    CHECK((predicted.row(i).transpose() - model.predict(x)).norm() < 1e-9 * (1.0 + model.predict(x).norm()));
+    ll += model.log_conditional(x, y);
+    joint += model.log_responsibilities(x, y, log_h);
+    for (int k = 0; k < 4; ++k)
+      CHECK(model.expert(k).gate.log_density_rows(data.inputs)(i) ==
+            doctest::Approx(model.expert(k).gate.log_density(x)).epsilon(1e-12));
+  }
+  CHECK(predicted.allFinite());
+  CHECK(model.log_likelihood(data) == doctest::Approx(ll).epsilon(1e-9));
+  CHECK(model.joint_log_likelihood(data) == doctest::Approx(joint).epsilon(1e-12));
+  Matrix h;
+  CHECK(e_step(model, data, h) == doctest::Approx(joint).epsilon(1e-12));
+  CHECK(h.allFinite());
+}
+
 TEST_CASE("a prior that decayed to 0 stays finite in log space") {
   Model model = two_narrow_experts();
   model.expert(1).alpha = 0.0;
