@@ -157,7 +157,11 @@ export const api = {
   cancelRun: (id) => request(`/api/runs/${enc(id)}/cancel`, { method: 'POST' }),
   retryRun: (id) => request(`/api/runs/${enc(id)}/retry`, { method: 'POST' }),
   deleteRun: (id) => request(`/api/runs/${enc(id)}`, { method: 'DELETE' }),
-  curves: async (id, after = 0, opts) => listOf(await request(`/api/runs/${enc(id)}/curves?after=${enc(after)}`, opts), 'points', 'curves'),
+  /** One page of curve points after seq `after`: {points, more} (more: another page is waiting). */
+  curves: async (id, after = 0, opts) => {
+    const body = await request(`/api/runs/${enc(id)}/curves?after=${enc(after)}`, opts);
+    return { points: listOf(body, 'points', 'curves'), more: Boolean(body?.more) };
+  },
   model: (id, trial, opts) => request(`/api/runs/${enc(id)}/model?trial=${enc(trial)}`, opts),
   predict: (id, trial, x, opts) => request(`/api/runs/${enc(id)}/predict`, { method: 'POST', body: { trial, x }, ...opts }),
   file: (id, name, opts) => fetchText(`/api/runs/${enc(id)}/${enc(name)}`, opts),

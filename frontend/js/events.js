@@ -140,13 +140,13 @@ export function followRun(id, handlers, { after = 0, pollInterval = 1000, forceP
     }
   }
 
-  /** Fetches every stored curve point after lastSeq. */
+  /** Fetches the stored curve points after lastSeq, page by page while the server says there are more. */
   async function catchUp() {
     for (let guard = 0; guard < 1000 && !signal.aborted; guard++) {
-      const points = await api.curves(id, lastSeq, { signal });
+      const { points, more } = await api.curves(id, lastSeq, { signal });
       const fresh = points.filter((p) => typeof p.seq !== 'number' || p.seq > lastSeq);
-      if (fresh.length === 0) return;
       for (const p of fresh) onCurve(p);
+      if (!more || fresh.length === 0) return;
     }
   }
 

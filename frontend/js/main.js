@@ -166,8 +166,9 @@ function confirmDelete(id) {
     return;
   }
   button.disabled = true;
+  // Stop following it first: its stream ends with the deletion.
+  if (state.view?.id === id) closeRun();
   api.deleteRun(id).then(() => {
-    if (state.view?.id === id) closeRun();
     notify(`Run #${id} deleted.`, 'info');
   }).catch((error) => notify(`Delete run #${id}: ${error.message}`))
     .finally(() => { button.disabled = false; refreshRuns(); });
@@ -328,29 +329,29 @@ async function openRun(id) {
   setUpTrialSelect(v);
   renderSummaryFor(v);
   loadTrialData(v);
-  // Everything stored so far, then the live stream from there on.
-  try {
-    await catchUpCurves(v);
-  } catch (error) {
-    console.warn('wsmoe: curves', error);
-  }
-  if (v.closed) return;
-  markDirty(v, 'curves');
   if (TERMINAL.has(v.run.status)) {
+    // An ended run: its stored points, page by page.
+    try {
+      await catchUpCurves(v);
+    } catch (error) {
+      console.warn('wsmoe: curves', error);
+    }
+    if (v.closed) return;
+    markDirty(v, 'curves');
     v.mode = 'ended';
     await onRunEnded(v);
   } else {
+    // The event stream replays the stored points (after Last-Event-ID, none yet) and goes on live.
     startFollowing(v);
   }
 }
 
 async function catchUpCurves(v) {
   for (let guard = 0; guard < 1000; guard++) {
-    const after = Math.max(0, v.store.lastSeq);
-    const points = await api.curves(v.id, after);
+    const { points, more } = await api.curves(v.id, Math.max(0, v.store.lastSeq));
     if (v.closed) return;
     const added = v.store.add(points);
-    if (added === 0) return;
+    if (!more || added === 0) return;
   }
 }
 
@@ -747,7 +748,8 @@ async function openCompare(ids) {
       const run = await api.run(id);
       const store = new CurveStore();
       for (let guard = 0; guard < 1000; guard++) {
-        if (store.add(await api.curves(id, Math.max(0, store.lastSeq))) === 0) break;
+        const { points, more } = await api.curves(id, Math.max(0, store.lastSeq));
+        if (store.add(points) === 0 || !more) break;
       }
       return { id, run, store };
     }));

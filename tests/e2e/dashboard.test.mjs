@@ -217,6 +217,22 @@ test('cancel, retry and delete from the runs list', async () => {
   await page.waitForFunction((i) => globalThis.wsmoe.selectedRun === i, runId);
 });
 
+test('a run started from a finished run’s model (init_model)', async () => {
+  await page.click('#run-form button.ghost'); // Reset
+  await page.fill(tid('trials'), '1');
+  await openGroup('init');
+  await page.selectOption(tid('init-model'), String(runId));
+  await page.fill(tid('init-model-trial'), '1');
+  await page.click(tid('start-run'));
+  await page.waitForFunction((i) => globalThis.wsmoe.selectedRun > i, runId);
+  const id = await page.evaluate(() => globalThis.wsmoe.selectedRun);
+  await page.waitForFunction(() => document.querySelector('#run-status')?.textContent === 'finished', null, { timeout: 60_000 });
+  const run = (await api(`/api/runs/${id}`)).body;
+  assert.deepEqual(run.config.init_model, { run: runId, trial: 1 });
+  await page.selectOption(tid('init-model'), '');
+  await page.locator(`${tid('run-list')} li[data-run-id="${runId}"] ${tid('run-select')}`).click();
+});
+
 test('bad values show field errors next to their fields', async () => {
   // Typed nonsense: caught in the browser.
   await page.fill(tid('splitting-threshold'), 'abc');

@@ -53,6 +53,15 @@ export class ModelChart {
       data.label = 'Training data';
       data.data = thin(inputs.map((x, n) => ({ x: x[0], y: targets[n]?.[m] })).filter((p) => Number.isFinite(p.y)));
       second.label = 'Mixture prediction';
+      // The y range of the data: a prediction extrapolated far outside every gate would squash it.
+      if (data.data.length > 0) {
+        const [ylo, yhi] = extent(data.data.map((p) => p.y), 0.15);
+        chart.options.scales.y.min = ylo;
+        chart.options.scales.y.max = yhi;
+      } else {
+        chart.options.scales.y.min = undefined;
+        chart.options.scales.y.max = undefined;
+      }
       if (model) {
         const xs = inputs.map((x) => x[0]);
         for (const g of model.gates) xs.push(g.mean[0] - 2 * Math.sqrt(g.covariance[0][0]), g.mean[0] + 2 * Math.sqrt(g.covariance[0][0]));
@@ -83,6 +92,8 @@ export class ModelChart {
       chart.options.scales.y.title.text = inputNames[j] ?? `input ${j}`;
       chart.options.scales.x.min = undefined;
       chart.options.scales.x.max = undefined;
+      chart.options.scales.y.min = undefined;
+      chart.options.scales.y.max = undefined;
       data.label = 'Inputs';
       data.data = thin(inputs.map((x) => ({ x: x[i], y: x[j] })));
       second.label = '';
