@@ -63,6 +63,30 @@ TEST_CASE("a higher density splitting threshold gives more experts") {
   CHECK(sizes[4] > 1.5 * sizes[1]);
 }
 
+TEST_CASE("sorted presentation gives more experts than shuffled (DESIGN.md §3: ≈ 28/26/20 against 21/20/16)") {
+  const double thresholds[3] = {1e-50, 1e-60, 1e-100};
+  const double design_sorted[3] = {28.0, 26.0, 20.0};  // measured here: 27.9 / 26.0 / 20.2 (shuffled 21.1 / 19.4 / 16.0)
+  for (int t = 0; t < 3; ++t) {
+    const double threshold = thresholds[t];
+    double sorted = 0.0;
+    double shuffled = 0.0;
+    for (int seed = 1; seed <= 10; ++seed) {
+      for (const Order order : {Order::sorted, Order::shuffled}) {
+        LearnerOptions options;
+        options.sleep_enabled = false;  // method online
+        options.order = order;
+        options.online.splitting_threshold = threshold;
+        WakeSleepLearner learner(options, 1, 1, static_cast<std::uint64_t>(seed));
+        learner.learn_day(sine_train(static_cast<std::uint64_t>(seed)));
+        (order == Order::sorted ? sorted : shuffled) += learner.model().size() / 10.0;
+      }
+    }
+    MESSAGE("threshold ", threshold, ": mean size sorted ", sorted, ", shuffled ", shuffled);
+    CHECK(sorted > shuffled);
+    CHECK(sorted == doctest::Approx(design_sorted[t]).epsilon(0.08));
+  }
+}
+
 TEST_CASE("a higher Mahalanobis tail probability gives more experts") {
   std::vector<double> sizes;
   for (const double threshold : {1e-4, 1e-3, 1e-2, 0.05, 0.2}) {
