@@ -2,7 +2,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import {
   linspace, normal1d, logNormal1d, logSumExp, cholesky, gaussian, gatingWeights, prepareModel, predict,
-  gateCurves, expertSegments, predictionCurve, toOriginalUnits, extent,
+  gateCurves, expertSegments, predictionCurve, toOriginalUnits, extent, niceRange,
 } from '../js/lib/gaussian.js';
 
 const close = (a, b, tol = 1e-9) => assert.ok(Math.abs(a - b) <= tol * Math.max(1, Math.abs(b)), `${a} != ${b}`);
@@ -121,4 +121,10 @@ test('extent pads and survives degenerate input', () => {
   assert.deepEqual(extent([2, 2]), [1, 3]);
   assert.deepEqual(extent([]), [0, 1]);
   assert.deepEqual(extent([NaN, 1, Infinity, 5]), [1, 5]);
+});
+
+test('niceRange rounds out to a round step', () => {
+  assert.deepEqual(niceRange([-2.27, 2.19]), [-2.5, 2.5]);
+  assert.deepEqual(niceRange([0.3, 9.6]), [0, 10]);
+  assert.deepEqual(niceRange([3, 3]), [3, 3]);
 });

@@ -4,7 +4,7 @@
 // D ≥ 2: the inputs on two chosen dimensions with each gate's 1σ and 2σ ellipses.
 
 import { axis, colour, withAlpha, resizeDatasets, recordPoints, setEmpty, thin } from './base.js';
-import { linspace, expertSegments, predictionCurve, extent } from '../lib/gaussian.js';
+import { linspace, expertSegments, predictionCurve, extent, niceRange } from '../lib/gaussian.js';
 import { ellipsePoints, marginal2 } from '../lib/ellipse.js';
 
 const FIXED = 2; // datasets before the per-expert ones: data, prediction (1-D) / inputs, (unused)
@@ -55,7 +55,7 @@ export class ModelChart {
       second.label = 'Mixture prediction';
       // The y range of the data: a prediction extrapolated far outside every gate would squash it.
       if (data.data.length > 0) {
-        const [ylo, yhi] = extent(data.data.map((p) => p.y), 0.15);
+        const [ylo, yhi] = niceRange(extent(data.data.map((p) => p.y), 0.1));
         chart.options.scales.y.min = ylo;
         chart.options.scales.y.max = yhi;
       } else {

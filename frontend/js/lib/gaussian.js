@@ -234,3 +234,12 @@ export function extent(values, pad = 0) {
   const span = hi - lo;
   return [lo - pad * span, hi + pad * span];
 }
+
+/** [lo, hi] widened to multiples of a round step (1, 2 or 5 × 10^k) about a tenth of the span. */
+export function niceRange([lo, hi], ticks = 10) {
+  if (!(hi > lo)) return [lo, hi];
+  const raw = (hi - lo) / ticks;
+  const power = 10 ** Math.floor(Math.log10(raw));
+  const step = [1, 2, 5, 10].map((m) => m * power).find((s) => s >= raw) ?? 10 * power;
+  return [Math.floor(lo / step) * step, Math.ceil(hi / step) * step];
+}
