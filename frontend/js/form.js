@@ -12,6 +12,8 @@ const BUILTINS = [
   { name: 'nelson', builtin: true, title: 'nelson — NIST Nelson (thesis Table 6.5)' },
 ];
 
+const METHOD_NAMES = { wake_sleep: 'wake-sleep', online: 'online', em: 'EM' };
+
 const idFor = (key) => `f-${key.replace(/[^a-z0-9]+/gi, '-')}`;
 
 export class RunForm {
@@ -58,8 +60,9 @@ export class RunForm {
       if (group.id === 'common') {
         form.append(el('fieldset', { class: 'group group-common' }, el('legend', {}, group.title), body));
       } else {
-        const details = el('details', { class: 'group', 'data-group': group.id },
-          el('summary', {}, group.title), body);
+        const note = group.methods ? el('span', { class: 'group-methods' }, group.methods.map((m) => METHOD_NAMES[m]).join(', ')) : null;
+        const details = el('details', { class: 'group', 'data-group': group.id, 'data-methods': group.methods?.join(' ') },
+          el('summary', {}, el('span', {}, group.title), note), body);
         form.append(details);
       }
     }
@@ -72,6 +75,9 @@ export class RunForm {
       this.setValues(configToValues({}));
       this.clearErrors();
       this.hooks.onDatasetChange?.(this.value('dataset'));
+    });
+    form.addEventListener('change', (event) => {
+      if (event.target?.dataset?.key === 'method') this.markMethod();
     });
     form.addEventListener('submit', (event) => {
       event.preventDefault();
@@ -87,7 +93,7 @@ export class RunForm {
   buildField(field) {
     const id = idFor(field.key);
     const hintId = `${id}-hint`;
-    const root = el('div', { class: `field field-${field.type}`, 'data-field': field.key });
+    const root = el('div', { class: `field field-${field.type}`, 'data-field': field.key, 'data-methods': field.methods?.join(' ') });
     const testid = field.testid ? { 'data-testid': field.testid } : {};
     const described = field.help ? { 'aria-describedby': hintId } : {};
     const common = { id, name: field.key, 'data-key': field.key, ...testid, ...described };
@@ -245,6 +251,17 @@ export class RunForm {
       this.showError('upload', error.message);
     } finally {
       button.disabled = false;
+    }
+  }
+
+  /** Dims the fields and groups the chosen method does not use (they stay editable and are sent). */
+  markMethod() {
+    const method = this.value('method');
+    for (const node of this.form.querySelectorAll('[data-methods]')) {
+      const unused = !node.dataset.methods.split(' ').includes(method);
+      node.classList.toggle('unused', unused);
+      if (unused) node.title = `Not used by method ${METHOD_NAMES[method] ?? method}`;
+      else node.removeAttribute('title');
     }
   }
 
@@ -412,6 +429,7 @@ export class RunForm {
       this.renderTestOptions();
     }
     for (const [key, value] of Object.entries(values)) if (key !== 'dataset') this.setValue(key, value);
+    this.markMethod();
   }
 
   /** The config the form describes: {config, errors}. */

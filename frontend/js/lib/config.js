@@ -14,17 +14,18 @@ const choice = (key, label, def, options, extra = {}) => ({ key, label, type: 'e
 export const GROUPS = [
   { id: 'common', title: 'Run', open: true },
   { id: 'data', title: 'Dataset & schedule' },
-  { id: 'online', title: 'Online learning (day)' },
-  { id: 'pruning', title: 'Pruning (night, step 1)' },
-  { id: 'optimization', title: 'Optimization (night, step 2)' },
-  { id: 'sleep', title: 'Sleep & validation (night, step 3)' },
-  { id: 'em', title: 'EM method' },
+  { id: 'online', title: 'Online learning (day)' }, // expert_variance is EM's too
+  { id: 'pruning', title: 'Pruning (night)', methods: ['wake_sleep'] },
+  { id: 'optimization', title: 'Optimization (night)', methods: ['wake_sleep'] },
+  { id: 'sleep', title: 'Sleep & validation (night)', methods: ['wake_sleep'] },
+  { id: 'em', title: 'EM method', methods: ['em'] },
   { id: 'init', title: 'Start from a model' },
 ];
 
 /**
  * Every config key. `key` is the dotted config path (also the server's error
- * `field`); `testid` the stable data-testid; `help` a one-line hint.
+ * `field`); `testid` the stable data-testid; `help` a one-line hint; `methods`
+ * the methods that use it (absent: all), so the form can dim the others.
  * Types: bool, int, number, sci (number with a log10 slider), enum,
  * plus the special dataset, dataset_test, em_gate_variance and init_model.
  */
@@ -35,17 +36,17 @@ export const FIELDS = [
   choice('method', 'Method', 'wake_sleep', [
     ['wake_sleep', 'Wake-sleep'], ['online', 'Online only'], ['em', 'EM (batch)'],
   ], { group: 'common', testid: 'method' }),
-  int('days', 'Days', 1, 1, 100000, { group: 'common', testid: 'days', help: 'Day-night cycles' }),
+  int('days', 'Days', 1, 1, 100000, { group: 'common', testid: 'days', help: 'Day-night cycles', methods: ['online', 'wake_sleep'] }),
   sci('online.splitting_threshold', 'Splitting threshold', 1e-60, { min: -200, max: 2 },
-    { group: 'common', testid: 'splitting-threshold', positive: true,
+    { group: 'common', testid: 'splitting-threshold', positive: true, methods: ['online', 'wake_sleep'],
       help: 'A new expert where no gate’s density reaches it' }),
   sci('pruning.threshold', 'Pruning threshold', 1e-6, { min: -30, max: 0 },
-    { group: 'common', testid: 'pruning-threshold', nonNegative: true, help: 'Prune experts whose slow wave activity is below it' }),
-  bool('optimization.bounds', 'KL bounds', true, { group: 'common', testid: 'bounds',
+    { group: 'common', testid: 'pruning-threshold', nonNegative: true, methods: ['wake_sleep'], help: 'Prune experts whose slow wave activity is below it' }),
+  bool('optimization.bounds', 'KL bounds', true, { group: 'common', testid: 'bounds', methods: ['wake_sleep'],
     help: 'Trust regions; off: plain EM' }),
-  num('optimization.max_bound', 'Max bound', 1.0, { group: 'common', testid: 'max-bound', min: 0, help: 'ε_k = max_bound·ζ_k' }),
+  num('optimization.max_bound', 'Max bound', 1.0, { group: 'common', testid: 'max-bound', min: 0, methods: ['wake_sleep'], help: 'ε_k = max_bound·ζ_k' }),
   choice('split', 'Split into days', 'contiguous', [['contiguous', 'Contiguous'], ['random', 'Random']],
-    { group: 'common', testid: 'split' }),
+    { group: 'common', testid: 'split', methods: ['online', 'wake_sleep'] }),
   { key: 'split_column', label: 'Split column', type: 'column', default: 0, group: 'common', testid: 'split-column',
     help: 'For contiguous days' },
   int('trials', 'Trials', 10, 1, 1000, { group: 'common', testid: 'trials', help: 'Seeds seed, seed+1, …' }),
