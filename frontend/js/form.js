@@ -486,8 +486,8 @@ export class RunForm {
     const error = this.form.querySelector('.field-error, .form-error:not([hidden]) p');
     const root = error?.closest('.field, .upload-body');
     const control = root?.querySelector('[aria-invalid="true"]') ?? root?.querySelector('input, select');
-    control?.focus();
-    error?.scrollIntoView({ block: 'nearest' });
+    control?.focus({ preventScroll: true });
+    error?.scrollIntoView({ block: 'center' });
   }
 
   // ---------------------------------------------------------------- submit

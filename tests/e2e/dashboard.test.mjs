@@ -256,7 +256,7 @@ test('bad values show field errors next to their fields', async () => {
   assert.ok(await windowError.isVisible());
   watch.allow(null);
   assert.equal((await api('/api/runs?limit=1000')).body.total, before, 'no run was created');
-  await windowError.scrollIntoViewIfNeeded();
+  await sleep(200); // the form scrolls the error into view itself
   await page.screenshot({ path: join(ensureArtifacts(), 'field-error.png') });
   await page.fill('#f-online-window', '25');
   assert.equal(await windowError.count(), 0);
