@@ -278,6 +278,9 @@ function closeRun() {
   if (v) {
     v.follower?.stop();
     v.closed = true;
+    v.controller.abort(); // its requests in flight end quietly
+    clearTimeout(v.timer);
+    clearTimeout(v.predicted.timer);
   }
   state.view = null;
   runList.setSelected(null);
@@ -312,13 +315,15 @@ async function openRun(id) {
     closed: false,
     dirty: new Set(),
     timer: null,
+    controller: new AbortController(),
   };
+  v.signal = v.controller.signal;
   state.view = v;
   runList.setSelected(id);
   $('run-title').textContent = `Run #${id}`;
   $('run-sub').textContent = 'Loading…';
   try {
-    v.run = await api.run(id);
+    v.run = await api.run(id, { signal: v.signal });
   } catch (error) {
     if (v.closed) return;
     $('run-sub').textContent = `Could not load run #${id}: ${error.message}`;
@@ -348,7 +353,7 @@ async function openRun(id) {
 
 async function catchUpCurves(v) {
   for (let guard = 0; guard < 1000; guard++) {
-    const { points, more } = await api.curves(v.id, Math.max(0, v.store.lastSeq));
+    const { points, more } = await api.curves(v.id, Math.max(0, v.store.lastSeq), { signal: v.signal });
     if (v.closed) return;
     const added = v.store.add(points);
     if (!more || added === 0) return;
@@ -399,9 +404,9 @@ async function onRunEnded(v) {
   if (v.closed || v.ended) return;
   v.ended = true;
   try {
-    v.run = await api.run(v.id);
+    v.run = await api.run(v.id, { signal: v.signal });
   } catch (error) {
-    console.warn('wsmoe: run', error);
+    if (!v.closed) console.warn('wsmoe: run', error);
   }
   if (v.closed) return;
   await catchUpCurves(v).catch(() => {});
@@ -427,7 +432,7 @@ async function fetchModel(v, trial) {
   if (v.fetchingModel) return;
   v.fetchingModel = true;
   try {
-    const body = await api.model(v.id, trial);
+    const body = await api.model(v.id, trial, { signal: v.signal });
     if (v.closed) return;
     const model = body?.model && body.gates === undefined ? body.model : body;
     if (model?.gates) {
@@ -435,7 +440,7 @@ async function fetchModel(v, trial) {
       if (trial === v.trial) markDirty(v, 'model');
     }
   } catch (error) {
-    if (!(error instanceof ApiError && (error.status === 404 || error.status === 409))) console.warn('wsmoe: model', error);
+    if (!v.closed && !(error instanceof ApiError && (error.status === 404 || error.status === 409))) console.warn('wsmoe: model', error);
   } finally {
     v.fetchingModel = false;
   }
@@ -443,10 +448,11 @@ async function fetchModel(v, trial) {
 
 async function loadRetention(v) {
   try {
-    const text = await api.file(v.id, 'retention.csv');
+    const text = await api.file(v.id, 'retention.csv', { signal: v.signal });
     if (v.closed) return;
     v.retention = parseCsv(text).rows;
   } catch (error) {
+    if (v.closed) return;
     v.retention = [];
     console.warn('wsmoe: retention', error);
   }
@@ -641,7 +647,7 @@ function render(v, dirty) {
 /** Predicted against actual via POST /predict on the test points, at most every PREDICT_EVERY_MS. */
 function requestPrediction(v) {
   const p = v.predicted;
-  if (!v.data || p.busy) return;
+  if (v.closed || !v.data || p.busy) return;
   const now = Date.now();
   const finalModel = TERMINAL.has(v.run?.status);
   const version = v.models.get(v.trial);
@@ -660,7 +666,7 @@ function requestPrediction(v) {
   if (idx.length === 0) return;
   p.busy = true;
   p.at = now;
-  api.predict(v.id, trial, idx.map((n) => test.inputs[n])).then((body) => {
+  api.predict(v.id, trial, idx.map((n) => test.inputs[n]), { signal: v.signal }).then((body) => {
     if (v.closed || v.trial !== trial) return;
     const y = listOf(body, 'y', 'predictions');
     p.trial = trial;
@@ -669,7 +675,7 @@ function requestPrediction(v) {
     p.predicted = y.map((row) => (Array.isArray(row) ? row[v.output] : row));
     markDirty(v, 'predicted');
   }).catch((error) => {
-    if (!(error instanceof ApiError && (error.status === 404 || error.status === 409))) console.warn('wsmoe: predict', error);
+    if (!v.closed && !(error instanceof ApiError && (error.status === 404 || error.status === 409))) console.warn('wsmoe: predict', error);
   }).finally(() => {
     p.busy = false;
   });
