@@ -28,20 +28,18 @@ Subscription::Batch Subscription::wait(std::chrono::milliseconds timeout) {
   return batch;
 }
 
-void Subscription::push(const EventPtr& event) {
+void Subscription::push(const std::vector<EventPtr>& events) {
   {
     const std::lock_guard lock(mutex_);
     if (ended_) return;
-    if (queue_.size() >= capacity_) {
-      // Too far behind: keep the status events, the rest is caught up from the store or superseded.
-      std::erase_if(queue_, [](const EventPtr& e) { return e->name != "status"; });
-      overflowed_ = true;
-      if (event->name != "status") {
-        ready_.notify_one();
-        return;
+    for (const EventPtr& event : events) {
+      if (queue_.size() >= capacity_) {
+        // Too far behind: keep the status events; the rest is caught up from the store or superseded.
+        std::erase_if(queue_, [](const EventPtr& e) { return e->name != "status"; });
+        overflowed_ = true;
       }
+      if (!overflowed_ || event->name == "status") queue_.push_back(event);
     }
-    queue_.push_back(event);
   }
   ready_.notify_one();
 }
@@ -65,11 +63,14 @@ void EventHub::open(std::int64_t run) {
   channels_.try_emplace(run);
 }
 
-void EventHub::publish(std::int64_t run, const EventPtr& event) {
+void EventHub::publish(std::int64_t run, const EventPtr& event) { publish(run, std::vector<EventPtr>{event}); }
+
+void EventHub::publish(std::int64_t run, const std::vector<EventPtr>& events) {
+  if (events.empty()) return;
   const std::lock_guard lock(mutex_);
   const auto channel = channels_.find(run);
   if (channel == channels_.end()) return;
-  for (const auto& subscription : channel->second) subscription->push(event);
+  for (const auto& subscription : channel->second) subscription->push(events);
 }
 
 void EventHub::close(std::int64_t run, const EventPtr& final_event) {

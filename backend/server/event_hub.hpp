@@ -54,7 +54,7 @@ class Subscription {
 
  private:
   friend class EventHub;
-  void push(const EventPtr& event);
+  void push(const std::vector<EventPtr>& events);
   void end(const EventPtr& final_event);
 
   std::mutex mutex_;
@@ -73,6 +73,8 @@ class EventHub {
   void open(std::int64_t run);
   /// Sends an event to every subscriber of the run's channel (no-op when it is not open).
   void publish(std::int64_t run, const EventPtr& event);
+  /// Sends events in order, waking each subscriber once.
+  void publish(std::int64_t run, const std::vector<EventPtr>& events);
   /// Sends the final event and closes the channel; its subscribers end after it.
   void close(std::int64_t run, const EventPtr& final_event);
   /// Subscribes to an open channel; nullptr when the run has none (it has ended, or never ran here).

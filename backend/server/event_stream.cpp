@@ -27,10 +27,10 @@ bool EventStream::write(httplib::DataSink& sink, const std::string& text) {
 bool EventStream::replay_curves(httplib::DataSink& sink) {
   for (;;) {
     const std::vector<CurveRecord> points = context_.store.curves(run_, last_seq_, kReplayPage);
-    for (const CurveRecord& point : points) {
-      if (!write(sink, make_event("curve", curve_to_json(point), point.seq)->frame)) return false;
-      last_seq_ = point.seq;
-    }
+    std::string frames;
+    for (const CurveRecord& point : points) frames += make_event("curve", curve_to_json(point), point.seq)->frame;
+    if (!write(sink, frames)) return false;
+    if (!points.empty()) last_seq_ = points.back().seq;
     if (static_cast<std::int64_t>(points.size()) < kReplayPage) return true;
   }
 }
@@ -71,13 +71,15 @@ bool EventStream::next(httplib::DataSink& sink) {
   // Fallen behind: dropped points (and those of this batch) are in the store.
   if (batch.overflowed && !replay_curves(sink)) return false;
   if (batch.events.empty() && !batch.ended) return write(sink, ": heartbeat\n\n");
+  std::string frames;  // one write (one chunk) for the whole batch
   for (const EventPtr& event : batch.events) {
     if (event->name == "curve") {
       if (event->id <= last_seq_) continue;
       last_seq_ = event->id;
     }
-    if (!write(sink, event->frame)) return false;
+    frames += event->frame;
   }
+  if (!write(sink, frames)) return false;
   if (batch.ended) sink.done();
   return true;
 }

@@ -80,7 +80,10 @@ void LiveRun::flush() {
   }
   if (batch.empty()) return;
   store_.add_curves(id_, batch);  // stored before published: a stream can always catch up from the store
-  for (const CurveRecord& point : batch) hub_.publish(id_, make_event("curve", curve_to_json(point), point.seq));
+  std::vector<EventPtr> events;
+  events.reserve(batch.size());
+  for (const CurveRecord& point : batch) events.push_back(make_event("curve", curve_to_json(point), point.seq));
+  hub_.publish(id_, events);
 }
 
 Progress LiveRun::progress() const {

@@ -35,7 +35,7 @@ json preset_to_json(const Preset& preset) {
 /// Messages for the errors httplib raises before a route sees the request.
 std::string reason_of(int status) {
   switch (status) {
-    case 400: return "malformed request";
+    case 400: return "malformed request (a POST without a body still needs 'Content-Length: 0', e.g. curl -d '')";
     case 404: return "no such resource";
     case 408: return "the request took too long";
     case 413: return "the request body is over the limit";

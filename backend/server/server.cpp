@@ -74,6 +74,7 @@ Server::Server(ServerOptions options) : options_(std::move(options)) {
   http_->set_read_timeout(options_.read_timeout);
   http_->set_write_timeout(options_.write_timeout);
   http_->set_keep_alive_timeout(options_.keep_alive_timeout.count());
+  http_->set_keep_alive_max_count(1000);
   // Some slack over the largest limit: bodies just over a limit reach the route, which names the limit.
   http_->set_payload_max_length(std::max(options_.api.max_body_bytes, options_.api.max_upload_bytes) + (64u << 10));
   http_->set_tcp_nodelay(true);
