@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Installs everything wsmoe needs to build, run and test on Debian 12 (as root, or with sudo).
 # Used by the README's quick start, by .ci/run and by docker/Dockerfile.
-#   scripts/install-deps.sh            build and run dependencies
-#   scripts/install-deps.sh --test     also what the test suite needs (browser, node)
+#   scripts/install-deps.sh            build and run dependencies (Node.js and npm fetch the dashboard's Chart.js)
+#   scripts/install-deps.sh --test     also what the test suite needs (Chromium for the browser tests)
 set -euo pipefail
 
 want_test=0
@@ -17,9 +17,10 @@ packages=(
   build-essential cmake git pkg-config ca-certificates
   libeigen3-dev libcpp-httplib-dev nlohmann-json3-dev doctest-dev
   libsqlite3-dev libcli11-dev libssl-dev zlib1g-dev
+  nodejs npm
 )
 if [ "$want_test" -eq 1 ]; then
-  packages+=(nodejs npm chromium curl python3)
+  packages+=(chromium curl)
 fi
 
 missing=()

@@ -3,7 +3,5 @@
 # with the built-in datasets. The README's run command. Extra arguments go to `wsmoe serve`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/install-deps.sh
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
-cmake --build build -j"$(nproc)"
+bash scripts/build.sh
 exec ./build/wsmoe serve "$@"

@@ -118,8 +118,10 @@ void m_step(Model& model, const std::vector<ExpertStatistics>& stats, const MSte
     const ExpertStatistics& s = stats[static_cast<std::size_t>(j)];
     if (s.weight < options.min_weight) continue;
     Expert& e = model.expert(j);
-    e.gate.set_mean(weighted_mean(s));                        // (2.16)
-    e.gate.set_covariance(weighted_scatter(s) / s.weight);    // (2.17)
+    e.gate.set_mean(weighted_mean(s));  // (2.16)
+    // (2.17); a covariance collapsed onto fewer than D+1 points does not factorise: the gate then keeps
+    // its Σ (μ still moves). That is a generalised EM step, so the likelihood still cannot fall.
+    e.gate.try_set_covariance(weighted_scatter(s) / s.weight);
     e.beta = beta_from_centred(solve_spd(s.gram, s.cross), s.centre);  // weighted least squares
     if (options.learn_expert_variance) {
       const double m = static_cast<double>(s.cross.cols());

@@ -10,6 +10,9 @@
 ///   σ_k² = Σ_n h_nk ‖y_n − β_kᵀx̃_n‖² / (M N_k)   (only when learned)
 /// An expert with N_k below `min_weight` keeps μ, Σ, β and α; the others
 /// share the remaining prior mass in proportion to N_k (DESIGN.md §4).
+/// A gate whose new covariance does not factorise (collapsed onto fewer than
+/// D+1 points) keeps its Σ while μ moves: a generalised EM step, so the joint
+/// likelihood still never falls (a ridge there would let it fall).
 ///
 /// The statistics of an expert are kept in coordinates centred on its current
 /// mean c_k, z = [x − c_k; 1], which keeps the covariance free of cancellation

@@ -77,6 +77,19 @@ double Gaussian::set_covariance(const Matrix& covariance) {
   return ridge;
 }
 
+bool Gaussian::try_set_covariance(const Matrix& covariance) {
+  const Matrix symmetric = 0.5 * (covariance + covariance.transpose());
+  Eigen::LLT<Matrix> llt(symmetric);
+  if (llt.info() != Eigen::Success) return false;
+  const Matrix lower = llt.matrixL();
+  const auto diag = lower.diagonal().array();
+  if (!(diag > 0.0).all() || !diag.isFinite().all()) return false;
+  covariance_ = symmetric;
+  cholesky_ = lower;
+  log_det_ = 2.0 * cholesky_.diagonal().array().log().sum();
+  return true;
+}
+
 double Gaussian::mahalanobis2(const Eigen::Ref<const Vector>& x) const {
   const Vector z = cholesky_.triangularView<Eigen::Lower>().solve(x - mean_);
   return z.squaredNorm();

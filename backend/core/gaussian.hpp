@@ -37,6 +37,8 @@ class Gaussian {
   void set_mean(const Vector& mean) { mean_ = mean; }
   /// Sets Σ and refactorises it; returns the ridge that had to be added (0 normally).
   double set_covariance(const Matrix& covariance);
+  /// Sets Σ only if it factorises as it is (no ridge); returns whether it did.
+  bool try_set_covariance(const Matrix& covariance);
 
   /// Squared Mahalanobis distance (x − μ)ᵀ Σ⁻¹ (x − μ).
   [[nodiscard]] double mahalanobis2(const Eigen::Ref<const Vector>& x) const;

@@ -253,7 +253,10 @@ Model fit_em(const Data& train, const EmOptions& options, std::uint64_t seed, co
       observer->on_curve(point, model);
     }
   }
-  for (auto& e : model.experts()) e.swa = 0.0;
+  for (auto& e : model.experts()) {  // one day learned, like a wake-sleep model after its first night
+    e.age += 1.0;
+    e.swa = 0.0;
+  }
   model.set_day(1);
   return model;
 }

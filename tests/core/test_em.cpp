@@ -63,8 +63,7 @@ double smallest_gate_variance(const Model& model) {
   return smallest;
 }
 
-/// `iterations` plain EM steps; checks that the joint LL never falls by more than 1e-9·|LL|, except
-/// (when `skip_collapse`) on steps where some gate variance is below 1e-10 before or after.
+/// `iterations` plain EM steps; checks that the joint LL never falls by more than 1e-9·|LL|.
 struct Ascent {
   double start = 0.0;
   double end = 0.0;
@@ -72,8 +71,7 @@ struct Ascent {
   bool collapsed = false;   ///< some gate variance went below 1e-10
 };
 
-Ascent check_ascent(Model& model, const Data& train, const MStepOptions& m_options, int iterations,
-                    bool skip_collapse) {
+Ascent check_ascent(Model& model, const Data& train, const MStepOptions& m_options, int iterations) {
   Ascent a;
   Matrix h;
   double previous = model.joint_log_likelihood(train);
@@ -88,7 +86,7 @@ Ascent check_ascent(Model& model, const Data& train, const MStepOptions& m_optio
     const bool collapsed = collapsed_before || smallest_gate_variance(model) < 1e-10;
     a.collapsed |= collapsed;
     a.worst_drop = std::max(a.worst_drop, (previous - after) / std::abs(previous));
-    if (!(skip_collapse && collapsed)) CHECK(after >= previous - 1e-9 * std::abs(previous));
+    CHECK(after >= previous - 1e-9 * std::abs(previous));
     previous = after;
   }
   a.end = previous;
@@ -108,31 +106,31 @@ Model em_start(const Data& train, const EmOptions& options, std::uint64_t seed) 
 }  // namespace
 
 // Measured (sine, K = 20/25/30, seeds 1–10): from method em's start (first step from the gating)
-// no gate collapses (smallest variance ≥ 0.0015) and the joint LL never falls. From the random
-// experts with a literal first E-step most runs collapse a gate onto a single point (8 of 10 at
-// K = 20; variance 1e-12…1e-41); when the M-step variance reaches 0 the ridge of gaussian.hpp lifts
-// it to ~1e-12 and the LL falls, in 16 of 30 runs, by up to 1.5% (seed 4, K = 20, iteration 14:
-// −1704.39 → −1728.23). See the KNOWN ISSUE test below.
+// no gate collapses (smallest variance ≥ 0.0015). From the random experts with a literal first
+// E-step most runs collapse a gate onto a single point (8 of 10 at K = 20). When a gate's M-step
+// covariance was lifted by a ridge the LL fell, in 16 of 30 runs, by up to 1.5% (seed 4, K = 20,
+// iteration 14: −1704.39 → −1728.23); now such a gate keeps its Σ (a generalised EM step) and the
+// LL never falls, collapse or not.
 TEST_CASE("plain EM never decreases the joint training log likelihood (method em's start)") {
   for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
     CAPTURE(seed);
     const Data train = sine_train(seed);
     Model model = em_start(train, sine_em_options(), seed);
-    const Ascent a = check_ascent(model, train, MStepOptions{}, 40, false);
+    const Ascent a = check_ascent(model, train, MStepOptions{}, 40);
     MESSAGE("seed ", seed, ": joint LL ", a.start, " -> ", a.end);
     CHECK_FALSE(a.collapsed);
     CHECK(a.end > a.start);
   }
 }
 
-TEST_CASE("plain EM from random experts ascends wherever no gate has collapsed") {
+TEST_CASE("plain EM from random experts ascends, also where a gate collapses") {
   int collapsed = 0;
   for (const std::uint64_t seed : {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u, 9u, 10u}) {
     CAPTURE(seed);
     const Data train = sine_train(seed);
     Rng rng(seed);
     Model model = initial_em_model(train, sine_em_options(), rng);
-    const Ascent a = check_ascent(model, train, MStepOptions{}, 40, true);
+    const Ascent a = check_ascent(model, train, MStepOptions{}, 40);
     collapsed += a.collapsed ? 1 : 0;
     MESSAGE("seed ", seed, ": joint LL ", a.start, " -> ", a.end, ", collapsed ", a.collapsed, ", worst fall ",
             a.worst_drop);
@@ -140,14 +138,10 @@ TEST_CASE("plain EM from random experts ascends wherever no gate has collapsed")
   MESSAGE(collapsed, " of 10 runs collapsed a gate");
 }
 
-TEST_CASE("KNOWN ISSUE: a gate collapsed on one point gets the ridge and the joint LL falls" *
-          doctest::should_fail()) {
-  // Minimal reproduction. Six points y = 0 at x = 0..5; expert A is a spike on x = 2 (variance 1e-30),
-  // expert B already sits at the ML fit of the other five. One plain EM step: A's M-step variance is
-  // exactly 0, Gaussian::set_covariance adds the ridge 1e-12, and the joint LL falls by ½ ln(1e18) ≈ 20.7.
-  // DESIGN.md §2 says adding a ridge only where a factorisation fails keeps plain EM monotone; at a
-  // collapse it cannot (the likelihood is unbounded there). Seen in practice from random experts: see
-  // the measurements above. This test fails, as expected, while the issue stands.
+TEST_CASE("a gate collapsed on one point keeps its covariance, so the joint LL does not fall") {
+  // Six points y = 0 at x = 0..5; expert A is a spike on x = 2 (variance 1e-30), expert B already sits
+  // at the ML fit of the other five. One plain EM step gives A an M-step variance of exactly 0. Lifting it
+  // with a ridge of 1e-12 made the joint LL fall by ½ ln(1e18) ≈ 20.7; keeping A's Σ while μ moves does not.
   Data data{Matrix(6, 1), Matrix::Zero(6, 1)};
   data.inputs << 0.0, 1.0, 2.0, 3.0, 4.0, 5.0;
   Model model(1, 1);
@@ -171,6 +165,7 @@ TEST_CASE("KNOWN ISSUE: a gate collapsed on one point gets the ridge and the joi
   const double after = model.joint_log_likelihood(data);
   MESSAGE("joint LL ", before, " -> ", after, ", spike variance ", model.expert(0).gate.covariance()(0, 0));
   CHECK(after >= before - 1e-9 * std::abs(before));
+  CHECK(model.expert(0).gate.covariance()(0, 0) == 1e-30);
 }
 
 TEST_CASE("plain EM also ascends with learned expert variances and with K = 30, kmeans++") {
@@ -184,7 +179,7 @@ TEST_CASE("plain EM also ascends with learned expert variances and with K = 30, 
     CAPTURE(seed);
     const Data train = sine_train(seed);
     Model model = em_start(train, options, seed);
-    const Ascent a = check_ascent(model, train, m_options, 40, false);
+    const Ascent a = check_ascent(model, train, m_options, 40);
     CHECK(a.end > a.start);
   }
 }
