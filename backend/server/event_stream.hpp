@@ -13,9 +13,8 @@
 #include <cstdint>
 #include <memory>
 
-#include "server/httplib_include.hpp"
-
 #include "server/event_hub.hpp"
+#include "server/httplib_include.hpp"
 #include "server/routes.hpp"
 
 namespace wsmoe::server {

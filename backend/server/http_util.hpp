@@ -7,8 +7,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "server/httplib_include.hpp"
 #include <nlohmann/json.hpp>
+
+#include "server/httplib_include.hpp"
 
 namespace wsmoe::server {
 

@@ -19,9 +19,8 @@
 #include <cstdint>
 #include <string>
 
-#include "server/httplib_include.hpp"
-
 #include "experiment/dataset.hpp"
+#include "server/httplib_include.hpp"
 #include "server/event_hub.hpp"
 #include "server/executor.hpp"
 #include "server/static_assets.hpp"

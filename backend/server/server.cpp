@@ -1,11 +1,11 @@
 #include "server/server.hpp"
 
+#include <arpa/inet.h>
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <arpa/inet.h>
 #include <cstring>
 #include <filesystem>
 #include <thread>

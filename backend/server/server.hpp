@@ -8,18 +8,14 @@
 ///   server.stop();            // from any thread: running runs end interrupted, streams end, listen() returns
 #include <atomic>
 #include <chrono>
-#include <mutex>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
 #include "server/event_hub.hpp"
 #include "server/executor.hpp"
 #include "server/routes.hpp"
-
-namespace httplib {
-class Server;
-}
 
 namespace wsmoe::server {
 

@@ -243,7 +243,6 @@ inline std::vector<SseEvent> named(const std::vector<SseEvent>& events, const st
 
 /// A CSV with its `seconds` column(s) blanked, for comparing runs.
 inline std::string without_seconds(const std::string& csv) {
-  std::vector<std::vector<std::string>> rows;
   std::size_t start = 0;
   std::string out;
   int seconds_column = -1;
