@@ -160,10 +160,9 @@ void Executor::execute(const Job& job, const std::shared_ptr<LiveRun>& live) {
 
   RunStatus status = RunStatus::finished;
   std::string error;
+  std::optional<RunOutputs> outputs;
   try {
-    const RunResult result = run_experiment(job.request.config, options);
-    live->flush();
-    store_.finish_run(id, outputs_of(result));
+    outputs = outputs_of(run_experiment(job.request.config, options));
   } catch (const Cancelled&) {
     const std::lock_guard lock(mutex_);
     status = shutting_down_ ? RunStatus::interrupted : RunStatus::cancelled;
@@ -175,17 +174,27 @@ void Executor::execute(const Job& job, const std::shared_ptr<LiveRun>& live) {
     error = "unknown error";
   }
   try {
-    if (status != RunStatus::finished) {
-      live->flush();
-      store_.end_run(id, status, error, live->progress().fraction);
-    }
+    live->flush();  // every point stored before the end is
     live->publish_models();
   } catch (const std::exception& e) {
-    std::cerr << "wsmoe serve: run " << id << ": cannot record its end: " << e.what() << "\n";
+    std::cerr << "wsmoe serve: run " << id << ": " << e.what() << "\n";
   }
   bool discard = false;
   {
+    // Record the end and leave the running set in one step: whoever sees the run ended sees it inactive.
     const std::lock_guard lock(mutex_);
+    try {
+      if (outputs) store_.finish_run(id, *outputs);
+      else store_.end_run(id, status, error, live->progress().fraction);
+    } catch (const std::exception& e) {
+      status = RunStatus::failed;
+      error = std::string("cannot store the run's results: ") + e.what();
+      std::cerr << "wsmoe serve: run " << id << ": " << error << "\n";
+      try {
+        store_.end_run(id, status, error, live->progress().fraction);
+      } catch (...) {  // the store is unusable; the next start marks the run interrupted
+      }
+    }
     running_.erase(id);
     discard = discard_.erase(id) > 0;
   }
