@@ -8,19 +8,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "experiment/field_error.hpp"
+
 #include "experiment/config.hpp"
 
 namespace wsmoe {
 
 /// A bad config: `field` is the dotted key path ("" for the document itself).
-class ConfigError : public std::runtime_error {
+class ConfigError : public FieldError {
  public:
-  ConfigError(std::string field, const std::string& message)
-      : std::runtime_error(message), field_(std::move(field)) {}
-  [[nodiscard]] const std::string& field() const { return field_; }
-
- private:
-  std::string field_;
+  using FieldError::FieldError;
 };
 
 /// Where the config comes from: the CLI accepts dataset paths; REST does not,

@@ -14,20 +14,17 @@
 
 #include <nlohmann/json.hpp>
 
+#include "experiment/field_error.hpp"
+
 #include "core/model.hpp"
 #include "experiment/standardize.hpp"
 
 namespace wsmoe {
 
 /// A model file that does not fit the schema; `field` is the JSON path ("gates[3].covariance").
-class ModelFormatError : public std::runtime_error {
+class ModelFormatError : public FieldError {
  public:
-  ModelFormatError(std::string field, const std::string& message)
-      : std::runtime_error(message), field_(std::move(field)) {}
-  [[nodiscard]] const std::string& field() const { return field_; }
-
- private:
-  std::string field_;
+  using FieldError::FieldError;
 };
 
 struct SavedModel {
