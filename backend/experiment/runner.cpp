@@ -94,6 +94,8 @@ class TrialObserver final : public Observer {
   std::vector<std::pair<double, double>> ranges_;
 };
 
+}  // namespace
+
 void check_data_fits(const RunConfig& config, const TrialData& data) {
   const auto d = data.train.input_dim();
   if (config.split_column < 0 || config.split_column >= d)
@@ -107,6 +109,8 @@ void check_data_fits(const RunConfig& config, const TrialData& data) {
                                         ") exceeds the number of training samples (" +
                                         std::to_string(data.train.size()) + ")");
 }
+
+namespace {
 
 std::vector<std::pair<double, double>> column_range(const Data& data, int column) {
   return {{data.inputs.col(column).minCoeff(), data.inputs.col(column).maxCoeff()}};

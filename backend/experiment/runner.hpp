@@ -100,6 +100,9 @@ struct RunOptions {
   RunListener* listener = nullptr;
 };
 
+/// Checks that a trial's data fits the config (split_column, days ≤ N, em.experts ≤ N); throws ConfigError.
+void check_data_fits(const RunConfig& config, const TrialData& data);
+
 /// Number of days a config runs (em: 1).
 int effective_days(const RunConfig& config);
 

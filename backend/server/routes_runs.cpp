@@ -33,10 +33,11 @@ void apply_upload_outputs(json& document, const Store& store) {
   dataset["outputs"] = upload->outputs;
 }
 
-/// Loads trial 0's data, so that an unknown dataset or a bad outputs count is a 400 now, not a failed run.
+/// Loads trial 0's data, so that an unknown dataset, a bad outputs count, or days / split_column /
+/// em.experts that do not fit the data are a 400 now, not a failed run.
 void check_dataset(const ServerContext& context, const RunConfig& config) {
   try {
-    (void)load_trial_data(config.dataset, config.seed, context.lookup);
+    check_data_fits(config, load_trial_data(config.dataset, config.seed, context.lookup));
   } catch (const CsvError& e) {
     throw ApiError(400, e.what(), "dataset");
   }

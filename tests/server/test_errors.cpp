@@ -42,6 +42,10 @@ TEST_CASE("error statuses and shapes") {
     CHECK(expect_error(post("/api/runs", R"({"dataset": {"path": "/etc/passwd"}})"), 400) == "dataset.path");
     CHECK(expect_error(post("/api/runs", R"({"dataset": "no-such-data"})"), 400) == "dataset.name");
     CHECK(expect_error(post("/api/runs", R"({"dataset": {"name": "nelson", "outputs": 3}})"), 400) == "dataset");
+    // Keys that only the data can check are still answered at submission, not as a failed run.
+    CHECK(expect_error(post("/api/runs", R"({"dataset": "nelson", "days": 500})"), 400) == "days");
+    CHECK(expect_error(post("/api/runs", R"({"dataset": "nelson", "split_column": 2})"), 400) == "split_column");
+    CHECK(expect_error(post("/api/runs", R"({"method": "em", "em": {"experts": 600}})"), 400) == "em.experts");
     CHECK(expect_error(post("/api/runs", R"({"init_model": "model.json"})"), 400) == "init_model");
     CHECK(expect_error(post("/api/runs", R"({"init_model": {"run": 77}})"), 400) == "init_model.run");
     CHECK(body_of(client.Get("/api/runs")).at("total") == 0);  // nothing was queued
