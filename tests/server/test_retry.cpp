@@ -31,10 +31,11 @@ TEST_CASE("retrying a cancelled run and a failed run; a finished run cannot be r
   CHECK(again->status == 409);
   CHECK(json::parse(again->body).at("error").get<std::string>().find("finished") != std::string::npos);
 
-  // Failed: days beyond the number of samples fails inside the runner; the retry fails the same way.
-  const std::int64_t failing = start_run(client, {{"trials", 1}, {"days", 100000}});
+  // Failed: a night with online learning off and no starting model has nothing to work on, which only
+  // the runner finds; the retry fails the same way.
+  const std::int64_t failing = start_run(client, {{"trials", 1}, {"online", {{"enabled", false}}}});
   const json failed = wait_for_status(client, failing, {"failed"});
-  CHECK(failed.at("error").get<std::string>().find("days") != std::string::npos);
+  CHECK(failed.at("error").get<std::string>().find("online learning is off") != std::string::npos);
   const auto retry_failed = client.Post("/api/runs/" + std::to_string(failing) + "/retry");
   CHECK(retry_failed->status == 202);
   wait_for_status(client, json::parse(retry_failed->body).at("id").get<std::int64_t>(), {"failed"});
