@@ -21,8 +21,8 @@ endfunction()
 wsmoe_add_tests(core wsmoe_core)
 wsmoe_add_tests(experiment wsmoe_experiment)
 wsmoe_add_tests(server wsmoe_server)
-wsmoe_add_tests(cli wsmoe_experiment)
-# The CLI tests run the built binary.
+wsmoe_add_tests(cli wsmoe_server)
+# The CLI tests run the built binary (some against a server started in the test process).
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.cpp)
 foreach(source ${cli_tests})
   get_filename_component(stem ${source} NAME_WE)
@@ -30,3 +30,6 @@ foreach(source ${cli_tests})
   target_compile_definitions(${target} PRIVATE WSMOE_BINARY="$<TARGET_FILE:wsmoe>")
   add_dependencies(${target} wsmoe)
 endforeach()
+
+# docker/Dockerfile and docker/compose.yaml, checked against the built binary (no Docker engine needed).
+add_test(NAME docker_dockerfile COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docker/test_dockerfile.sh $<TARGET_FILE:wsmoe>)

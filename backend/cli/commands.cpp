@@ -200,6 +200,7 @@ void register_commands(CLI::App& app, std::function<int()>& dispatch) {
   reproduce->callback([&] { dispatch = [] { return reproduce_command(reproduce_args); }; });
 
   register_serve_command(app, dispatch);
+  register_healthcheck_command(app, dispatch);
 }
 
 }  // namespace wsmoe::cli

@@ -38,5 +38,7 @@ int reproduce_command(const ReproduceArgs& args);
 void register_commands(CLI::App& app, std::function<int()>& dispatch);
 /// Adds `serve` (serve.cpp).
 void register_serve_command(CLI::App& app, std::function<int()>& dispatch);
+/// Adds `healthcheck` (healthcheck.cpp).
+void register_healthcheck_command(CLI::App& app, std::function<int()>& dispatch);
 
 }  // namespace wsmoe::cli

@@ -2,11 +2,14 @@
 # output files and the JSON (de)serialisation of configs and models.
 find_package(nlohmann_json 3 REQUIRED)
 
-# The commit config.json records; "unknown" outside a git checkout.
-execute_process(COMMAND git rev-parse HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                OUTPUT_VARIABLE WSMOE_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE git_result)
-if(NOT git_result EQUAL 0 OR NOT WSMOE_GIT_COMMIT)
-  set(WSMOE_GIT_COMMIT "unknown")
+# The commit config.json records: -DWSMOE_GIT_COMMIT=… (docker/Dockerfile, which builds outside a
+# checkout), else git's HEAD, else "unknown".
+if(NOT WSMOE_GIT_COMMIT)
+  execute_process(COMMAND git rev-parse HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                  OUTPUT_VARIABLE WSMOE_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE git_result)
+  if(NOT git_result EQUAL 0 OR NOT WSMOE_GIT_COMMIT)
+    set(WSMOE_GIT_COMMIT "unknown")
+  endif()
 endif()
 file(GLOB experiment_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(wsmoe_experiment ${experiment_sources})
