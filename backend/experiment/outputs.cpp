@@ -51,15 +51,39 @@ std::string format_number(double value) {
   return std::string(buffer, result.ptr);
 }
 
+const std::vector<std::string>& summary_columns() {
+  static const std::vector<std::string> columns{
+      "dataset",   "method",   "days",     "bounds",    "splitting_threshold", "trials",  "model_size_avg",
+      "ll_best",   "ll_avg",   "ll_std",   "rmse_best", "rmse_avg",            "rmse_std", "mse_best",
+      "mse_avg",   "mse_std",  "seconds"};
+  return columns;
+}
+
+std::vector<std::string> summary_cells(const Summary& s) {
+  return {s.dataset,
+          s.method,
+          std::to_string(s.days),
+          s.bounds ? "1" : "0",
+          format_number(s.splitting_threshold),
+          std::to_string(s.trials),
+          format_number(s.model_size_avg),
+          format_number(s.ll_best),
+          format_number(s.ll_avg),
+          format_number(s.ll_std),
+          format_number(s.rmse_best),
+          format_number(s.rmse_avg),
+          format_number(s.rmse_std),
+          format_number(s.mse_best),
+          format_number(s.mse_avg),
+          format_number(s.mse_std),
+          format_number(s.seconds)};
+}
+
 std::string summary_csv(const std::vector<Summary>& rows) {
-  CsvBuilder csv({"dataset", "method", "days", "bounds", "splitting_threshold", "trials", "model_size_avg", "ll_best",
-                  "ll_avg", "ll_std", "rmse_best", "rmse_avg", "rmse_std", "mse_best", "mse_avg", "mse_std",
-                  "seconds"});
+  CsvBuilder csv(summary_columns());
   for (const Summary& s : rows) {
-    csv.cell(s.dataset).cell(s.method).cell(s.days).cell(s.bounds ? 1 : 0).cell(s.splitting_threshold).cell(s.trials);
-    csv.cell(s.model_size_avg).cell(s.ll_best).cell(s.ll_avg).cell(s.ll_std);
-    csv.cell(s.rmse_best).cell(s.rmse_avg).cell(s.rmse_std).cell(s.mse_best).cell(s.mse_avg).cell(s.mse_std);
-    csv.cell(s.seconds).end_row();
+    for (const std::string& cell : summary_cells(s)) csv.cell(cell);
+    csv.end_row();
   }
   return csv.text();
 }

@@ -21,6 +21,9 @@ namespace wsmoe {
 /// A number as the shortest text that reads back to the same double.
 std::string format_number(double value);
 
+/// The summary.csv columns, and one summary's cells as summary.csv writes them (sweep.csv reuses both).
+const std::vector<std::string>& summary_columns();
+std::vector<std::string> summary_cells(const Summary& summary);
 std::string summary_csv(const std::vector<Summary>& rows);
 std::string trials_csv(const RunResult& run);
 std::string curves_csv(const RunResult& run);
