@@ -36,6 +36,23 @@ Executor::Executor(Store& store, EventHub& hub, DatasetLookup lookup, ExecutorOp
 
 Executor::~Executor() { shutdown(); }
 
+template <class Test>
+bool Executor::any_queued(Test test) const {
+  return std::any_of(queue_.begin(), queue_.end(),
+                     [&](const Entry& entry) { return std::any_of(entry.begin(), entry.end(), test); });
+}
+
+bool Executor::dequeue(std::int64_t id) {
+  for (auto entry = queue_.begin(); entry != queue_.end(); ++entry) {
+    const auto job = std::find_if(entry->begin(), entry->end(), [&](const Job& j) { return j.id == id; });
+    if (job == entry->end()) continue;
+    entry->erase(job);
+    if (entry->empty()) queue_.erase(entry);
+    return true;
+  }
+  return false;
+}
+
 std::int64_t Executor::submit(RunRequest request) {
   std::int64_t id = 0;
   {
@@ -45,33 +62,61 @@ std::int64_t Executor::submit(RunRequest request) {
       throw QueueFull("the run queue is full (" + std::to_string(queue_.size()) + " runs waiting); try again later");
     id = store_.create_run(config_to_json(request.config), request.retry_of);
     hub_.open(id);
-    queue_.push_back({id, std::move(request)});
+    Entry entry;
+    entry.push_back({id, std::move(request)});
+    queue_.push_back(std::move(entry));
   }
   work_ready_.notify_one();
   return id;
 }
 
-Executor::CancelOutcome Executor::cancel(std::int64_t id) {
+std::int64_t Executor::submit_sweep(SweepRequest request) {
+  std::int64_t sweep = 0;
   {
     const std::lock_guard lock(mutex_);
-    if (const auto live = running_.find(id); live != running_.end()) {
-      live->second->request_stop();
-      return CancelOutcome::stopping;
+    if (shutting_down_) throw QueueFull("the server is shutting down");
+    if (queue_.size() >= options_.max_queue)
+      throw QueueFull("the run queue is full (" + std::to_string(queue_.size()) + " runs waiting); try again later");
+    std::vector<nlohmann::json> configs;
+    for (const RunRequest& cell : request.cells) configs.push_back(config_to_json(cell.config));
+    auto [id, runs] = store_.create_sweep(request.spec, request.values, configs);
+    sweep = id;
+    Entry entry;
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      hub_.open(runs[i]);
+      entry.push_back({runs[i], std::move(request.cells[i])});
     }
-    const auto queued = std::find_if(queue_.begin(), queue_.end(), [&](const Job& job) { return job.id == id; });
-    if (queued == queue_.end()) return CancelOutcome::inactive;
-    queue_.erase(queued);
+    if (!entry.empty()) queue_.push_back(std::move(entry));
   }
-  end(id, RunStatus::cancelled, "");
+  work_ready_.notify_all();
+  return sweep;
+}
+
+Executor::CancelOutcome Executor::cancel(std::int64_t id) { return cancel(std::vector<std::int64_t>{id}).front(); }
+
+std::vector<Executor::CancelOutcome> Executor::cancel(const std::vector<std::int64_t>& ids) {
+  std::vector<CancelOutcome> outcomes;
+  {
+    const std::lock_guard lock(mutex_);
+    for (const std::int64_t id : ids) {
+      if (const auto live = running_.find(id); live != running_.end()) {
+        live->second->request_stop();
+        outcomes.push_back(CancelOutcome::stopping);
+      } else {
+        outcomes.push_back(dequeue(id) ? CancelOutcome::dequeued : CancelOutcome::inactive);
+      }
+    }
+  }
+  for (std::size_t i = 0; i < ids.size(); ++i)
+    if (outcomes[i] == CancelOutcome::dequeued) end(ids[i], RunStatus::cancelled, "");
   run_ended_.notify_all();
-  return CancelOutcome::dequeued;
+  return outcomes;
 }
 
 bool Executor::wait_inactive(std::int64_t id, std::chrono::milliseconds timeout) {
   std::unique_lock lock(mutex_);
   return run_ended_.wait_for(lock, timeout, [&] {
-    return !running_.contains(id) &&
-           std::none_of(queue_.begin(), queue_.end(), [&](const Job& job) { return job.id == id; });
+    return !running_.contains(id) && !any_queued([&](const Job& job) { return job.id == id; });
   });
 }
 
@@ -86,6 +131,20 @@ void Executor::discard_when_done(std::int64_t id) {
   store_.delete_run(id);
 }
 
+void Executor::discard_sweep_when_done(std::int64_t sweep, const std::vector<std::int64_t>& cells) {
+  {
+    const std::lock_guard lock(mutex_);
+    std::set<std::int64_t> running;
+    for (const std::int64_t id : cells)
+      if (running_.contains(id)) running.insert(id);
+    if (!running.empty()) {
+      discard_sweeps_[sweep] = std::move(running);
+      return;
+    }
+  }
+  store_.delete_sweep(sweep);
+}
+
 std::shared_ptr<LiveRun> Executor::live(std::int64_t id) const {
   const std::lock_guard lock(mutex_);
   const auto found = running_.find(id);
@@ -94,23 +153,25 @@ std::shared_ptr<LiveRun> Executor::live(std::int64_t id) const {
 
 bool Executor::is_queued(std::int64_t id) const {
   const std::lock_guard lock(mutex_);
-  return std::any_of(queue_.begin(), queue_.end(), [&](const Job& job) { return job.id == id; });
+  return any_queued([&](const Job& job) { return job.id == id; });
 }
 
 bool Executor::uses_dataset(const std::string& name) const {
   const std::lock_guard lock(mutex_);
-  return std::any_of(queue_.begin(), queue_.end(), [&](const Job& job) { return reads_dataset(job.request.config, name); }) ||
+  return any_queued([&](const Job& job) { return reads_dataset(job.request.config, name); }) ||
          std::any_of(running_.begin(), running_.end(),
                      [&](const auto& entry) { return reads_dataset(entry.second->config(), name); });
 }
 
 Executor::Counts Executor::counts() const {
   const std::lock_guard lock(mutex_);
-  return {queue_.size(), running_.size()};
+  std::size_t queued = 0;
+  for (const Entry& entry : queue_) queued += entry.size();
+  return {queued, running_.size()};
 }
 
 void Executor::shutdown() {
-  std::deque<Job> queued;
+  std::deque<Entry> queued;
   {
     const std::lock_guard lock(mutex_);
     if (!shutting_down_) {
@@ -120,7 +181,8 @@ void Executor::shutdown() {
     }
   }
   work_ready_.notify_all();
-  for (const Job& job : queued) end(job.id, RunStatus::interrupted, "");
+  for (const Entry& entry : queued)
+    for (const Job& job : entry) end(job.id, RunStatus::interrupted, "");
   for (std::thread& worker : workers_)
     if (worker.joinable()) worker.join();
   {
@@ -139,8 +201,12 @@ void Executor::work() {
       std::unique_lock lock(mutex_);
       work_ready_.wait(lock, [&] { return shutting_down_ || !queue_.empty(); });
       if (shutting_down_) return;
-      job = std::move(queue_.front());
+      // The entry's next job; a sweep with cells left goes back to the end of the queue.
+      Entry entry = std::move(queue_.front());
       queue_.pop_front();
+      job = std::move(entry.front());
+      entry.pop_front();
+      if (!entry.empty()) queue_.push_back(std::move(entry));
       live = std::make_shared<LiveRun>(job.id, job.request.config, job.request.init_model, lookup_, store_, hub_,
                                        options_.live);
       store_.mark_running(job.id);
@@ -161,8 +227,21 @@ void Executor::execute(const Job& job, const std::shared_ptr<LiveRun>& live) {
   RunStatus status = RunStatus::finished;
   std::string error;
   std::optional<RunOutputs> outputs;
+  nlohmann::json failed_row;  // a failed cell's sweep.csv row
   try {
-    outputs = outputs_of(run_experiment(job.request.config, options));
+    if (job.request.cell) {
+      CellOutcome outcome = run_sweep_cell(*job.request.cell, options);
+      if (outcome.run) {
+        outputs = outputs_of(*outcome.run);
+        outputs->sweep_row = sweep_row_to_json(outcome.row);
+      } else {
+        status = RunStatus::failed;
+        error = outcome.row.message;
+        failed_row = sweep_row_to_json(outcome.row);
+      }
+    } else {
+      outputs = outputs_of(run_experiment(job.request.config, options));
+    }
   } catch (const Cancelled&) {
     const std::lock_guard lock(mutex_);
     status = shutting_down_ ? RunStatus::interrupted : RunStatus::cancelled;
@@ -180,12 +259,13 @@ void Executor::execute(const Job& job, const std::shared_ptr<LiveRun>& live) {
     std::cerr << "wsmoe serve: run " << id << ": " << e.what() << "\n";
   }
   bool discard = false;
+  std::optional<std::int64_t> discard_sweep;
   {
     // Record the end and leave the running set in one step: whoever sees the run ended sees it inactive.
     const std::lock_guard lock(mutex_);
     try {
       if (outputs) store_.finish_run(id, *outputs);
-      else store_.end_run(id, status, error, live->progress().fraction);
+      else store_.end_run(id, status, error, live->progress().fraction, failed_row);
     } catch (const std::exception& e) {
       status = RunStatus::failed;
       error = std::string("cannot store the run's results: ") + e.what();
@@ -197,8 +277,15 @@ void Executor::execute(const Job& job, const std::shared_ptr<LiveRun>& live) {
     }
     running_.erase(id);
     discard = discard_.erase(id) > 0;
+    for (auto sweep = discard_sweeps_.begin(); sweep != discard_sweeps_.end(); ++sweep) {
+      if (sweep->second.erase(id) == 0 || !sweep->second.empty()) continue;
+      discard_sweep = sweep->first;
+      discard_sweeps_.erase(sweep);
+      break;
+    }
   }
   if (discard) store_.delete_run(id);
+  if (discard_sweep) store_.delete_sweep(*discard_sweep);
   hub_.close(id, make_event("status", status_to_json(id, status, error)));
   run_ended_.notify_all();
 }

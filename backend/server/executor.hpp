@@ -10,6 +10,11 @@
 /// `failed` with the exception's message; `interrupted` when the server shuts
 /// down under it. A ticker thread flushes curve points and publishes progress
 /// and model events of the running runs.
+///
+/// A sweep's cells are runs too, queued together as one place in the queue:
+/// a worker takes the sweep's next cell and puts the sweep back at the end,
+/// so its cells take turns with the runs and sweeps queued after it. A cell
+/// runs through run_sweep_cell, which turns its failure into its sweep.csv row.
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -25,6 +30,7 @@
 
 #include "experiment/dataset.hpp"
 #include "experiment/model_json.hpp"
+#include "experiment/sweep.hpp"
 #include "server/event_hub.hpp"
 #include "server/live_run.hpp"
 #include "server/store.hpp"
@@ -49,6 +55,14 @@ struct RunRequest {
   RunConfig config;
   std::optional<SavedModel> init_model;  ///< resolved from the config's init_model
   std::optional<std::int64_t> retry_of;
+  std::optional<SweepCell> cell;         ///< a sweep's cell (config is cell->config)
+};
+
+/// A validated sweep to start: the spec as stored and its cells (with `cell` set), in cell order.
+struct SweepRequest {
+  std::string spec;
+  nlohmann::json values;  ///< per cell, its varied values
+  std::vector<RunRequest> cells;
 };
 
 class Executor {
@@ -61,6 +75,9 @@ class Executor {
 
   /// Stores the run as queued, opens its channel and queues it; returns its id. Throws QueueFull.
   std::int64_t submit(RunRequest request);
+  /// Stores the sweep with its cells queued and queues them as one entry; returns the sweep's id.
+  /// Throws QueueFull.
+  std::int64_t submit_sweep(SweepRequest request);
 
   enum class CancelOutcome {
     inactive,  ///< neither queued nor running
@@ -68,10 +85,14 @@ class Executor {
     stopping,  ///< is running: asked to stop, ends cancelled shortly
   };
   CancelOutcome cancel(std::int64_t id);
+  /// Cancels each of the runs at once (a sweep's cells): the outcome of each, in order.
+  std::vector<CancelOutcome> cancel(const std::vector<std::int64_t>& ids);
   /// Waits until the run is neither queued nor running; false on timeout.
   bool wait_inactive(std::int64_t id, std::chrono::milliseconds timeout);
   /// Deletes the run from the store as soon as it ends (DELETE of a run that is still stopping).
   void discard_when_done(std::int64_t id);
+  /// Deletes the sweep from the store as soon as none of `cells` runs any more.
+  void discard_sweep_when_done(std::int64_t sweep, const std::vector<std::int64_t>& cells);
 
   /// The running run's live state; nullptr when it is not running.
   [[nodiscard]] std::shared_ptr<LiveRun> live(std::int64_t id) const;
@@ -92,6 +113,14 @@ class Executor {
     std::int64_t id = 0;
     RunRequest request;
   };
+  /// One place in the queue: a run, or the cells of a sweep not yet started.
+  using Entry = std::deque<Job>;
+
+  /// Whether a queued job satisfies `test` (under mutex_).
+  template <class Test>
+  [[nodiscard]] bool any_queued(Test test) const;
+  /// Removes the queued job `id`; false when none is queued (under mutex_).
+  bool dequeue(std::int64_t id);
 
   void work();
   void tick_loop();
@@ -106,9 +135,10 @@ class Executor {
   mutable std::mutex mutex_;
   std::condition_variable work_ready_;
   std::condition_variable run_ended_;
-  std::deque<Job> queue_;
+  std::deque<Entry> queue_;
   std::map<std::int64_t, std::shared_ptr<LiveRun>> running_;
   std::set<std::int64_t> discard_;
+  std::map<std::int64_t, std::set<std::int64_t>> discard_sweeps_;  ///< sweep → its cells still running
   bool shutting_down_ = false;
 
   std::mutex tick_mutex_;

@@ -43,17 +43,30 @@ std::int64_t query_integer(const httplib::Request& req, const std::string& name,
   return optional_query_integer(req, name, min, max).value_or(fallback);
 }
 
-nlohmann::json json_body(const httplib::Request& req, std::size_t max_bytes) {
+namespace {
+
+template <class Json>
+Json parse_body(const httplib::Request& req, std::size_t max_bytes) {
   if (req.body.size() > max_bytes)
     throw ApiError(413, "the request body is over the limit of " + std::to_string(max_bytes) + " bytes", "body");
-  nlohmann::json document;
+  Json document;
   try {
-    document = nlohmann::json::parse(req.body);
+    document = Json::parse(req.body);
   } catch (const nlohmann::json::parse_error& e) {
     throw ApiError(400, std::string("the body is not valid JSON: ") + e.what(), "body");
   }
   if (!document.is_object()) throw ApiError(400, "the body must be a JSON object", "body");
   return document;
+}
+
+}  // namespace
+
+nlohmann::json json_body(const httplib::Request& req, std::size_t max_bytes) {
+  return parse_body<nlohmann::json>(req, max_bytes);
+}
+
+nlohmann::ordered_json ordered_json_body(const httplib::Request& req, std::size_t max_bytes) {
+  return parse_body<nlohmann::ordered_json>(req, max_bytes);
 }
 
 }  // namespace wsmoe::server

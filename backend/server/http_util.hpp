@@ -46,5 +46,7 @@ std::optional<std::int64_t> parse_integer(const std::string& text, std::int64_t 
 
 /// The request body as JSON (must be an object); ApiError 413 over `max_bytes`, 400 when not JSON.
 nlohmann::json json_body(const httplib::Request& req, std::size_t max_bytes);
+/// The same, keeping the order of the keys (a sweep's grid varies its keys in the order given).
+nlohmann::ordered_json ordered_json_body(const httplib::Request& req, std::size_t max_bytes);
 
 }  // namespace wsmoe::server

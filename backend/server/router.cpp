@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "experiment/config_json.hpp"
+#include "experiment/sweep.hpp"
 #include "server/executor.hpp"
 #include "server/http_util.hpp"
 
@@ -23,6 +24,11 @@ std::string bearer_token(const httplib::Request& req) {
   std::string token = header.substr(scheme.size());
   while (!token.empty() && (token.back() == ' ' || token.back() == '\t')) token.pop_back();
   return token;
+}
+
+/// The field of a FieldError, none for the document as a whole.
+std::optional<std::string> field_of(const FieldError& error) {
+  return error.field().empty() ? std::nullopt : std::optional<std::string>(error.field());
 }
 
 }  // namespace
@@ -83,7 +89,9 @@ void Router::dispatch(const httplib::Request& req, httplib::Response& res) const
   } catch (const ApiError& e) {
     send_error(res, e.status(), e.what(), e.field());
   } catch (const ConfigError& e) {
-    send_error(res, 400, e.what(), e.field().empty() ? std::nullopt : std::optional<std::string>(e.field()));
+    send_error(res, 400, e.what(), field_of(e));
+  } catch (const SweepError& e) {
+    send_error(res, 400, e.what(), field_of(e));
   } catch (const QueueFull& e) {
     send_error(res, 429, e.what());
   } catch (const std::exception& e) {

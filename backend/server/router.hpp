@@ -5,7 +5,7 @@
 ///   `Authorization: Bearer <token>` (compared in constant time; never read from the URL): 401;
 /// - a path no route knows: 404; a known path with another method: 405 with `Allow`;
 /// - exceptions become JSON errors: ApiError its status, ConfigError 400 naming the
-///   key, QueueFull 429, anything else 500 (a bug).
+///   key, SweepError 400 naming the spec's field, QueueFull 429, anything else 500 (a bug).
 #include <functional>
 #include <regex>
 #include <string>

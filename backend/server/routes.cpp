@@ -97,6 +97,7 @@ void register_routes(httplib::Server& server, ServerContext& context) {
   add_dataset_routes(*router, context);
   add_run_routes(*router, context);
   add_event_routes(*router, context);
+  add_sweep_routes(*router, context);
   add_static_routes(*router, context);
 
   const auto dispatch = [router](const httplib::Request& req, httplib::Response& res) { router->dispatch(req, res); };

@@ -6,13 +6,16 @@
 ///   GET  /api/datasets                 POST /api/datasets?name=N&outputs=M (text/csv body)
 ///   GET  /api/datasets/{name}          DELETE /api/datasets/{name}
 ///   GET  /api/presets
-///   POST /api/runs                     GET  /api/runs?limit&offset&status
+///   POST /api/runs                     GET  /api/runs?limit&offset&status&sweep
 ///   GET  /api/runs/{id}                DELETE /api/runs/{id}
 ///   POST /api/runs/{id}/cancel         POST /api/runs/{id}/retry
 ///   GET  /api/runs/{id}/curves?after=SEQ
 ///   GET  /api/runs/{id}/model?trial=T  POST /api/runs/{id}/predict
 ///   GET  /api/runs/{id}/events         (Server-Sent Events)
 ///   GET  /api/runs/{id}/{config.json|summary.csv|trials.csv|curves.csv|retention.csv|predictions.csv|model.json}
+///   POST /api/sweeps                   GET  /api/sweeps?limit&offset
+///   GET  /api/sweeps/{id}              DELETE /api/sweeps/{id}
+///   POST /api/sweeps/{id}/cancel       GET  /api/sweeps/{id}/sweep.csv
 ///   GET  /… anything else: the dashboard's files
 /// docs/api.md documents each with an example.
 #include <chrono>
@@ -38,6 +41,7 @@ struct ApiOptions {
   std::int64_t max_predict_rows = 100000;     ///< rows of one predict request
   std::chrono::milliseconds heartbeat{15000}; ///< comment lines on idle event streams
   std::chrono::milliseconds delete_wait{10000};  ///< DELETE of a running run waits this long for it to stop
+  std::size_t max_sweep_cells = 1000;         ///< cells of one sweep (400 beyond)
 };
 
 /// What the routes work with.

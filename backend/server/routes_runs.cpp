@@ -16,9 +16,15 @@ using nlohmann::json;
 
 constexpr int kMaxListLimit = 1000;
 
+}  // namespace
+
+Page page_of(const httplib::Request& req) {
+  return {query_integer(req, "limit", 50, 1, kMaxListLimit),
+          query_integer(req, "offset", 0, 0, std::numeric_limits<std::int64_t>::max())};
+}
+
 // ---- starting runs ------------------------------------------------------------
 
-/// A config naming an uploaded dataset without `outputs` gets the upload's number of outputs.
 void apply_upload_outputs(json& document, const Store& store) {
   if (!document.contains("dataset")) return;
   json& dataset = document["dataset"];
@@ -33,17 +39,6 @@ void apply_upload_outputs(json& document, const Store& store) {
   dataset["outputs"] = upload->outputs;
 }
 
-/// Loads trial 0's data, so that an unknown dataset, a bad outputs count, or days / split_column /
-/// em.experts that do not fit the data are a 400 now, not a failed run.
-void check_dataset(const ServerContext& context, const RunConfig& config) {
-  try {
-    check_data_fits(config, load_trial_data(config.dataset, config.seed, context.lookup));
-  } catch (const CsvError& e) {
-    throw ApiError(400, e.what(), "dataset");
-  }
-}
-
-/// The model a config's init_model names: a finished run's trial.
 std::optional<SavedModel> resolve_init_model(const ServerContext& context, const RunConfig& config) {
   if (!config.init_model || !config.init_model->run) return std::nullopt;
   const std::int64_t run_id = *config.init_model->run;
@@ -62,6 +57,18 @@ std::optional<SavedModel> resolve_init_model(const ServerContext& context, const
   return model_from_json(json::parse(*text), config.online.p_init);
 }
 
+namespace {
+
+/// Loads trial 0's data, so that an unknown dataset, a bad outputs count, or days / split_column /
+/// em.experts that do not fit the data are a 400 now, not a failed run.
+void check_dataset(const ServerContext& context, const RunConfig& config) {
+  try {
+    check_data_fits(config, load_trial_data(config.dataset, config.seed, context.lookup));
+  } catch (const CsvError& e) {
+    throw ApiError(400, e.what(), "dataset");
+  }
+}
+
 /// Validates a config document and queues it; answers 202 with the new id.
 void start_run(ServerContext& context, json document, std::optional<std::int64_t> retry_of, httplib::Response& res) {
   apply_upload_outputs(document, context.store);
@@ -77,12 +84,16 @@ void start_run(ServerContext& context, json document, std::optional<std::int64_t
   send_json(res, 202, body);
 }
 
+}  // namespace
+
 // ---- reading runs -------------------------------------------------------------
 
 Progress progress_of(const ServerContext& context, const RunRecord& run) {
   if (const auto live = context.executor.live(run.id)) return live->progress();
   return {run.progress, {}};
 }
+
+namespace {
 
 /// The model of a trial: live while the run runs, the stored final one once it finished.
 /// `trial` absent: trial 0 while running, the best trial once finished.
@@ -152,9 +163,18 @@ std::string file_pattern() {
 
 // ---- handlers -----------------------------------------------------------------
 
+/// The `sweep` filter of a listing: "none" for the runs outside any sweep (0), a sweep's id for its cells.
+std::optional<std::int64_t> sweep_filter(const httplib::Request& req) {
+  if (!req.has_param("sweep")) return std::nullopt;
+  const std::string text = req.get_param_value("sweep");
+  if (text == "none") return 0;
+  if (auto id = parse_integer(text, 1, std::numeric_limits<std::int64_t>::max())) return id;
+  throw ApiError(400, "sweep must be 'none' or a sweep's id (got '" + text.substr(0, 40) + "')", "sweep");
+}
+
 void list_runs(ServerContext& context, const httplib::Request& req, httplib::Response& res) {
-  const auto limit = query_integer(req, "limit", 50, 1, kMaxListLimit);
-  const auto offset = query_integer(req, "offset", 0, 0, std::numeric_limits<std::int64_t>::max());
+  const Page page = page_of(req);
+  const std::optional<std::int64_t> sweep = sweep_filter(req);
   std::optional<RunStatus> status;
   if (req.has_param("status")) {
     status = parse_run_status(req.get_param_value("status"));
@@ -165,10 +185,13 @@ void list_runs(ServerContext& context, const httplib::Request& req, httplib::Res
                      "status");
   }
   json runs = json::array();
-  for (const RunRecord& run : context.store.runs(static_cast<int>(limit), offset, status))
+  for (const RunRecord& run : context.store.runs(static_cast<int>(page.limit), page.offset, status, sweep))
     runs.push_back(run_to_json(run, progress_of(context, run)));
   send_json(res, 200,
-            {{"runs", std::move(runs)}, {"total", context.store.count_runs(status)}, {"limit", limit}, {"offset", offset}});
+            {{"runs", std::move(runs)},
+             {"total", context.store.count_runs(status, sweep)},
+             {"limit", page.limit},
+             {"offset", page.offset}});
 }
 
 void cancel_run(ServerContext& context, const RunRecord& run, httplib::Response& res) {
@@ -189,6 +212,10 @@ void retry_run(ServerContext& context, const RunRecord& run, httplib::Response& 
 }
 
 void delete_run(ServerContext& context, const RunRecord& run, httplib::Response& res) {
+  if (run.sweep_id)
+    throw ApiError(409, "run " + std::to_string(run.id) + " is cell " + std::to_string(run.cell) + " of sweep " +
+                            std::to_string(*run.sweep_id) + "; delete the sweep (DELETE /api/sweeps/" +
+                            std::to_string(*run.sweep_id) + ")");
   if (context.executor.cancel(run.id) == Executor::CancelOutcome::stopping &&
       !context.executor.wait_inactive(run.id, context.options.delete_wait)) {
     context.executor.discard_when_done(run.id);  // still stopping: it goes when it ends

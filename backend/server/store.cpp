@@ -1,5 +1,6 @@
 #include "server/store.hpp"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -17,7 +18,7 @@ using nlohmann::json;
 constexpr std::array kStatuses{RunStatus::queued,    RunStatus::running,   RunStatus::finished,
                                RunStatus::failed,    RunStatus::cancelled, RunStatus::interrupted};
 
-constexpr int kSchemaVersion = 1;
+constexpr int kSchemaVersion = 2;
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS runs (
@@ -70,8 +71,25 @@ CREATE TABLE IF NOT EXISTS datasets (
 );
 )sql";
 
+/// Version 1 → 2: sweeps, and the runs that are their cells.
+constexpr const char* kSweepsMigration = R"sql(
+CREATE TABLE sweeps (
+  id          INTEGER PRIMARY KEY AUTOINCREMENT,
+  spec        TEXT NOT NULL,
+  cell_values TEXT NOT NULL,
+  cells       INTEGER NOT NULL,
+  created     TEXT NOT NULL
+);
+ALTER TABLE runs ADD COLUMN sweep_id INTEGER REFERENCES sweeps (id) ON DELETE CASCADE;
+ALTER TABLE runs ADD COLUMN cell INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE runs ADD COLUMN sweep_row TEXT;
+CREATE INDEX runs_by_sweep ON runs (sweep_id, cell);
+)sql";
+
 constexpr const char* kRunColumns =
-    "id, config, status, error, created, started, finished, retry_of, progress, results";
+    "id, config, status, error, created, started, finished, retry_of, progress, results, sweep_id, cell, sweep_row";
+
+constexpr const char* kSweepColumns = "id, spec, cell_values, created, cells";
 
 RunRecord read_run(const Statement& row) {
   RunRecord run;
@@ -85,7 +103,26 @@ RunRecord read_run(const Statement& row) {
   if (!row.is_null(7)) run.retry_of = row.integer(7);
   run.progress = row.real(8);
   if (!row.is_null(9)) run.results = json::parse(row.text(9));
+  if (!row.is_null(10)) run.sweep_id = row.integer(10);
+  run.cell = static_cast<int>(row.integer(11));
+  if (!row.is_null(12)) run.sweep_row = json::parse(row.text(12));
   return run;
+}
+
+SweepRecord read_sweep(const Statement& row) {
+  SweepRecord sweep;
+  sweep.id = row.integer(0);
+  sweep.spec = row.text(1);
+  sweep.values = json::parse(row.text(2));
+  sweep.created = row.text(3);
+  sweep.cells = static_cast<int>(row.integer(4));
+  return sweep;
+}
+
+/// NULL for a null document, its text otherwise.
+std::optional<std::string> json_or_null(const json& document) {
+  if (document.is_null()) return std::nullopt;
+  return document.dump();
 }
 
 Phase parse_phase(const std::string& name) {
@@ -122,6 +159,19 @@ std::optional<RunStatus> parse_run_status(const std::string& name) {
 
 bool is_terminal(RunStatus status) { return status != RunStatus::queued && status != RunStatus::running; }
 
+RunStatus sweep_status(const std::vector<RunRecord>& cells) {
+  const auto any = [&cells](RunStatus status) {
+    return std::any_of(cells.begin(), cells.end(), [status](const RunRecord& cell) { return cell.status == status; });
+  };
+  const bool all_queued =
+      std::all_of(cells.begin(), cells.end(), [](const RunRecord& cell) { return cell.status == RunStatus::queued; });
+  if (all_queued) return RunStatus::queued;
+  if (any(RunStatus::queued) || any(RunStatus::running)) return RunStatus::running;
+  if (any(RunStatus::interrupted)) return RunStatus::interrupted;
+  if (any(RunStatus::cancelled)) return RunStatus::cancelled;
+  return RunStatus::finished;
+}
+
 std::string utc_timestamp() {
   const auto now = std::chrono::system_clock::now();
   const std::time_t seconds = std::chrono::system_clock::to_time_t(now);
@@ -145,6 +195,7 @@ Store::Store(const std::string& data_dir) {
   const std::int64_t found = version.integer(0);
   if (found > kSchemaVersion)
     throw SqliteError("the store was written by a newer wsmoe (schema " + std::to_string(found) + ")");
+  if (found < 2) db_->exec(kSweepsMigration);
   db_->exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
   transaction.commit();
 }
@@ -188,22 +239,26 @@ void Store::finish_run(std::int64_t id, const RunOutputs& outputs) {
     model.reset();
   }
   db_->prepare(
-         "UPDATE runs SET status = 'finished', error = '', finished = ?2, progress = 1, results = ?3 WHERE id = ?1")
+         "UPDATE runs SET status = 'finished', error = '', finished = ?2, progress = 1, results = ?3, sweep_row = ?4 "
+         "WHERE id = ?1")
       .bind(1, id)
       .bind(2, utc_timestamp())
       .bind(3, outputs.results.dump())
+      .bind(4, json_or_null(outputs.sweep_row))
       .run();
   transaction.commit();
 }
 
-void Store::end_run(std::int64_t id, RunStatus status, const std::string& error, double progress) {
+void Store::end_run(std::int64_t id, RunStatus status, const std::string& error, double progress,
+                    const json& sweep_row) {
   const std::lock_guard lock(mutex_);
-  db_->prepare("UPDATE runs SET status = ?2, error = ?3, finished = ?4, progress = ?5 WHERE id = ?1")
+  db_->prepare("UPDATE runs SET status = ?2, error = ?3, finished = ?4, progress = ?5, sweep_row = ?6 WHERE id = ?1")
       .bind(1, id)
       .bind(2, to_string(status))
       .bind(3, error)
       .bind(4, utc_timestamp())
       .bind(5, progress)
+      .bind(6, json_or_null(sweep_row))
       .run();
 }
 
@@ -215,21 +270,35 @@ std::optional<RunRecord> Store::run(std::int64_t id) const {
   return read_run(query);
 }
 
-std::vector<RunRecord> Store::runs(int limit, std::int64_t offset, std::optional<RunStatus> status) const {
-  const std::lock_guard lock(mutex_);
-  Statement query = db_->prepare(std::string("SELECT ") + kRunColumns +
-                                 " FROM runs WHERE (?1 IS NULL OR status = ?1) ORDER BY id DESC LIMIT ?2 OFFSET ?3");
+namespace {
+
+/// The WHERE clause of a run listing: ?1 the status or NULL, ?2 the sweep filter of Store::runs or NULL.
+constexpr const char* kRunFilter =
+    " WHERE (?1 IS NULL OR status = ?1) AND (?2 IS NULL OR (?2 = 0 AND sweep_id IS NULL) OR sweep_id = ?2)";
+
+void bind_run_filter(Statement& query, std::optional<RunStatus> status, std::optional<std::int64_t> sweep) {
   if (status) query.bind(1, to_string(*status));
-  query.bind(2, limit).bind(3, offset);
+  query.bind(2, sweep);
+}
+
+}  // namespace
+
+std::vector<RunRecord> Store::runs(int limit, std::int64_t offset, std::optional<RunStatus> status,
+                                   std::optional<std::int64_t> sweep) const {
+  const std::lock_guard lock(mutex_);
+  Statement query = db_->prepare(std::string("SELECT ") + kRunColumns + " FROM runs" + kRunFilter +
+                                 " ORDER BY id DESC LIMIT ?3 OFFSET ?4");
+  bind_run_filter(query, status, sweep);
+  query.bind(3, limit).bind(4, offset);
   std::vector<RunRecord> result;
   while (query.step()) result.push_back(read_run(query));
   return result;
 }
 
-std::int64_t Store::count_runs(std::optional<RunStatus> status) const {
+std::int64_t Store::count_runs(std::optional<RunStatus> status, std::optional<std::int64_t> sweep) const {
   const std::lock_guard lock(mutex_);
-  Statement query = db_->prepare("SELECT COUNT(*) FROM runs WHERE (?1 IS NULL OR status = ?1)");
-  if (status) query.bind(1, to_string(*status));
+  Statement query = db_->prepare(std::string("SELECT COUNT(*) FROM runs") + kRunFilter);
+  bind_run_filter(query, status, sweep);
   query.step();
   return query.integer(0);
 }
@@ -237,6 +306,70 @@ std::int64_t Store::count_runs(std::optional<RunStatus> status) const {
 bool Store::delete_run(std::int64_t id) {
   const std::lock_guard lock(mutex_);
   db_->prepare("DELETE FROM runs WHERE id = ?1").bind(1, id).run();
+  return db_->changes() > 0;
+}
+
+std::pair<std::int64_t, std::vector<std::int64_t>> Store::create_sweep(const std::string& spec, const json& values,
+                                                                        const std::vector<json>& configs) {
+  const std::lock_guard lock(mutex_);
+  Database::Transaction transaction(*db_);
+  const std::string now = utc_timestamp();
+  db_->prepare("INSERT INTO sweeps (spec, cell_values, cells, created) VALUES (?1, ?2, ?3, ?4)")
+      .bind(1, spec)
+      .bind(2, values.dump())
+      .bind(3, static_cast<std::int64_t>(configs.size()))
+      .bind(4, now)
+      .run();
+  const std::int64_t sweep = db_->last_insert_id();
+  Statement insert =
+      db_->prepare("INSERT INTO runs (config, status, created, sweep_id, cell) VALUES (?1, 'queued', ?2, ?3, ?4)");
+  std::vector<std::int64_t> runs;
+  for (std::size_t i = 0; i < configs.size(); ++i) {
+    insert.bind(1, configs[i].dump()).bind(2, now).bind(3, sweep).bind(4, static_cast<std::int64_t>(i + 1)).run();
+    insert.reset();
+    runs.push_back(db_->last_insert_id());
+  }
+  transaction.commit();
+  return {sweep, std::move(runs)};
+}
+
+std::optional<SweepRecord> Store::sweep(std::int64_t id) const {
+  const std::lock_guard lock(mutex_);
+  Statement query = db_->prepare(std::string("SELECT ") + kSweepColumns + " FROM sweeps WHERE id = ?1");
+  query.bind(1, id);
+  if (!query.step()) return std::nullopt;
+  return read_sweep(query);
+}
+
+std::vector<SweepRecord> Store::sweeps(int limit, std::int64_t offset) const {
+  const std::lock_guard lock(mutex_);
+  Statement query =
+      db_->prepare(std::string("SELECT ") + kSweepColumns + " FROM sweeps ORDER BY id DESC LIMIT ?1 OFFSET ?2");
+  query.bind(1, limit).bind(2, offset);
+  std::vector<SweepRecord> result;
+  while (query.step()) result.push_back(read_sweep(query));
+  return result;
+}
+
+std::int64_t Store::count_sweeps() const {
+  const std::lock_guard lock(mutex_);
+  Statement query = db_->prepare("SELECT COUNT(*) FROM sweeps");
+  query.step();
+  return query.integer(0);
+}
+
+std::vector<RunRecord> Store::sweep_cells(std::int64_t id) const {
+  const std::lock_guard lock(mutex_);
+  Statement query = db_->prepare(std::string("SELECT ") + kRunColumns + " FROM runs WHERE sweep_id = ?1 ORDER BY cell");
+  query.bind(1, id);
+  std::vector<RunRecord> result;
+  while (query.step()) result.push_back(read_run(query));
+  return result;
+}
+
+bool Store::delete_sweep(std::int64_t id) {
+  const std::lock_guard lock(mutex_);
+  db_->prepare("DELETE FROM sweeps WHERE id = ?1").bind(1, id).run();
   return db_->changes() > 0;
 }
 
