@@ -147,9 +147,11 @@ export const api = {
       method: 'POST', body: csv, headers: { 'Content-Type': 'text/csv' },
     }),
   deleteDataset: (name) => request(`/api/datasets/${enc(name)}`, { method: 'DELETE' }),
-  runs: async ({ limit = 100, offset = 0, status } = {}) => {
+  /** Runs, newest first; `sweep`: 'none' for the runs outside any sweep, an id for a sweep's cells. */
+  runs: async ({ limit = 100, offset = 0, status, sweep } = {}) => {
     const query = new URLSearchParams({ limit: String(limit), offset: String(offset) });
     if (status) query.set('status', status);
+    if (sweep !== undefined) query.set('sweep', String(sweep));
     return listOf(await request(`/api/runs?${query}`), 'runs');
   },
   run: (id, opts) => request(`/api/runs/${enc(id)}`, opts),
@@ -165,17 +167,33 @@ export const api = {
   model: (id, trial, opts) => request(`/api/runs/${enc(id)}/model?trial=${enc(trial)}`, opts),
   predict: (id, trial, x, opts) => request(`/api/runs/${enc(id)}/predict`, { method: 'POST', body: { trial, x }, ...opts }),
   file: (id, name, opts) => fetchText(`/api/runs/${enc(id)}/${enc(name)}`, opts),
+  sweeps: async ({ limit = 100, offset = 0 } = {}) =>
+    listOf(await request(`/api/sweeps?limit=${enc(limit)}&offset=${enc(offset)}`), 'sweeps'),
+  sweep: (id, opts) => request(`/api/sweeps/${enc(id)}`, opts),
+  /** {config, grid: {key: [values]}, rank}: 202 {id, cells}. */
+  createSweep: (spec) => request('/api/sweeps', { method: 'POST', body: spec }),
+  cancelSweep: (id) => request(`/api/sweeps/${enc(id)}/cancel`, { method: 'POST' }),
+  deleteSweep: (id) => request(`/api/sweeps/${enc(id)}`, { method: 'DELETE' }),
 };
 
 /** Downloads a run's file through fetch (with the token) → Blob → object URL; never a token in a URL. */
-export async function downloadRunFile(id, name) {
-  const response = await authFetch(`/api/runs/${enc(id)}/${enc(name)}`);
+export function downloadRunFile(id, name) {
+  return downloadFile(`/api/runs/${enc(id)}/${enc(name)}`, `wsmoe-run-${id}-${name}`);
+}
+
+/** Downloads a sweep's sweep.csv, as downloadRunFile does a run's files. */
+export function downloadSweepCsv(id) {
+  return downloadFile(`/api/sweeps/${enc(id)}/sweep.csv`, `wsmoe-sweep-${id}.csv`);
+}
+
+async function downloadFile(path, filename) {
+  const response = await authFetch(path);
   if (!response.ok) throw await errorFrom(response);
   const blob = await response.blob();
   const url = URL.createObjectURL(blob);
   const link = document.createElement('a');
   link.href = url;
-  link.download = `wsmoe-run-${id}-${name}`;
+  link.download = filename;
   link.rel = 'noopener';
   document.body.append(link);
   link.click();

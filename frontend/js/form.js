@@ -6,6 +6,8 @@ import { FIELDS, GROUPS, configToValues, valuesToConfig, fieldForError, describe
 import { parseNumber, formatNumber, valueToSlider, sliderToValue } from './lib/sci.js';
 import { api, ApiError } from './api.js';
 import { el, clear } from './dom.js';
+import { SweepFields } from './sweep-form.js';
+import { sweepErrorTarget } from './lib/sweep.js';
 
 const BUILTINS = [
   { name: 'sine', builtin: true, title: 'sine — sin(x) + noise (thesis §6)' },
@@ -19,7 +21,8 @@ const idFor = (key) => `f-${key.replace(/[^a-z0-9]+/gi, '-')}`;
 export class RunForm {
   /**
    * @param {HTMLFormElement} form
-   * @param {{onSubmitted(id, config), onDatasetChange(name), onUploaded(name), notify(text, kind)}} hooks
+   * @param {{onSubmitted(id, config), onSweepSubmitted(id, cells), onDatasetChange(name), onUploaded(name),
+   *          notify(text, kind)}} hooks
    */
   constructor(form, hooks) {
     this.form = form;
@@ -66,6 +69,9 @@ export class RunForm {
         form.append(details);
       }
     }
+
+    this.sweep = new SweepFields(() => this.labelSubmit());
+    form.append(this.sweep.element);
 
     this.submitButton = el('button', { type: 'submit', class: 'primary', 'data-testid': 'start-run' }, 'Start run');
     this.resetButton = el('button', { type: 'button', class: 'ghost' }, 'Reset');
@@ -484,7 +490,7 @@ export class RunForm {
 
   focusFirstError() {
     const error = this.form.querySelector('.field-error, .form-error:not([hidden]) p');
-    const root = error?.closest('.field, .upload-body');
+    const root = error?.closest('.field, .upload-body, .sweep-row');
     const control = root?.querySelector('[aria-invalid="true"]') ?? root?.querySelector('input, select');
     control?.focus({ preventScroll: true });
     error?.scrollIntoView({ block: 'center' });
@@ -492,10 +498,21 @@ export class RunForm {
 
   // ---------------------------------------------------------------- submit
 
+  /** "Start run", or "Start sweep (N cells)" when the sweep section varies a key. */
+  labelSubmit() {
+    if (!this.submitButton) return;
+    const { cells } = this.sweep.spec();
+    this.submitButton.textContent = this.sweep.active() ? `Start sweep (${cells} ${cells === 1 ? 'cell' : 'cells'})` : 'Start run';
+  }
+
   async submit() {
     this.clearErrors();
+    this.sweep.clearErrors();
     const { config, errors } = this.config();
-    if (errors.length > 0) {
+    const sweeping = this.sweep.active();
+    const sweep = this.sweep.spec();
+    for (const e of sweeping ? sweep.errors : []) this.sweep.showError(e.key, e.message);
+    if (errors.length > 0 || (sweeping && sweep.errors.length > 0)) {
       for (const e of errors) this.showError(e.field, e.message);
       this.focusFirstError();
       return;
@@ -503,19 +520,33 @@ export class RunForm {
     this.submitButton.disabled = true;
     this.submitButton.textContent = 'Starting…';
     try {
-      const result = await api.createRun(config);
-      const id = result?.id;
-      this.hooks.onSubmitted?.(id, config);
+      if (sweeping) {
+        const result = await api.createSweep({ config, grid: sweep.grid, rank: sweep.rank });
+        this.hooks.onSweepSubmitted?.(result?.id, result?.cells ?? sweep.cells);
+      } else {
+        const result = await api.createRun(config);
+        this.hooks.onSubmitted?.(result?.id, config);
+      }
     } catch (error) {
       if (error instanceof ApiError && (error.status === 400 || error.status === 404 || error.status === 409 || error.status === 413)) {
-        this.showError(error.field, error.message);
+        this.showServerError(error, sweeping);
         this.focusFirstError();
       } else {
         this.showError(null, error.message);
       }
     } finally {
       this.submitButton.disabled = false;
-      this.submitButton.textContent = 'Start run';
+      this.labelSubmit();
     }
+  }
+
+  /** A 4xx's message next to its field: a run's config key, or a sweep's config key, grid row or rank. */
+  showServerError(error, sweeping) {
+    if (!sweeping) return this.showError(error.field, error.message);
+    const place = sweepErrorTarget(error.field);
+    if (place.target === 'config') return this.showError(place.field, error.message);
+    if (place.target === 'grid' && this.sweep.showError(place.key, error.message)) return true;
+    if (place.target === 'rank' && this.sweep.showError('rank', error.message)) return true;
+    return this.showError(null, error.message);
   }
 }

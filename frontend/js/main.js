@@ -5,6 +5,7 @@ import { api, ApiError, setTokenAsker, downloadRunFile, listOf } from './api.js'
 import { followRun, TERMINAL } from './events.js';
 import { RunForm } from './form.js';
 import { RunList, progressFraction, progressDetail, formatTime } from './runs.js';
+import { SweepPanel } from './sweeps.js';
 import { renderSummary } from './summary.js';
 import { el, clear } from './dom.js';
 import { CurveStore, parseCsv, toNumber } from './lib/curves.js';
@@ -25,7 +26,8 @@ const RUNS_POLL_MS = 2000;
 const PREDICT_EVERY_MS = 1500;
 
 const state = {
-  runs: [],
+  runs: [], // the runs outside any sweep
+  sweeps: [],
   presets: [],
   datasets: [],
   charts: null, // created once Chart.js has loaded
@@ -130,15 +132,7 @@ const runList = new RunList($('run-list'), {
     $('compare-button').disabled = ids.length < 2;
     $('compare-hint').textContent = ids.length < 2 ? 'Tick two or more runs to compare them' : `${ids.length} runs ticked`;
   },
-  onCancel: async (id) => {
-    try {
-      await api.cancelRun(id);
-      notify(`Run #${id} cancelled.`, 'info');
-    } catch (error) {
-      notify(`Cancel run #${id}: ${error.message}`);
-    }
-    refreshRuns();
-  },
+  onCancel: (id) => cancel(() => api.cancelRun(id), `Run #${id}`),
   onRetry: async (id) => {
     try {
       const result = await api.retryRun(id);
@@ -148,13 +142,34 @@ const runList = new RunList($('run-list'), {
       notify(`Retry run #${id}: ${error.message}`);
     }
   },
-  onDelete: (id) => confirmDelete(id),
+  onDelete: (id) => confirmTwice(runList.rows.get(id)?.remove, () => {
+    // Stop following it first: its stream ends with the deletion.
+    if (state.view?.id === id) closeRun();
+    return api.deleteRun(id).then(() => notify(`Run #${id} deleted.`, 'info'));
+  }, `Delete run #${id}`),
+  onSelectSweep: (id) => openSweep(id),
+  onToggleSweep: (id, open) => { if (open) loadSweepCells(id); },
+  onCancelSweep: (id) => cancel(() => api.cancelSweep(id), `Sweep #${id}`),
+  onDeleteSweep: (id) => confirmTwice(runList.rows.get(`sweep-${id}`)?.remove, () => {
+    if (sweepPanel.id === id) sweepPanel.close();
+    if (state.view?.run?.sweep?.id === id) closeRun();
+    return api.deleteSweep(id).then(() => notify(`Sweep #${id} deleted.`, 'info'));
+  }, `Delete sweep #${id}`),
 });
 
-/** Deleting asks for a second click on the same button (no blocking confirm()). */
-function confirmDelete(id) {
-  const row = runList.rows.get(id);
-  const button = row?.remove;
+/** Cancels a run or a sweep through `request`, saying so. */
+async function cancel(request, what) {
+  try {
+    await request();
+    notify(`${what} cancelled.`, 'info');
+  } catch (error) {
+    notify(`Cancel ${what.toLowerCase()}: ${error.message}`);
+  }
+  refreshRuns();
+}
+
+/** Deleting asks for a second click on the same button (no blocking confirm()), then runs `action`. */
+function confirmTwice(button, action, what) {
   if (!button) return;
   if (button.dataset.confirm !== '1') {
     button.dataset.confirm = '1';
@@ -166,23 +181,39 @@ function confirmDelete(id) {
     return;
   }
   button.disabled = true;
-  // Stop following it first: its stream ends with the deletion.
-  if (state.view?.id === id) closeRun();
-  api.deleteRun(id).then(() => {
-    notify(`Run #${id} deleted.`, 'info');
-  }).catch((error) => notify(`Delete run #${id}: ${error.message}`))
+  action().catch((error) => notify(`${what}: ${error.message}`))
     .finally(() => { button.disabled = false; refreshRuns(); });
+}
+
+const sweepPanel = new SweepPanel({ onOpenRun: (run) => openRun(run), onEnded: () => refreshRuns(), notify });
+
+function openSweep(id) {
+  runList.setSelectedSweep(id);
+  sweepPanel.open(id);
+}
+
+/** The cells of an unfolded sweep in the runs list. */
+async function loadSweepCells(id) {
+  try {
+    runList.setSweepCells(id, await api.sweep(id));
+  } catch (error) {
+    notify(`Sweep #${id}: ${error.message}`);
+  }
 }
 
 let runsTimer = null;
 async function refreshRuns() {
   clearTimeout(runsTimer);
   try {
-    const runs = await api.runs({ limit: 100 });
+    const [runs, sweeps] = await Promise.all([api.runs({ limit: 100, sweep: 'none' }), api.sweeps({ limit: 50 })]);
     state.runs = runs;
-    runList.update(runs);
+    state.sweeps = sweeps;
+    runList.update(runs, sweeps);
+    for (const id of runList.openSweeps()) loadSweepCells(id);
     form.setFinishedRuns(runs.filter((r) => r.status === 'finished'));
-    setServerStatus(`${runs.filter((r) => r.status === 'running').length} running · ${runs.filter((r) => r.status === 'queued').length} queued`, true);
+    const count = (status) => runs.filter((r) => r.status === status).length
+      + sweeps.reduce((n, s) => n + (s.progress?.[status] ?? 0), 0);
+    setServerStatus(`${count('running')} running · ${count('queued')} queued`, true);
     // Keep the selected run's header in step when it is not streaming (e.g. queued behind another run).
     const v = state.view;
     if (v) {
@@ -206,6 +237,11 @@ const form = new RunForm($('run-form'), {
     notify(`Run #${id} started.`, 'info');
     await refreshRuns();
     if (id !== undefined) openRun(id);
+  },
+  onSweepSubmitted: async (id, cells) => {
+    notify(`Sweep #${id} started: ${plural(cells, 'cell')}.`, 'info');
+    await refreshRuns();
+    if (id !== undefined) openSweep(id);
   },
   onDatasetChange: (name) => loadColumns(name),
   onUploaded: async () => {
@@ -811,7 +847,7 @@ async function loadStartData() {
   await loadDatasets();
   loadColumns(form.value('dataset'));
   await refreshRuns();
-  // Show the newest run straight away.
+  // Show the newest run straight away (a sweep's cells open from its group).
   if (!state.view && state.runs.length > 0) openRun(state.runs[0].id);
 }
 
@@ -822,5 +858,7 @@ globalThis.wsmoe = {
   get selectedRun() { return state.view?.id ?? null; },
   get curvePoints() { return state.view?.store.size ?? 0; },
   get mode() { return state.view?.mode ?? null; },
+  get selectedSweep() { return sweepPanel.id; },
   openRun,
+  openSweep,
 };

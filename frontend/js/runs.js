@@ -1,9 +1,12 @@
 // The runs list: status, a progress bar per run, cancel / retry / delete, and
-// selection of one run (to inspect) or several (to compare). Rows are keyed by
-// run id and updated in place.
+// selection of one run (to inspect) or several (to compare); a sweep is one
+// group among them, unfolding into its cells (each opens as a run). Rows are
+// keyed by run id (sweeps by "sweep-<id>") and updated in place.
 
 import { el, clear } from './dom.js';
 import { describeConfig } from './lib/config.js';
+import { describeSweep, describeCell, cellMetric, metricLabel } from './lib/sweep.js';
+import { formatMetric } from './lib/sci.js';
 
 const ACTIVE = new Set(['queued', 'running']);
 const RETRYABLE = new Set(['failed', 'cancelled', 'interrupted']);
@@ -39,10 +42,23 @@ export function formatTime(value) {
     : date.toLocaleString([], { month: 'short', day: 'numeric', hour: '2-digit', minute: '2-digit' });
 }
 
+/** A row's progress bar with its percentage and detail beneath. */
+function progressCell(label, testid) {
+  const bar = el('span', { class: 'bar' });
+  const progress = el('div', {
+    class: 'progress', role: 'progressbar', 'aria-valuemin': '0', 'aria-valuemax': '100', 'aria-label': label, 'data-testid': testid,
+  }, bar);
+  const percent = el('span', { class: 'percent' });
+  const detail = el('span', { class: 'progress-detail' });
+  const cell = el('div', { class: 'progress-cell' }, progress, el('div', { class: 'progress-text' }, percent, detail));
+  return { cell, progress, bar, percent, detail };
+}
+
 export class RunList {
   /**
    * @param {HTMLElement} root  the <ul data-testid="run-list">
-   * @param {{onSelect(id), onCompareChange(ids), onCancel(id), onRetry(id), onDelete(id)}} hooks
+   * @param {{onSelect(id), onCompareChange(ids), onCancel(id), onRetry(id), onDelete(id),
+   *          onSelectSweep(id), onToggleSweep(id, open), onCancelSweep(id), onDeleteSweep(id)}} hooks
    */
   constructor(root, hooks) {
     this.root = root;
@@ -53,29 +69,35 @@ export class RunList {
     this.empty = el('li', { class: 'empty' }, 'No runs yet. Pick a preset or set the form up, then start a run.');
   }
 
-  update(runs) {
-    const ids = new Set(runs.map((r) => r.id));
-    for (const [id, row] of this.rows) {
-      if (!ids.has(id)) {
+  /** The runs outside any sweep and the sweeps, shown newest first together. */
+  update(runs, sweeps = []) {
+    const entries = [
+      ...runs.map((run) => ({ key: run.id, run })),
+      ...sweeps.map((sweep) => ({ key: `sweep-${sweep.id}`, sweep })),
+    ].sort((a, b) => String((b.run ?? b.sweep).created ?? '').localeCompare(String((a.run ?? a.sweep).created ?? '')));
+    const keys = new Set(entries.map((e) => e.key));
+    for (const [key, row] of this.rows) {
+      if (!keys.has(key)) {
         row.li.remove();
-        this.rows.delete(id);
-        if (this.checked.delete(id)) this.hooks.onCompareChange?.([...this.checked]);
+        this.rows.delete(key);
+        if (this.checked.delete(key)) this.hooks.onCompareChange?.([...this.checked]);
       }
     }
-    if (runs.length === 0) {
+    if (entries.length === 0) {
       clear(this.root);
       this.root.append(this.empty);
       return;
     }
     this.empty.remove();
     let previous = null;
-    for (const run of runs) {
-      let row = this.rows.get(run.id);
+    for (const entry of entries) {
+      let row = this.rows.get(entry.key);
       if (!row) {
-        row = this.createRow(run.id);
-        this.rows.set(run.id, row);
+        row = entry.run ? this.createRow(entry.run.id) : this.createSweepRow(entry.sweep.id);
+        this.rows.set(entry.key, row);
       }
-      this.fill(row, run);
+      if (entry.run) this.fill(row, entry.run);
+      else this.fillSweep(row, entry.sweep);
       const next = previous ? previous.nextSibling : this.root.firstChild;
       if (next !== row.li) this.root.insertBefore(row.li, next);
       previous = row.li;
@@ -88,20 +110,12 @@ export class RunList {
     const meta = el('span', { class: 'run-meta' });
     const select = el('button', { type: 'button', class: 'run-select', 'data-testid': 'run-select' }, title, meta);
     const status = el('span', { class: 'badge' });
-    const bar = el('span', { class: 'bar' });
-    const progress = el('div', {
-      class: 'progress', role: 'progressbar', 'aria-valuemin': '0', 'aria-valuemax': '100',
-      'aria-label': `Progress of run ${id}`, 'data-testid': 'run-progress',
-    }, bar);
-    const percent = el('span', { class: 'percent' });
-    const detail = el('span', { class: 'progress-detail' });
+    const { cell, progress, bar, percent, detail } = progressCell(`Progress of run ${id}`, 'run-progress');
     const cancel = el('button', { type: 'button', class: 'small', 'data-testid': 'cancel-run' }, 'Cancel');
     const retry = el('button', { type: 'button', class: 'small', 'data-testid': 'retry-run' }, 'Retry');
     const remove = el('button', { type: 'button', class: 'small danger', 'data-testid': 'delete-run' }, 'Delete');
     const li = el('li', { class: 'run', 'data-run-id': String(id) },
-      check, select, status,
-      el('div', { class: 'progress-cell' }, progress, el('div', { class: 'progress-text' }, percent, detail)),
-      el('div', { class: 'actions' }, cancel, retry, remove));
+      check, select, status, cell, el('div', { class: 'actions' }, cancel, retry, remove));
     check.addEventListener('change', () => {
       if (check.checked) this.checked.add(id);
       else this.checked.delete(id);
@@ -137,12 +151,88 @@ export class RunList {
     row.li.classList.toggle('selected', run.id === this.selectedId);
   }
 
+  createSweepRow(id) {
+    const toggle = el('button', { type: 'button', class: 'ghost small sweep-toggle', 'aria-expanded': 'false',
+      'aria-label': `Show the cells of sweep ${id}`, 'data-testid': 'sweep-toggle' }, '▸');
+    const title = el('span', { class: 'run-title' });
+    const meta = el('span', { class: 'run-meta' });
+    const select = el('button', { type: 'button', class: 'run-select', 'data-testid': 'sweep-select' }, title, meta);
+    const status = el('span', { class: 'badge' });
+    const { cell, progress, bar, percent, detail } = progressCell(`Progress of sweep ${id}`, 'sweep-progress');
+    const cancel = el('button', { type: 'button', class: 'small', 'data-testid': 'cancel-sweep' }, 'Cancel');
+    const remove = el('button', { type: 'button', class: 'small danger', 'data-testid': 'delete-sweep' }, 'Delete');
+    const cells = el('ul', { class: 'sweep-cells', 'aria-label': `Cells of sweep ${id}`, 'data-testid': 'sweep-cells', hidden: true });
+    const li = el('li', { class: 'run sweep-group', 'data-sweep-id': String(id) },
+      toggle, select, status, cell, el('div', { class: 'actions' }, cancel, remove), cells);
+    toggle.addEventListener('click', () => {
+      const open = toggle.getAttribute('aria-expanded') !== 'true';
+      toggle.setAttribute('aria-expanded', String(open));
+      toggle.textContent = open ? '▾' : '▸';
+      cells.hidden = !open;
+      this.hooks.onToggleSweep?.(id, open);
+    });
+    select.addEventListener('click', () => this.hooks.onSelectSweep?.(id));
+    cancel.addEventListener('click', () => this.hooks.onCancelSweep?.(id));
+    remove.addEventListener('click', () => this.hooks.onDeleteSweep?.(id));
+    return { li, toggle, select, title, meta, status, bar, progress, percent, detail, cancel, remove, cells, sweep: true };
+  }
+
+  fillSweep(row, sweep) {
+    const fraction = Math.min(1, Math.max(0, sweep.progress?.fraction ?? 0));
+    const percent = Math.round(fraction * 100);
+    row.title.textContent = `Sweep #${sweep.id} ${describeSweep(sweep)}`;
+    const best = sweep.best ? `best: cell ${sweep.best.cell}, ${sweep.rank} ${formatMetric(sweep.best.value)}` : '';
+    const failed = sweep.progress?.failed ? `${sweep.progress.failed} failed` : '';
+    row.meta.textContent = [formatTime(sweep.created), best, failed].filter(Boolean).join(' · ');
+    row.status.textContent = sweep.status;
+    row.status.className = `badge status-${sweep.status}`;
+    row.li.dataset.status = sweep.status;
+    row.bar.style.width = `${fraction * 100}%`;
+    row.progress.setAttribute('aria-valuenow', String(percent));
+    row.progress.dataset.fraction = String(fraction);
+    row.percent.textContent = `${percent}%`;
+    const p = sweep.progress ?? {};
+    row.detail.textContent = ACTIVE.has(sweep.status) ? `${p.finished + p.failed} of ${p.cells} cells done` : '';
+    row.cancel.hidden = !ACTIVE.has(sweep.status);
+    row.li.classList.toggle('selected', row.li.dataset.sweepId === String(this.selectedSweep));
+  }
+
+  /** The cells of an unfolded sweep, from GET /api/sweeps/{id}: each opens its run. */
+  setSweepCells(id, sweep) {
+    const row = this.rows.get(`sweep-${id}`);
+    if (!row) return;
+    clear(row.cells);
+    for (const cell of sweep.cells ?? []) {
+      const metric = cellMetric(cell, sweep.rank);
+      const open = el('button', { type: 'button', class: 'run-select', 'data-testid': 'sweep-cell', 'data-run-id': String(cell.run) },
+        el('span', { class: 'run-title' }, `cell ${cell.cell} · ${describeCell(cell, sweep.keys ?? [])}`),
+        el('span', { class: 'run-meta' }, `run #${cell.run}${metric === null ? '' : ` · ${metricLabel(sweep.rank)} ${formatMetric(metric)}`}`));
+      open.addEventListener('click', () => this.hooks.onSelect?.(cell.run));
+      row.cells.append(el('li', { class: `sweep-cell${cell.run === this.selectedId ? ' selected' : ''}`, 'data-status': cell.status },
+        open, el('span', { class: `badge status-${cell.status}` }, cell.status)));
+    }
+  }
+
+  /** The sweep ids whose cells are unfolded. */
+  openSweeps() {
+    return [...this.rows.values()].filter((r) => r.sweep && !r.cells.hidden).map((r) => Number(r.li.dataset.sweepId));
+  }
+
+  setSelectedSweep(id) {
+    this.selectedSweep = id;
+    for (const row of this.rows.values())
+      if (row.sweep) row.li.classList.toggle('selected', row.li.dataset.sweepId === String(id));
+  }
+
   setSelected(id) {
     this.selectedId = id;
     for (const [rid, row] of this.rows) {
+      if (row.sweep) continue;
       row.li.classList.toggle('selected', rid === id);
       row.select.setAttribute('aria-pressed', String(rid === id));
     }
+    for (const cell of this.root.querySelectorAll('.sweep-cell'))
+      cell.classList.toggle('selected', cell.querySelector('[data-run-id]')?.dataset.runId === String(id));
   }
 
   /** The ids ticked for comparison, in list order. */
@@ -153,6 +243,7 @@ export class RunList {
   clearChecks() {
     this.checked.clear();
     for (const row of this.rows.values()) {
+      if (row.sweep) continue;
       row.check.checked = false;
       row.li.classList.remove('checked');
     }

@@ -10,40 +10,25 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { startServer, launchBrowser, watchPage, ensureArtifacts, sleep } from './helpers.mjs';
+import { openDashboard, ensureArtifacts, sleep } from './helpers.mjs';
 
+let dashboard;
 let server;
-let browser;
-let context;
 let page;
 let watch;
 let runId;
 
 const tid = (id) => `[data-testid="${id}"]`;
+const api = (path, options) => dashboard.api(path, options);
 
 before(async () => {
-  server = await startServer();
-  browser = await launchBrowser();
-  context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
-  page = await context.newPage();
-  watch = watchPage(page, server.url);
-  await page.goto(server.url, { waitUntil: 'load' });
+  dashboard = await openDashboard();
+  ({ server, page, watch } = dashboard);
 });
 
 after(async () => {
-  await context?.close().catch(() => {});
-  await browser?.close().catch(() => {});
-  if (server) {
-    if (process.env.E2E_SERVER_LOG) console.log(server.log());
-    await server.stop();
-  }
+  await dashboard?.close();
 });
-
-async function api(path, options) {
-  const response = await fetch(`${server.url}${path}`, options);
-  const text = await response.text();
-  return { status: response.status, body: text ? JSON.parse(text) : null };
-}
 
 async function openGroup(name) {
   const details = page.locator(`details[data-group="${name}"]`);

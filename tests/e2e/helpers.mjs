@@ -119,3 +119,32 @@ export function ensureArtifacts() {
 }
 
 export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+/**
+ * A `wsmoe serve`, headless Chromium and a page on its dashboard, watched (watchPage):
+ * {server, browser, context, page, watch, api(path, options) → {status, body}, close()}.
+ * `api` parses JSON bodies and returns any other body as text.
+ */
+export async function openDashboard({ viewport = { width: 1280, height: 800 } } = {}) {
+  const server = await startServer();
+  const browser = await launchBrowser();
+  const context = await browser.newContext({ viewport, acceptDownloads: true });
+  const page = await context.newPage();
+  const watch = watchPage(page, server.url);
+  await page.goto(server.url, { waitUntil: 'load' });
+  return {
+    server, browser, context, page, watch,
+    async api(path, options) {
+      const response = await fetch(`${server.url}${path}`, options);
+      const text = await response.text();
+      const json = response.headers.get('content-type')?.includes('json');
+      return { status: response.status, body: text === '' ? null : json ? JSON.parse(text) : text };
+    },
+    async close() {
+      await context.close().catch(() => {});
+      await browser.close().catch(() => {});
+      if (process.env.E2E_SERVER_LOG) console.log(server.log());
+      await server.stop();
+    },
+  };
+}

@@ -1,0 +1,110 @@
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import {
+  SWEEPABLE, parseGridValues, gridFromRows, sweepErrorTarget, spansDecades, parameterAxis, sweepPoints,
+  rankCells, describeSweep, describeCell, valueText, isDescending, cellMetric,
+} from '../js/lib/sweep.js';
+
+test('grid values are read as the field reads them', () => {
+  assert.deepEqual(parseGridValues('online.splitting_threshold', '1e-50, 1e-60 1e-100'), { values: [1e-50, 1e-60, 1e-100] });
+  assert.deepEqual(parseGridValues('days', '1;4,10'), { values: [1, 4, 10] });
+  assert.deepEqual(parseGridValues('optimization.bounds', 'true, off'), { values: [true, false] });
+  assert.deepEqual(parseGridValues('method', 'online wake_sleep'), { values: ['online', 'wake_sleep'] });
+  assert.match(parseGridValues('days', '1, 2.5').error, /2\.5.*whole number/);
+  assert.match(parseGridValues('online.splitting_threshold', '1e-50, abc').error, /abc.*number/);
+  assert.match(parseGridValues('method', 'fast').error, /one of wake_sleep, online, em/);
+  assert.match(parseGridValues('optimization.bounds', 'maybe').error, /true or false/);
+  assert.match(parseGridValues('days', '  ').error, /at least one value/);
+  assert.match(parseGridValues('dataset', 'sine').error, /not a key the form can vary/);
+  // Only plain values can be varied from the form: not the dataset, init_model or em.gate_variance.
+  const keys = SWEEPABLE.map((f) => f.key);
+  assert.ok(keys.includes('online.splitting_threshold') && keys.includes('days') && keys.includes('method'));
+  assert.ok(!keys.includes('dataset') && !keys.includes('init_model') && !keys.includes('em.gate_variance'));
+});
+
+test('the grid keeps the rows\u2019 order and counts the cells', () => {
+  const { grid, cells, errors } = gridFromRows([
+    { key: 'online.splitting_threshold', text: '1e-50 1e-60 1e-100' },
+    { key: '', text: 'ignored' },
+    { key: 'days', text: '1 4' },
+  ]);
+  assert.deepEqual(errors, []);
+  assert.deepEqual(Object.keys(grid), ['online.splitting_threshold', 'days']);
+  assert.equal(cells, 6);
+  assert.equal(gridFromRows([]).cells, 0);
+  const twice = gridFromRows([{ key: 'days', text: '1' }, { key: 'days', text: '2' }]);
+  assert.equal(twice.errors.length, 1);
+  assert.equal(twice.errors[0].key, 'days');
+  assert.match(twice.errors[0].message, /twice/);
+  const bad = gridFromRows([{ key: 'days', text: 'x' }]);
+  assert.equal(bad.cells, 0);
+  assert.equal(bad.errors[0].key, 'days');
+});
+
+test('server errors about a sweep go to the config field, the grid row, the rank or the sweep', () => {
+  assert.deepEqual(sweepErrorTarget('config.online.window'), { target: 'config', field: 'online.window' });
+  assert.deepEqual(sweepErrorTarget('grid.days[1]'), { target: 'grid', key: 'days', index: 1 });
+  assert.deepEqual(sweepErrorTarget('grid.online.splitting_threshold[12]'), { target: 'grid', key: 'online.splitting_threshold', index: 12 });
+  assert.deepEqual(sweepErrorTarget('grid.online.windw'), { target: 'grid', key: 'online.windw', index: null });
+  assert.deepEqual(sweepErrorTarget('rank'), { target: 'rank' });
+  assert.deepEqual(sweepErrorTarget('grid'), { target: 'sweep' });
+  assert.deepEqual(sweepErrorTarget(null), { target: 'sweep' });
+  assert.deepEqual(sweepErrorTarget('body'), { target: 'sweep' });
+});
+
+test('thresholds spanning more than two decades get a log axis', () => {
+  assert.equal(spansDecades([1e-50, 1e-60, 1e-100]), true);
+  assert.equal(spansDecades([1, 100]), false); // exactly two decades
+  assert.equal(spansDecades([1, 101]), true);
+  assert.equal(spansDecades([0.5, 1, 2]), false);
+  assert.equal(spansDecades([0, 1e-10, 1]), false); // not all positive
+  assert.equal(spansDecades([1e-5]), false);
+  assert.equal(parameterAxis([1e-50, 1e-100, 1e-50]).type, 'logarithmic');
+  assert.equal(parameterAxis([1, 4, 10]).type, 'linear');
+  assert.deepEqual(parameterAxis([true, false, true]), { type: 'category', labels: ['true', 'false'] });
+  assert.deepEqual(parameterAxis(['online', 'em']), { type: 'category', labels: ['online', 'em'] });
+});
+
+const sweep = {
+  id: 3,
+  kind: 'grid',
+  keys: ['online.splitting_threshold', 'days'],
+  progress: { cells: 4 },
+  cells: [
+    { cell: 1, run: 10, status: 'finished', values: { 'online.splitting_threshold': 1e-50, days: 1 }, summary: { rmse_avg: 0.08, ll_avg: 40 } },
+    { cell: 2, run: 11, status: 'failed', values: { 'online.splitting_threshold': 1e-50, days: 4 }, summary: null },
+    { cell: 3, run: 12, status: 'finished', values: { 'online.splitting_threshold': 1e-100, days: 1 }, summary: { rmse_avg: 0.06, ll_avg: 42 } },
+    { cell: 4, run: 13, status: 'finished', values: { 'online.splitting_threshold': 1e-100, days: 4 }, summary: { rmse_avg: null, ll_avg: 38 } },
+  ],
+};
+
+test('a parameter\u2019s chart has one point per finished cell with a finite metric', () => {
+  const threshold = sweepPoints(sweep, 'online.splitting_threshold', 'rmse_avg');
+  assert.equal(threshold.axis.type, 'logarithmic');
+  assert.deepEqual(threshold.points, [
+    { x: 1e-50, y: 0.08, cell: 1, run: 10 },
+    { x: 1e-100, y: 0.06, cell: 3, run: 12 },
+  ]);
+  const days = sweepPoints(sweep, 'days', 'll_avg');
+  assert.equal(days.axis.type, 'linear');
+  assert.deepEqual(days.points.map((p) => [p.x, p.y]), [[1, 40], [1, 42], [4, 38]]);
+  assert.deepEqual(sweepPoints({ cells: [] }, 'days', 'rmse_avg').points, []);
+});
+
+test('cells rank best first by the metric, ascending for errors and descending for log likelihoods', () => {
+  assert.equal(isDescending('ll_avg'), true);
+  assert.equal(isDescending('rmse_avg'), false);
+  assert.deepEqual(rankCells(sweep.cells, 'rmse_avg').map((c) => c.cell), [3, 1, 2, 4]);
+  assert.deepEqual(rankCells(sweep.cells, 'll_avg').map((c) => c.cell), [3, 1, 4, 2]);
+  assert.equal(cellMetric(sweep.cells[1], 'rmse_avg'), null);
+  assert.equal(cellMetric(sweep.cells[3], 'rmse_avg'), null);
+});
+
+test('sweeps and cells are described in a line', () => {
+  assert.equal(describeSweep(sweep), 'grid over online.splitting_threshold × days · 4 cells');
+  assert.equal(describeSweep({ kind: 'random', keys: ['days'], progress: { cells: 1 } }), 'random search over days · 1 cell');
+  assert.equal(describeCell(sweep.cells[2], sweep.keys), 'online.splitting_threshold=1e-100, days=1');
+  assert.equal(valueText(true), 'true');
+  assert.equal(valueText('em'), 'em');
+  assert.equal(valueText({ name: 'sine' }), '{"name":"sine"}');
+});
