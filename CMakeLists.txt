@@ -12,10 +12,21 @@ option(WSMOE_OPENMP "Use OpenMP for trials and large EM (off for sanitizer and f
 option(WSMOE_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(WSMOE_NATIVE "Tune for this machine (-march=native); OFF gives a portable x86-64 build" ON)
 option(WSMOE_BUILD_TESTS "Build the test suite" ON)
+option(WSMOE_MPI "Run wsmoe sweep across the ranks of mpirun when MPI (Open MPI) is found" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 if(WSMOE_OPENMP)
   find_package(OpenMP REQUIRED)
+endif()
+# WSMOE_HAVE_MPI: MPI found and wanted; without it `wsmoe sweep` runs in one process only.
+set(WSMOE_HAVE_MPI OFF)
+if(WSMOE_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(WSMOE_HAVE_MPI ON)
+  else()
+    message(STATUS "MPI not found: wsmoe sweep is built without MPI (install libopenmpi-dev)")
+  endif()
 endif()
 
 # Common compile settings for every wsmoe target.

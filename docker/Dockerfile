@@ -24,6 +24,7 @@ FROM debian:bookworm-slim AS runtime
 RUN apt-get update -q \
  && apt-get install -y -q --no-install-recommends \
       libc6 libstdc++6 libgcc-s1 libgomp1 libcpp-httplib0.11 libsqlite3-0 libssl3 zlib1g libbrotli1 \
+      libopenmpi3 libhwloc15 libevent-core-2.1-7 libevent-pthreads-2.1-7 libudev1 \
  && rm -rf /var/lib/apt/lists/*
 RUN useradd --system --uid 10001 --user-group --home-dir /data --no-create-home --shell /usr/sbin/nologin wsmoe \
  && mkdir -p /data \

@@ -17,6 +17,7 @@ packages=(
   build-essential cmake git pkg-config ca-certificates
   libeigen3-dev libcpp-httplib-dev nlohmann-json3-dev doctest-dev
   libsqlite3-dev libcli11-dev libssl-dev zlib1g-dev
+  libopenmpi-dev openmpi-bin
   nodejs npm
 )
 if [ "$want_test" -eq 1 ]; then

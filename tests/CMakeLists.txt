@@ -30,6 +30,10 @@ foreach(source ${cli_tests})
   target_compile_definitions(${target} PRIVATE WSMOE_BINARY="$<TARGET_FILE:wsmoe>")
   add_dependencies(${target} wsmoe)
 endforeach()
+# The sweep tests also run the binary under mpirun when it was built with MPI.
+if(WSMOE_HAVE_MPI)
+  target_compile_definitions(cli_sweep PRIVATE WSMOE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
 
 # docker/Dockerfile and docker/compose.yaml, checked against the built binary (no Docker engine needed).
 add_test(NAME docker_dockerfile COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docker/test_dockerfile.sh $<TARGET_FILE:wsmoe>)

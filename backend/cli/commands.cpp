@@ -1,11 +1,11 @@
 #include "cli/commands.hpp"
 
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <sstream>
 
+#include "cli/input.hpp"
 #include "cli/progress.hpp"
 #include "experiment/config_json.hpp"
 #include "experiment/dataset.hpp"
@@ -17,57 +17,6 @@
 
 namespace wsmoe::cli {
 namespace {
-
-constexpr int kBadInput = 2;
-
-/// Bad input, already phrased for the user.
-struct InputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-std::string read_text_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-nlohmann::json read_json_file(const std::string& path) {
-  const std::string text = read_text_file(path);
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path + ": not valid JSON: " + e.what());
-  }
-}
-
-SavedModel read_model_file(const std::string& path, double p_init) {
-  try {
-    return model_from_json(read_json_file(path), p_init);
-  } catch (const ModelFormatError& e) {
-    throw InputError(path + ": " + (e.field().empty() ? "" : "field '" + e.field() + "': ") + e.what());
-  }
-}
-
-/// Runs `action`, turning every kind of bad input into a message and exit status 2.
-int guarded(const std::function<int()>& action) {
-  try {
-    return action();
-  } catch (const ConfigError& e) {
-    std::cerr << "error: config" << (e.field().empty() ? "" : " key '" + e.field() + "'") << ": " << e.what() << "\n";
-  } catch (const CsvError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-  } catch (const InputError& e) {
-    std::cerr << "error: " << e.what() << "\n";
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "error: " << e.what() << "\n";
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
-  }
-  return kBadInput;
-}
 
 std::string summary_table(const RunResult& run) {
   const Summary& s = run.summary;
@@ -201,6 +150,7 @@ void register_commands(CLI::App& app, std::function<int()>& dispatch) {
 
   register_serve_command(app, dispatch);
   register_healthcheck_command(app, dispatch);
+  register_sweep_command(app, dispatch);
 }
 
 }  // namespace wsmoe::cli

@@ -187,18 +187,27 @@ void write_file_atomically(const std::string& path, const std::string& contents)
   if (error) throw std::runtime_error("cannot rename " + temporary + " to " + path + ": " + error.message());
 }
 
-void write_run_outputs(const std::string& directory, const RunResult& run) {
-  namespace fs = std::filesystem;
-  fs::create_directories(directory);
-  for (const auto& name : run_file_names()) write_file_atomically((fs::path(directory) / name).string(), run_file(run, name));
-  bool any_snapshot = false;
-  for (const auto& t : run.trials) any_snapshot = any_snapshot || !t.snapshots.empty();
-  if (!any_snapshot) return;
-  const fs::path folder = fs::path(directory) / "snapshots";
-  fs::create_directories(folder);
+OutputFiles run_output_files(const RunResult& run) {
+  OutputFiles files;
+  for (const auto& name : run_file_names()) files.emplace_back(name, run_file(run, name));
   for (const auto& t : run.trials)
     for (const auto& s : t.snapshots)
-      write_file_atomically((folder / snapshot_file_name(s)).string(), snapshot_json(s, t.standardizer).dump(2) + "\n");
+      files.emplace_back("snapshots/" + snapshot_file_name(s), snapshot_json(s, t.standardizer).dump(2) + "\n");
+  return files;
+}
+
+void write_output_files(const std::string& directory, const OutputFiles& files) {
+  namespace fs = std::filesystem;
+  fs::create_directories(directory);
+  for (const auto& [name, contents] : files) {
+    const fs::path path = fs::path(directory) / name;
+    fs::create_directories(path.parent_path());
+    write_file_atomically(path.string(), contents);
+  }
+}
+
+void write_run_outputs(const std::string& directory, const RunResult& run) {
+  write_output_files(directory, run_output_files(run));
 }
 
 }  // namespace wsmoe

@@ -10,6 +10,7 @@
 ///   model.json      the best trial's final model
 ///   config.json     {"config": resolved config, "version", "commit"}
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -42,7 +43,14 @@ std::string run_file(const RunResult& run, const std::string& name);
 
 /// Writes `contents` to `path` through a temporary file and a rename, so a crash never leaves half a file.
 void write_file_atomically(const std::string& path, const std::string& contents);
-/// Writes every run file (and snapshots, when the run has them) into `directory`, creating it.
+/// Files as (path relative to an output folder, contents).
+using OutputFiles = std::vector<std::pair<std::string, std::string>>;
+/// Every run file in run_file_names() order, then snapshots/… when the run has them.
+OutputFiles run_output_files(const RunResult& run);
+/// Writes `files` into `directory` (creating it and any subfolder), each atomically.
+void write_output_files(const std::string& directory, const OutputFiles& files);
+/// Writes every run file (and snapshots, when the run has them) into `directory`, creating it:
+/// write_output_files(directory, run_output_files(run)).
 void write_run_outputs(const std::string& directory, const RunResult& run);
 
 }  // namespace wsmoe

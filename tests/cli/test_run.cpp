@@ -6,43 +6,12 @@
 
 #include "cli/cli_harness.hpp"
 
+using wsmoe_test::lines;
 using wsmoe_test::run_wsmoe;
 using wsmoe_test::slurp;
+using wsmoe_test::split;
 using wsmoe_test::TempDir;
-
-namespace {
-
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) out.push_back(line);
-  return out;
-}
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::istringstream in(line);
-  for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
-}
-
-/// The CSV with the named column blanked in every row.
-std::string without_column(const std::string& csv, const std::string& column) {
-  const auto rows = lines(csv);
-  const auto header = split(rows.at(0));
-  const auto at = std::find(header.begin(), header.end(), column) - header.begin();
-  std::string out;
-  for (const auto& row : rows) {
-    auto cells = split(row);
-    if (at < static_cast<long>(cells.size())) cells[static_cast<std::size_t>(at)] = "";
-    for (std::size_t i = 0; i < cells.size(); ++i) out += (i ? "," : "") + cells[i];
-    out += "\n";
-  }
-  return out;
-}
-
-}  // namespace
+using wsmoe_test::without_column;
 
 TEST_CASE("wsmoe run writes every output file with the contract's columns") {
   TempDir dir("run-files");

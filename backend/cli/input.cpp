@@ -1,0 +1,67 @@
+#include "cli/input.hpp"
+
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "experiment/config_json.hpp"
+#include "experiment/dataset.hpp"
+
+namespace wsmoe::cli {
+namespace {
+
+template <class Json>
+Json parse_json_file(const std::string& path) {
+  const std::string text = read_text_file(path);
+  try {
+    return Json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path + ": not valid JSON: " + e.what());
+  }
+}
+
+}  // namespace
+
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot open file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+nlohmann::json read_json_file(const std::string& path) { return parse_json_file<nlohmann::json>(path); }
+
+nlohmann::ordered_json read_ordered_json_file(const std::string& path) {
+  return parse_json_file<nlohmann::ordered_json>(path);
+}
+
+SavedModel read_model_file(const std::string& path, double p_init) {
+  try {
+    return model_from_json(read_json_file(path), p_init);
+  } catch (const ModelFormatError& e) {
+    throw InputError(path + ": " + (e.field().empty() ? "" : "field '" + e.field() + "': ") + e.what());
+  }
+}
+
+int guarded(const std::function<int()>& action, std::ostream& err) {
+  try {
+    return action();
+  } catch (const ConfigError& e) {
+    err << "error: config" << (e.field().empty() ? "" : " key '" + e.field() + "'") << ": " << e.what() << "\n";
+  } catch (const CsvError& e) {
+    err << "error: " << e.what() << "\n";
+  } catch (const InputError& e) {
+    err << "error: " << e.what() << "\n";
+  } catch (const std::invalid_argument& e) {
+    err << "error: " << e.what() << "\n";
+  } catch (const std::exception& e) {
+    err << "error: " << e.what() << "\n";
+    return 1;
+  }
+  return kBadInput;
+}
+
+int guarded(const std::function<int()>& action) { return guarded(action, std::cerr); }
+
+}  // namespace wsmoe::cli
