@@ -12,10 +12,13 @@
 // the number of ranks or on which rank ran which cell.
 //
 // Losing a rank: Open MPI's runtime stops the whole job when a process dies (mpirun names that
-// rank); rank 0 gets SIGTERM, finishes writing the cell it may be writing, and prints how many
-// cells are done — complete on disk, each file written atomically, sweep.csv listing them — and
-// which rank was running which cell. An MPI call that fails (MPI_ERRORS_RETURN) aborts the sweep
-// with a message naming the rank it talked to.
+// rank): SIGCONT to every other process, SIGTERM a second later, SIGKILL a second after that — or
+// as soon as one of them exits after the SIGTERM, which cuts mpirun's wait short. So every rank
+// blocks SIGTERM (the workers end at the SIGKILL) and only rank 0 acts on it: it finishes writing
+// the cell it may be writing, prints how many cells are done — complete on disk, each file written
+// atomically, sweep.csv listing them — and which rank was running which cell, and exits, which lets
+// the runtime kill the rest. An MPI call that fails (MPI_ERRORS_RETURN) aborts the sweep with a
+// message naming the rank it talked to.
 #include <mpi.h>
 #include <pthread.h>
 
@@ -89,9 +92,11 @@ CellReport decode(const std::string& in) {
 }
 
 // ---- what rank 0 prints when the runtime stops it --------------------------------------
-// SIGTERM is blocked in every thread (MPI's own included: it is blocked before MPI_Init); on rank 0
-// a thread of its own waits for it, takes the note's lock — so that a cell being written is
-// finished first and the note matches the disk — prints the note and exits.
+// SIGTERM is blocked in every thread of every rank (MPI's own included: it is blocked before
+// MPI_Init); on rank 0 a thread of its own waits for it, takes the note's lock — so that a cell
+// being written is finished first and the note matches the disk — prints the note and exits.
+// A worker dying of the SIGTERM would end mpirun's grace period at once and have rank 0 killed
+// mid-note (seen in tests/cli/test_sweep.cpp), so workers leave it blocked and wait for the SIGKILL.
 
 class AbortNote {
  public:
@@ -119,12 +124,12 @@ class AbortNote {
   std::string text_;
 };
 
-/// Blocks (true) or unblocks SIGTERM in the calling thread; threads started later inherit it.
-void block_sigterm(bool block) {
+/// Blocks SIGTERM in the calling thread; threads started later inherit it.
+void block_sigterm() {
   sigset_t signals;
   sigemptyset(&signals);
   sigaddset(&signals, SIGTERM);
-  pthread_sigmask(block ? SIG_BLOCK : SIG_UNBLOCK, &signals, nullptr);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 }
 
 std::string mpi_error_text(int code) {
@@ -310,9 +315,8 @@ class MpiSession {
 }  // namespace
 
 int run_sweep_mpi(SweepJob& job) {
-  block_sigterm(true);
+  block_sigterm();  // on every rank: see "what rank 0 prints when the runtime stops it"
   const MpiSession mpi;
-  if (mpi.rank() != 0) block_sigterm(false);  // workers die of SIGTERM as usual
   static AbortNote note;  // outlives the detached thread that reads it
   if (mpi.rank() == 0) note.watch_sigterm();
   std::string error;

@@ -1,12 +1,16 @@
-// wsmoe sweep: sweep.csv and each cell's files, a failing cell, bad input, and byte-identical
-// outputs under mpirun -np 1, 2 and 3 (when the binary was built with MPI).
+// wsmoe sweep: sweep.csv and each cell's files, a failing cell, bad input, and — when the binary was
+// built with MPI — byte-identical outputs under mpirun -np 1, 2 and 3, and a rank lost mid-sweep.
 #include <doctest/doctest.h>
 
 #include <nlohmann/json.hpp>
+#include <chrono>
+#include <csignal>
+#include <optional>
 #include <set>
 #include <vector>
 
 #include "cli/cli_harness.hpp"
+#include "experiment/sweep.hpp"
 
 using wsmoe_test::lines;
 using wsmoe_test::Outcome;
@@ -152,25 +156,98 @@ TEST_CASE("bad input exits with status 2 and names the file and the field") {
   CHECK(result.err.find("missing.json: cannot open file") != std::string::npos);
 }
 
+#ifdef WSMOE_MPIEXEC
+namespace {
+
+/// The launcher for `ranks` processes on this machine. As root Open MPI needs the first two variables;
+/// vader's single-copy mechanism needs ptrace rights that containers often lack, and copying through
+/// shared memory instead works everywhere.
+std::string mpirun(int ranks) {
+  return "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_vader_single_copy_mechanism=none " +
+         std::string(WSMOE_MPIEXEC) + " --oversubscribe -np " + std::to_string(ranks);
+}
+
+}  // namespace
+#endif
+
 TEST_CASE("under mpirun -np 1, 2 and 3 the outputs are byte-identical to the single-process sweep") {
 #ifndef WSMOE_MPIEXEC
   MESSAGE("skipped: this wsmoe was built without MPI (WSMOE_MPI=OFF or MPI not found)");
 #else
-  // As root Open MPI needs the two variables; vader's single-copy mechanism needs ptrace rights that
-  // containers often lack, and copying through shared memory instead works everywhere.
-  const std::string mpirun =
-      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl_vader_single_copy_mechanism=none " +
-      std::string(WSMOE_MPIEXEC) + " --oversubscribe -np ";
   const SweepFiles files("sweep-mpi", R"({"days": [1, 100000, 2], "online.splitting_threshold": [1e-50, 1e-60]})");
   const Outcome serial = run_wsmoe(files.args("grid", "serial"));
   REQUIRE_MESSAGE(serial.status == 0, serial.err);
   for (const int ranks : {1, 2, 3}) {
     CAPTURE(ranks);
     const std::string out = "np" + std::to_string(ranks);
-    const Outcome result = run_wsmoe(files.args("grid", out), mpirun + std::to_string(ranks));
+    const Outcome result = run_wsmoe(files.args("grid", out), mpirun(ranks));
     REQUIRE_MESSAGE(result.status == 0, result.err);
     check_same_outputs(files.dir.path() / "serial", files.dir.path() / out);
     CHECK(result.out.find("6 cell(s), 4 finished, 2 failed") != std::string::npos);
   }
+#endif
+}
+
+TEST_CASE("under mpirun, losing a rank aborts the sweep, naming it, after writing the cells already finished") {
+#ifndef WSMOE_MPIEXEC
+  MESSAGE("skipped: this wsmoe was built without MPI (WSMOE_MPI=OFF or MPI not found)");
+#else
+  // Far more cells than run before the kill (minutes of work if nothing stopped it): SIGKILL rank 2 as
+  // soon as sweep.csv lists two cells, then the runtime stops the other ranks within about a second.
+  constexpr int kCells = 2000;
+  nlohmann::json seeds = nlohmann::json::array();
+  for (int seed = 1; seed <= kCells; ++seed) seeds.push_back(seed);
+  const SweepFiles files("sweep-lost-rank", nlohmann::json{{"seed", seeds}}.dump());
+  const fs::path out = files.dir.path() / "out";
+  wsmoe_test::BackgroundWsmoe sweep(files.args("grid", "out"), mpirun(3));
+  REQUIRE(sweep.started());
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  auto listed = [&out] { return lines(slurp(out / "sweep.csv")).size(); };
+  std::optional<Outcome> result;
+  while (listed() < 3 && !result && std::chrono::steady_clock::now() < deadline)
+    result = sweep.wait_for(std::chrono::milliseconds(20));
+  REQUIRE_MESSAGE(!result, "the sweep ended before rank 2 was killed: " << result->err);
+  REQUIRE_MESSAGE(listed() >= 3, "the sweep wrote no two cells in two minutes");
+  const std::vector<pid_t> rank2 = sweep.processes_with("OMPI_COMM_WORLD_RANK=2");
+  REQUIRE(rank2.size() == 1);
+  REQUIRE(::kill(rank2[0], SIGKILL) == 0);
+  result = sweep.wait_for(std::chrono::seconds(60));
+  REQUIRE_MESSAGE(result.has_value(), "the sweep still ran a minute after rank 2 was killed");
+  INFO(result->err);
+
+  CHECK(result->status != 0);
+  // mpirun names the lost rank; rank 0 says how far the sweep got.
+  CHECK(result->err.find("process rank 2 ") != std::string::npos);
+  CHECK(result->err.find("exited on signal 9") != std::string::npos);
+  CHECK(result->err.find("wsmoe sweep: aborted:") != std::string::npos);
+  const std::string of = " of " + std::to_string(kCells) + " cells done";
+  const auto at = result->err.find(of);
+  REQUIRE(at != std::string::npos);
+  const auto number = result->err.find_last_not_of("0123456789", at - 1) + 1;
+  const std::size_t done = std::stoul(result->err.substr(number, at - number));
+  CHECK(done >= 2);
+  CHECK(done < static_cast<std::size_t>(kCells));
+
+  // sweep.csv lists exactly those cells, each finished, and each has its complete folder — and nothing else is there.
+  const auto csv = lines(slurp(out / "sweep.csv"));
+  REQUIRE(csv.size() == done + 1);
+  std::set<std::string> expected{"sweep.csv"};
+  for (std::size_t r = 1; r < csv.size(); ++r) {
+    const auto cells = split(csv[r]);
+    CAPTURE(csv[r]);
+    REQUIRE(cells.size() == 21);
+    CHECK(cells.at(19) == "finished");
+    const int cell = std::stoi(cells.at(0));
+    const fs::path folder = out / wsmoe::cell_directory(cell);
+    for (const char* name : {"config.json", "summary.csv", "trials.csv", "curves.csv", "retention.csv",
+                             "predictions.csv", "model.json"})
+      expected.insert(fs::relative(folder / name, out).string());
+    const auto config = nlohmann::json::parse(slurp(folder / "config.json"));
+    CHECK(config.at("config").at("seed") == std::stoi(cells.at(1)));
+    CHECK(cells.at(1) == std::to_string(cell));
+    CHECK(lines(slurp(folder / "summary.csv")).size() == 2);
+    CHECK_NOTHROW(nlohmann::json::parse(slurp(folder / "model.json")));
+  }
+  CHECK(files_under(out) == expected);
 #endif
 }
