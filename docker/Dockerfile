@@ -4,9 +4,12 @@
 #   docker run -d -p 8080:8080 -e WSMOE_TOKEN="$(openssl rand -hex 16)" -v wsmoe-data:/data wsmoe
 #
 # The build stage installs through scripts/install-deps.sh and builds through scripts/build.sh, as the
-# README and CI do, with the portable option (-DWSMOE_NATIVE=OFF: x86-64-v2, not this machine's CPU).
+# README and CI do, with the portable option (-DWSMOE_NATIVE=OFF: x86-64-v2, not this machine's CPU) and
+# without MPI (-DWSMOE_MPI=OFF): the image serves, its sweeps run in the server's executor, and it has no
+# mpirun, so Open MPI's libraries stay out of it (`wsmoe sweep` in the container runs in one process).
 # The runtime stage holds the binary (the dashboard is embedded in it), the built-in datasets and the
-# libraries `ldd wsmoe` names; tests/docker/check_dockerfile.sh checks that list against the real binary.
+# libraries it links; tests/docker/test_dockerfile.sh checks that list against `ldd` of the binary CI
+# tests, leaving out what only its MPI libraries need.
 
 FROM debian:bookworm AS build
 WORKDIR /src
@@ -16,15 +19,14 @@ RUN bash scripts/install-deps.sh && rm -rf /var/lib/apt/lists/*
 COPY . .
 # Outside a git checkout CMake cannot find the commit config.json records: pass it in.
 ARG WSMOE_COMMIT=unknown
-RUN bash scripts/build.sh -DWSMOE_NATIVE=OFF -DWSMOE_BUILD_TESTS=OFF -DWSMOE_GIT_COMMIT="${WSMOE_COMMIT}" \
+RUN bash scripts/build.sh -DWSMOE_NATIVE=OFF -DWSMOE_MPI=OFF -DWSMOE_BUILD_TESTS=OFF -DWSMOE_GIT_COMMIT="${WSMOE_COMMIT}" \
  && ./build/wsmoe --version
 
 FROM debian:bookworm-slim AS runtime
-# What `ldd build/wsmoe` names, by Debian package.
+# The libraries the binary links (`ldd`), by Debian package.
 RUN apt-get update -q \
  && apt-get install -y -q --no-install-recommends \
       libc6 libstdc++6 libgcc-s1 libgomp1 libcpp-httplib0.11 libsqlite3-0 libssl3 zlib1g libbrotli1 \
-      libopenmpi3 libhwloc15 libevent-core-2.1-7 libevent-pthreads-2.1-7 libudev1 \
  && rm -rf /var/lib/apt/lists/*
 RUN useradd --system --uid 10001 --user-group --home-dir /data --no-create-home --shell /usr/sbin/nologin wsmoe \
  && mkdir -p /data \

@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # Checks docker/Dockerfile and docker/compose.yaml without a Docker engine:
-# - the build stage is Debian 12 and installs and builds through the README's scripts, portable;
-# - the runtime stage is Debian 12 slim, installs a Debian package for every library `ldd` names for the
-#   binary (the one CI tests), copies that binary and the built-in datasets, runs as a non-root user with
-#   /data a volume, exposes the port, and its HEALTHCHECK and CMD are commands that binary accepts;
+# - the build stage is Debian 12 and installs and builds through the README's scripts, portable and without
+#   MPI (the image has no mpirun);
+# - the runtime stage is Debian 12 slim, installs exactly the Debian packages of the libraries the binary
+#   links — those `ldd` names for the binary CI tests, leaving out its MPI libraries and what only they
+#   need — copies that binary and the built-in datasets, runs as a non-root user with /data a volume,
+#   exposes the port, and its HEALTHCHECK and CMD are commands that binary accepts;
+# - the build context leaves out build folders and node_modules (.dockerignore);
 # - compose builds that Dockerfile, takes the token from the environment and keeps /data in a named volume.
 #   tests/docker/test_dockerfile.sh path/to/wsmoe        (ctest: docker_dockerfile)
 set -euo pipefail
@@ -34,6 +37,11 @@ has "$build" '^RUN bash scripts/install-deps.sh' && pass "build installs through
   || fail "build installs through scripts/install-deps.sh"
 has "$build" '^RUN bash scripts/build.sh .*-DWSMOE_NATIVE=OFF' && pass "build through scripts/build.sh, portable" \
   || fail "build through scripts/build.sh with -DWSMOE_NATIVE=OFF"
+has "$build" '^RUN bash scripts/build.sh .*-DWSMOE_MPI=OFF' && pass "built without MPI" \
+  || fail "build with -DWSMOE_MPI=OFF (the image has no mpirun)"
+for ignored in 'build*' '**/node_modules' 'frontend/vendor'; do
+  grep -qxF "$ignored" .dockerignore && pass ".dockerignore leaves out $ignored" || fail ".dockerignore must list $ignored"
+done
 [ "$(grep -E '^FROM ' <<<"$instructions" | tail -1)" = "FROM debian:bookworm-slim AS runtime" ] \
   && pass "the last stage is runtime on debian:bookworm-slim" || fail "the last stage is runtime on debian:bookworm-slim"
 has "$runtime" '^COPY --from=build /src/build/wsmoe /usr/local/bin/wsmoe$' && pass "runtime copies the built binary" \
@@ -56,10 +64,26 @@ else
 fi
 
 # ---- every library the binary needs, by the Debian package the runtime stage installs ----
-installed=" $(grep -E '^RUN apt-get' <<<"$runtime" | grep -oE 'install [^&]*' | tr -s ' ' | sed -e 's/^install //') "
-libraries=$(ldd "$binary" | awk '$2 == "=>" && $3 ~ /^\// { print $3 } $1 ~ /^\// { print $1 }')
-[ -n "$libraries" ] || fail "ldd names no library for $binary"
-for library in $libraries; do
+# The image's binary is built without MPI: it links what the binary CI tests links directly (readelf's
+# NEEDED) but libmpi*, and whatever those libraries need in turn (ldd of each).
+installed=" $(grep -E '^RUN apt-get' <<<"$runtime" | grep -oE 'install [^&]*' | tr -s ' ' | sed -e 's/^install //' \
+  | sed -e 's/-y //g; s/-q //g; s/--no-install-recommends //g') "
+paths() { ldd "$1" | awk '$2 == "=>" && $3 ~ /^\// { print $3 } $1 ~ /^\// { print $1 }'; }
+direct=$(readelf -d "$binary" | sed -n -e 's/.*(NEEDED).*\[\(.*\)\]/\1/p' | grep -v '^libmpi' || true)
+libraries=$(
+  for name in $direct; do
+    library=$(ldd "$binary" | awk -v name="$name" '$1 == name && $3 ~ /^\// { print $3 }')
+    [ -n "$library" ] || { echo "unresolved:$name"; continue; }
+    echo "$library"
+    paths "$library"
+  done
+  paths "$binary" | grep -F /ld-linux || true
+)
+libraries=$(sort -u <<<"$libraries")
+[ -n "$direct" ] || fail "readelf names no library for $binary"
+grep -q '^unresolved:' <<<"$libraries" && fail "ldd cannot resolve $(grep '^unresolved:' <<<"$libraries" | tr '\n' ' ')"
+needed_packages=" "
+for library in $(grep -v '^unresolved:' <<<"$libraries"); do
   package=""
   real=$(realpath "$library")
   for candidate in "$library" "$real" "/usr$library" "/usr$real" "${library#/usr}" "${real#/usr}"; do
@@ -67,11 +91,19 @@ for library in $libraries; do
   done
   if [ -z "$package" ]; then
     fail "no Debian package provides $library"
-  elif [[ "$installed" == *" $package "* ]]; then
+    continue
+  fi
+  needed_packages+="$package "
+  if [[ "$installed" == *" $package "* ]]; then
     pass "$(basename "$library") from $package"
   else
     fail "$(basename "$library") comes from $package, which the runtime stage does not install"
   fi
+done
+# Slim: nothing else (no MPI, no -dev packages, no tools).
+for package in $installed; do
+  [[ "$needed_packages" == *" $package "* ]] && pass "the runtime installs $package, which the binary needs" \
+    || fail "the runtime installs $package, which no library of the binary comes from"
 done
 
 # ---- HEALTHCHECK and CMD are commands the binary accepts ----------------------------
