@@ -46,7 +46,7 @@ RunResult run_with_progress(const RunConfig& config, RunOptions options, const s
 int run_command(const RunArgs& args) {
   return guarded([&] {
     nlohmann::json document = args.config_path.empty() ? nlohmann::json::object() : read_json_file(args.config_path);
-    if (!document.is_object()) throw InputError(args.config_path + ": the config must be a JSON object");
+    if (!document.is_object()) throw InputError(args.config_path + ": the config must be an object");
     for (const auto& assignment : args.overrides) apply_override(document, assignment);
     if (!args.init_model_path.empty()) document["init_model"] = args.init_model_path;
     const RunConfig config = parse_config(document, ConfigSource::cli);
@@ -72,6 +72,9 @@ int predict_command(const PredictArgs& args) {
     const Matrix inputs = table.values.leftCols(d);
     const Matrix predictions =
         predict_original(saved.model, saved.standardizer ? &*saved.standardizer : nullptr, inputs);
+    if (const auto row = first_non_finite_row(predictions))
+      throw CsvError(args.input_path, static_cast<int>(*row) + 2, 0,
+                     "the prediction is not finite (an input too far outside the model's data)");
     std::ostringstream csv;
     for (int i = 0; i < d; ++i) csv << table.columns[static_cast<std::size_t>(i)] << ",";
     for (Eigen::Index m = 0; m < predictions.cols(); ++m) csv << (m ? "," : "") << "pred_" << m;

@@ -23,7 +23,7 @@ std::string unhealthy_reason(const httplib::Result& result, nlohmann::json& body
   if (result->status != 200) return "HTTP status " + std::to_string(result->status);
   try {
     body = nlohmann::json::parse(result->body);
-  } catch (const nlohmann::json::parse_error&) {
+  } catch (const nlohmann::json::exception&) {
     return "the answer is not JSON";
   }
   if (!body.is_object() || body.value("status", "") != "ok") return "the answer's status is not \"ok\"";

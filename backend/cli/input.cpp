@@ -1,5 +1,6 @@
 #include "cli/input.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -15,7 +16,7 @@ Json parse_json_file(const std::string& path) {
   const std::string text = read_text_file(path);
   try {
     return Json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for a number such as 1e999
     throw InputError(path + ": not valid JSON: " + e.what());
   }
 }
@@ -23,6 +24,8 @@ Json parse_json_file(const std::string& path) {
 }  // namespace
 
 std::string read_text_file(const std::string& path) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) throw InputError(path + ": cannot open: it is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open file");
   std::ostringstream text;

@@ -109,7 +109,7 @@ class CliSweep final : public SweepJob {
   /// Reads the base config and the spec, expands the cells and loads their init models.
   void load() {
     nlohmann::json base = args_.config_path.empty() ? nlohmann::json::object() : read_json_file(args_.config_path);
-    if (!base.is_object()) throw InputError(args_.config_path + ": the config must be a JSON object");
+    if (!base.is_object()) throw InputError(args_.config_path + ": the config must be an object");
     if (args_.threads) base["threads"] = *args_.threads;
     const bool grid = !args_.grid_path.empty();
     if (grid == !args_.random_path.empty()) throw InputError("sweep needs exactly one of --grid FILE and --random FILE");

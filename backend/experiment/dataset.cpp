@@ -99,11 +99,30 @@ std::vector<Field> split_fields(std::string_view line, const Location& where, st
   }
 }
 
+/// A cell or name as a message quotes it: control bytes as \xNN, at most 40 bytes of it.
+std::string shown_text(std::string_view text) {
+  constexpr std::size_t max_shown = 40;
+  std::string out = "'";
+  for (const char c : text.substr(0, max_shown)) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte >= 0x20 && byte != 0x7f) {
+      out += c;
+      continue;
+    }
+    constexpr std::string_view hex = "0123456789abcdef";
+    out += "\\x";
+    out += hex[byte >> 4];
+    out += hex[byte & 0xf];
+  }
+  if (text.size() > max_shown) out += "...";
+  return out + "'";
+}
+
 /// A finite double in the whole of `text` (surrounding blanks ignored, one leading '+' allowed).
 double parse_number(const Field& field, const Location& where, const std::string& column_name) {
   const std::string_view text = trim(field.text);
-  const std::string shown = "'" + field.text + "'";
-  const std::string in_column = " (column '" + column_name + "')";
+  const std::string shown = shown_text(field.text);
+  const std::string in_column = " (column " + shown_text(column_name) + ")";
   if (text.empty()) where.fail(field.column, "empty cell" + in_column);
   std::string_view digits = text;
   if (digits.size() > 1 && digits.front() == '+' && digits[1] != '-' && digits[1] != '+') digits.remove_prefix(1);
@@ -129,7 +148,7 @@ std::vector<std::string> header_names(std::vector<Field> fields, const Location&
   for (auto& field : fields) {
     if (trim(field.text).empty()) where.fail(field.column, "empty column name");
     if (const auto it = seen.find(field.text); it != seen.end())
-      where.fail(field.column, "duplicate column name '" + field.text + "' (also column " + std::to_string(it->second) + ")");
+      where.fail(field.column, "duplicate column name " + shown_text(field.text) + " (also column " + std::to_string(it->second) + ")");
     seen.emplace(field.text, field.column);
     names.push_back(std::move(field.text));
   }

@@ -93,6 +93,9 @@ class ObjectReader {
     const json& value = required(key);
     const std::string path = path_of(key);
     check_array(value, path, rows, "rows");
+    // Every row's length before the allocation, so that a short file cannot ask for a huge matrix.
+    for (Eigen::Index r = 0; r < rows; ++r)
+      check_array(value[static_cast<std::size_t>(r)], index_path(path, static_cast<std::size_t>(r)), cols, "numbers");
     Matrix out(rows, cols);
     for (Eigen::Index r = 0; r < rows; ++r)
       out.row(r) = read_vector(value[static_cast<std::size_t>(r)], index_path(path, static_cast<std::size_t>(r)), cols);
@@ -125,15 +128,18 @@ class ObjectReader {
   std::string path_;
 };
 
-/// A gate covariance must be symmetric (within kSymmetryTolerance) and positive definite.
+/// A gate covariance must be symmetric (within kSymmetryTolerance) and positive definite with a finite
+/// inverse: every pivot L_ii² of its Cholesky factor at least the smallest normal double, so that the
+/// precision Σ⁻¹ the densities use cannot overflow.
 void check_covariance(const Matrix& covariance, const std::string& path) {
   const double scale = covariance.cwiseAbs().maxCoeff();
   if ((covariance - covariance.transpose()).cwiseAbs().maxCoeff() > kSymmetryTolerance * scale)
     fail(path, "must be symmetric");
   const Eigen::LLT<Matrix> llt(0.5 * (covariance + covariance.transpose()));
-  const auto diagonal = llt.matrixLLT().diagonal().array();
-  if (llt.info() != Eigen::Success || !(diagonal > 0.0).all() || !diagonal.isFinite().all())
-    fail(path, "must be positive definite");
+  const auto pivots = llt.matrixLLT().diagonal().array().square();
+  if (llt.info() != Eigen::Success || !(pivots >= std::numeric_limits<double>::min()).all() ||
+      !pivots.isFinite().all())
+    fail(path, "must be positive definite (with a finite inverse)");
 }
 
 /// The `standardize` statistics, each entry finite and the stds positive.

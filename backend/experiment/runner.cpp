@@ -6,6 +6,7 @@
 #include <exception>
 
 #include "experiment/config_json.hpp"
+#include "experiment/outputs.hpp"
 #include "experiment/splits.hpp"
 
 #ifdef WSMOE_HAVE_OPENMP
@@ -44,10 +45,20 @@ class TrialObserver final : public Observer {
         ranges_(std::move(ranges)) {}
 
   void on_phase(int day, Phase phase) override {
+    position_ = "day " + std::to_string(day) + ", " + phase_name(phase);
     if (listener_ != nullptr) listener_->on_phase(result_.trial, day, phase);
   }
 
+  /// Where the trial is ("day 2, optimize").
+  [[nodiscard]] const std::string& position() const { return position_; }
+
   void on_curve(const CurvePoint& point, const Model& model) override {
+    const std::string where = "day " + std::to_string(point.day) + ", " + phase_name(point.phase) + " " +
+                              std::to_string(point.iteration);
+    check_finite(model, where);
+    if (!std::isfinite(point.ll) || !std::isfinite(point.rmse))
+      fail(where, "the test log likelihood (" + format_number(point.ll) + ") or RMSE (" + format_number(point.rmse) +
+                      ") is not finite");
     const CurveRow row{result_.trial, static_cast<int>(result_.curves.size()), point};
     result_.curves.push_back(row);
     if (listener_ != nullptr) listener_->on_curve(row, model);
@@ -60,11 +71,22 @@ class TrialObserver final : public Observer {
   }
 
   void on_day_end(int day, const Model& model) override {
+    check_finite(model, "the end of day " + std::to_string(day));
     record_retention(day, model);
     if (listener_ != nullptr) listener_->on_day_done(result_.trial, day, model);
   }
 
   [[nodiscard]] bool stop_requested() const override { return listener_ != nullptr && listener_->stop_requested(); }
+
+  /// Throws NumericalFault "trial T, <where>: <what>; the run cannot go on".
+  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
+    throw NumericalFault("trial " + std::to_string(result_.trial) + ", " + where + ": " + what +
+                         "; the run cannot go on");
+  }
+
+  void check_finite(const Model& model, const std::string& where) const {
+    if (const auto part = non_finite_part(model)) fail(where, *part + " is not finite");
+  }
 
   /// Retention after `day`: RMSE on the test points inside each day's range of the split column.
   void record_retention(int day, const Model& model) {
@@ -80,6 +102,9 @@ class TrialObserver final : public Observer {
       const Matrix inputs = test_.inputs(rows, Eigen::all);
       const Matrix targets = test_.targets(rows, Eigen::all);
       const double mse = mean_squared_error(predict_original(model, standardizer_, inputs), targets);
+      if (!std::isfinite(mse))
+        fail("the end of day " + std::to_string(day), "the retention RMSE of day " + std::to_string(region) +
+                                                          "'s region is not finite");
       result_.retention.push_back({result_.trial, day, region, std::sqrt(mse)});
     }
   }
@@ -92,12 +117,32 @@ class TrialObserver final : public Observer {
   const Data& test_;
   int split_column_;
   std::vector<std::pair<double, double>> ranges_;
+  std::string position_ = "the start";
 };
 
 }  // namespace
 
-void check_data_fits(const RunConfig& config, const TrialData& data) {
+std::optional<std::string> non_finite_part(const Model& model) {
+  for (int k = 0; k < model.size(); ++k) {
+    const Expert& e = model.expert(k);
+    const std::string expert = "expert " + std::to_string(k) + "'s ";
+    if (!std::isfinite(e.alpha)) return expert + "prior";
+    if (!e.gate.mean().allFinite()) return expert + "gate mean";
+    if (!e.gate.covariance().allFinite()) return expert + "gate covariance";
+    if (!e.beta.allFinite()) return expert + "beta";
+    if (!std::isfinite(e.variance) || !(e.variance > 0.0)) return expert + "variance";
+    if (!e.rls_p.allFinite() || !std::isfinite(e.rls_denominator)) return expert + "RLS state";
+  }
+  return std::nullopt;
+}
+
+void check_data_fits(const RunConfig& config, const TrialData& data, const Model* init_model) {
   const auto d = data.train.input_dim();
+  if (init_model != nullptr && (init_model->input_dim() != d || init_model->output_dim() != data.train.output_dim()))
+    throw ConfigError("init_model", "init_model: the model has " + std::to_string(init_model->input_dim()) +
+                                        " input(s) and " + std::to_string(init_model->output_dim()) +
+                                        " output(s), the data " + std::to_string(d) + " and " +
+                                        std::to_string(data.train.output_dim()));
   if (config.split_column < 0 || config.split_column >= d)
     throw ConfigError("split_column", "split_column " + std::to_string(config.split_column) + " is out of range: '" +
                                           data.name + "' has " + std::to_string(d) + " input column(s)");
@@ -124,7 +169,7 @@ TrialResult run_trial(const RunConfig& config, const RunOptions& options, int tr
   if (options.listener != nullptr) options.listener->on_trial_started(trial);
 
   TrialData data = load_trial_data(config.dataset, result.seed, options.lookup);
-  check_data_fits(config, data);
+  check_data_fits(config, data, options.init_model ? &options.init_model->model : nullptr);
   if (names != nullptr) {
     names->dataset_name = data.name;
     names->input_names = data.input_names;
@@ -138,26 +183,41 @@ TrialResult run_trial(const RunConfig& config, const RunOptions& options, int tr
   const Evaluator evaluator = [&](const Model& m) { return evaluate_original(m, standardizer, data.test); };
   const std::uint64_t learner_seed = derive_seed(result.seed, kLearnerStream);
 
-  if (config.method == MethodKind::em) {
-    TrialObserver observer(result, options.listener, false, standardizer, data.test, config.split_column,
-                           column_range(data.train, config.split_column));
-    result.model = fit_em(to_model_units(data.train), em_options(config), learner_seed, evaluator, &observer);
-    observer.on_day_end(1, result.model);
-  } else {
-    const DaySplit split =
-        split_days(data.train, config.days, config.split, config.split_column, derive_seed(result.seed, kSplitStream));
-    TrialObserver observer(result, options.listener, options.snapshots, standardizer, data.test, config.split_column,
-                           split.ranges);
-    WakeSleepLearner learner(learner_options(config), static_cast<int>(data.train.input_dim()),
-                             static_cast<int>(data.train.output_dim()), learner_seed, &test_units, &observer);
-    learner.set_evaluator(evaluator);
-    if (options.init_model) learner.start_from(options.init_model->model);
-    for (const Data& day : split.days) learner.learn_day(to_model_units(day));
-    result.model = learner.model();
+  const bool em = config.method == MethodKind::em;
+  const DaySplit split = em ? DaySplit{} : split_days(data.train, config.days, config.split, config.split_column,
+                                                      derive_seed(result.seed, kSplitStream));
+  TrialObserver observer(result, options.listener, !em && options.snapshots, standardizer, data.test,
+                         config.split_column, em ? column_range(data.train, config.split_column) : split.ranges);
+  try {
+    if (em) {
+      result.model = fit_em(to_model_units(data.train), em_options(config), learner_seed, evaluator, &observer);
+      observer.on_day_end(1, result.model);
+    } else {
+      WakeSleepLearner learner(learner_options(config), static_cast<int>(data.train.input_dim()),
+                               static_cast<int>(data.train.output_dim()), learner_seed, &test_units, &observer);
+      learner.set_evaluator(evaluator);
+      if (options.init_model) learner.start_from(options.init_model->model);
+      for (const Data& day : split.days) learner.learn_day(to_model_units(day));
+      result.model = learner.model();
+    }
+  } catch (const Cancelled&) {
+    throw;
+  } catch (const NumericalFault&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    // The core's runtime errors (a matrix that no longer factorises) are numerical faults of this trial.
+    observer.fail(observer.position(), e.what());
   }
   result.model_size = result.model.size();
   result.evaluation = evaluate_original(result.model, standardizer, data.test);
   result.predictions = predict_original(result.model, standardizer, data.test.inputs);
+  const std::string fault = "trial " + std::to_string(trial) + ", the final model: ";
+  if (const auto part = non_finite_part(result.model))
+    throw NumericalFault(fault + *part + " is not finite; the run cannot go on");
+  const Evaluation& e = result.evaluation;
+  if (!std::isfinite(e.log_likelihood) || !std::isfinite(e.rmse) || !std::isfinite(e.mse) ||
+      first_non_finite_row(result.predictions))
+    throw NumericalFault(fault + "its test figures or predictions are not finite; the run cannot go on");
   result.test = std::move(data.test);
   result.seconds = seconds_since(start);
   if (options.listener != nullptr) options.listener->on_trial_finished(result);

@@ -5,6 +5,7 @@
 /// result, so results are bitwise identical for any thread count.
 #include <cstdint>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -100,13 +101,26 @@ struct RunOptions {
   RunListener* listener = nullptr;
 };
 
-/// Checks that a trial's data fits the config (split_column, days ≤ N, em.experts ≤ N); throws ConfigError.
-void check_data_fits(const RunConfig& config, const TrialData& data);
+/// A trial whose model or figures became NaN or infinite: the run cannot go on (the CLI exits 1, a
+/// server run ends `failed` with this message). what() names the trial, day, phase and what broke.
+class NumericalFault : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// What of `model` is not finite ("expert 3's beta"), or nothing when every parameter is finite.
+std::optional<std::string> non_finite_part(const Model& model);
+
+/// Checks that a trial's data fits the config (split_column, days ≤ N, em.experts ≤ N) and the
+/// init_model, when given, the data's inputs and outputs; throws ConfigError.
+void check_data_fits(const RunConfig& config, const TrialData& data, const Model* init_model = nullptr);
 
 /// Number of days a config runs (em: 1).
 int effective_days(const RunConfig& config);
 
-/// Runs every trial. Throws ConfigError / CsvError for bad input, Cancelled when the listener stops it.
+/// Runs every trial. Throws ConfigError / CsvError for bad input, Cancelled when the listener stops it,
+/// NumericalFault when a trial's model or figures stop being finite (nothing non-finite reaches the
+/// listener or the result).
 RunResult run_experiment(const RunConfig& config, const RunOptions& options);
 
 /// Aggregates trials as §6 defines (population std; best per column).

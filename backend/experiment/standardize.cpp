@@ -72,4 +72,10 @@ Evaluation evaluate_original(const Model& model, const Standardizer* standardize
   return result;
 }
 
+std::optional<Eigen::Index> first_non_finite_row(const Matrix& values) {
+  for (Eigen::Index n = 0; n < values.rows(); ++n)
+    if (!values.row(n).allFinite()) return n;
+  return std::nullopt;
+}
+
 }  // namespace wsmoe

@@ -2,6 +2,8 @@
 /// `standardize`: z-scores of inputs and outputs from the training data. The
 /// model learns in z units; the Standardizer maps data in and predictions
 /// back, so every metric and file is in the original units.
+#include <optional>
+
 #include "core/model.hpp"
 #include "core/types.hpp"
 
@@ -21,5 +23,9 @@ struct Standardizer {
 /// Model and optional standardizer together: predictions and metrics in original units.
 Matrix predict_original(const Model& model, const Standardizer* standardizer, const Matrix& inputs);
 Evaluation evaluate_original(const Model& model, const Standardizer* standardizer, const Data& data);
+
+/// The first row of `values` that holds a NaN or an infinity (a prediction that overflowed for an
+/// input far outside the data), if any; callers refuse such a row rather than write it.
+std::optional<Eigen::Index> first_non_finite_row(const Matrix& values);
 
 }  // namespace wsmoe

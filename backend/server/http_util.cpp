@@ -52,7 +52,7 @@ Json parse_body(const httplib::Request& req, std::size_t max_bytes) {
   Json document;
   try {
     document = Json::parse(req.body);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range for a number such as 1e999
     throw ApiError(400, std::string("the body is not valid JSON: ") + e.what(), "body");
   }
   if (!document.is_object()) throw ApiError(400, "the body must be a JSON object", "body");

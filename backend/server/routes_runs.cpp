@@ -60,10 +60,11 @@ std::optional<SavedModel> resolve_init_model(const ServerContext& context, const
 namespace {
 
 /// Loads trial 0's data, so that an unknown dataset, a bad outputs count, or days / split_column /
-/// em.experts that do not fit the data are a 400 now, not a failed run.
-void check_dataset(const ServerContext& context, const RunConfig& config) {
+/// em.experts / an init_model that do not fit the data are a 400 now, not a failed run.
+void check_dataset(const ServerContext& context, const RunConfig& config, const std::optional<SavedModel>& init_model) {
   try {
-    check_data_fits(config, load_trial_data(config.dataset, config.seed, context.lookup));
+    check_data_fits(config, load_trial_data(config.dataset, config.seed, context.lookup),
+                    init_model ? &init_model->model : nullptr);
   } catch (const CsvError& e) {
     throw ApiError(400, e.what(), "dataset");
   }
@@ -74,8 +75,8 @@ void start_run(ServerContext& context, json document, std::optional<std::int64_t
   apply_upload_outputs(document, context.store);
   RunRequest request;
   request.config = parse_config(document, ConfigSource::rest);
-  check_dataset(context, request.config);
   request.init_model = resolve_init_model(context, request.config);
+  check_dataset(context, request.config, request.init_model);
   request.retry_of = retry_of;
   const std::int64_t id = context.executor.submit(std::move(request));
   res.set_header("Location", "/api/runs/" + std::to_string(id));
@@ -261,6 +262,11 @@ void predict(ServerContext& context, const RunRecord& run, const httplib::Reques
   const SavedModel saved = run_model(context, run, trial);
   const Matrix inputs = predict_inputs(body["x"], saved.model.input_dim(), context.options.max_predict_rows);
   const Matrix y = predict_original(saved.model, saved.standardizer ? &*saved.standardizer : nullptr, inputs);
+  if (const auto row = first_non_finite_row(y)) {
+    const std::string field = "x[" + std::to_string(*row) + "]";
+    throw ApiError(400, "the prediction for " + field + " is not finite (an input too far outside the model's data)",
+                   field);
+  }
   send_json(res, 200, {{"y", matrix_rows(y)}});
 }
 

@@ -1,6 +1,6 @@
-// The run config of DESIGN.md §8: defaults, JSON round trip, validation
-// (ranges, types, unknown keys), the CLI and REST forms, --set overrides and
-// the mapping onto the core's options.
+// The run config of DESIGN.md §8: defaults, JSON round trip, accepted edges of the ranges, non-finite
+// numbers built in code, the CLI and REST forms, --set overrides and the mapping onto the core's options.
+// The rejected configs are the table tests/hostile/cases/config.json (tests/hostile/test_config.cpp).
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -34,25 +34,6 @@ std::optional<Failure> failure_of(const json& document, ConfigSource source = Co
     return Failure{error.field(), error.what()};
   }
   return std::nullopt;
-}
-
-/// A document that must be rejected: the field named and a piece of the message.
-struct Rejected {
-  const char* document;
-  const char* field;
-  const char* message;  ///< a substring of the message
-  ConfigSource source = ConfigSource::cli;
-};
-
-void check_rejected(const std::vector<Rejected>& cases) {
-  for (const Rejected& item : cases) {
-    INFO("document: " << std::string(item.document));
-    const auto failure = failure_of(json::parse(item.document), item.source);
-    REQUIRE(failure.has_value());
-    CHECK(failure->field == item.field);
-    INFO("message: " << failure->message);
-    CHECK(failure->message.find(item.message) != std::string::npos);
-  }
 }
 
 void check_accepted(const std::vector<const char*>& documents, ConfigSource source = ConfigSource::cli) {
@@ -176,59 +157,6 @@ TEST_CASE("parse_config(config_to_json(c)) round-trips") {
   }
 }
 
-TEST_CASE("values outside their ranges are rejected with the key named") {
-  check_rejected({
-      {R"({"online": {"window": 0}})", "online.window", "online.window must be at least 1 (got 0)"},
-      {R"({"online": {"window": 0.5}})", "online.window", "at least 1"},
-      {R"({"online": {"splitting_threshold": 0}})", "online.splitting_threshold", "greater than 0"},
-      {R"({"online": {"splitting_threshold": -1e-60}})", "online.splitting_threshold", "greater than 0"},
-      {R"({"online": {"split_test": "mahalanobis", "splitting_threshold": 1}})", "online.splitting_threshold",
-       "in (0, 1) when online.split_test is \"mahalanobis\" (got 1)"},
-      {R"({"online": {"splitting_threshold": 1.5, "split_test": "mahalanobis"}})", "online.splitting_threshold",
-       "mahalanobis"},
-      {R"({"online": {"forgetting_factor": 0}})", "online.forgetting_factor", "in (0, 1] (got 0)"},
-      {R"({"online": {"forgetting_factor": 1.01}})", "online.forgetting_factor", "in (0, 1]"},
-      {R"({"online": {"p_init": 0}})", "online.p_init", "greater than 0"},
-      {R"({"online": {"gate_variance": -0.1}})", "online.gate_variance", "greater than 0"},
-      {R"({"online": {"expert_variance": 0}})", "online.expert_variance", "greater than 0"},
-      {R"({"online": {"init_experts": -1}})", "online.init_experts", "between 0 and 10000"},
-      {R"({"online": {"init_experts": 10001}})", "online.init_experts", "between 0 and 10000"},
-      {R"({"online": {"active_threshold": -1e-10}})", "online.active_threshold", "at least 0"},
-      {R"({"trials": 0})", "trials", "trials must be between 1 and 1000 (got 0)"},
-      {R"({"trials": 1001})", "trials", "between 1 and 1000"},
-      {R"({"threads": -1})", "threads", "between 0 and 1024"},
-      {R"({"threads": 1025})", "threads", "between 0 and 1024"},
-      {R"({"days": 0})", "days", "between 1 and 100000"},
-      {R"({"days": 100001})", "days", "between 1 and 100000"},
-      {R"({"epochs": 0})", "epochs", "between 1 and 10000"},
-      {R"({"epochs": 10001})", "epochs", "between 1 and 10000"},
-      {R"({"optimization": {"iterations": -1}})", "optimization.iterations", "between 0 and 100000"},
-      {R"({"optimization": {"iterations": 100001}})", "optimization.iterations", "between 0 and 100000"},
-      {R"({"optimization": {"max_bound": -0.5}})", "optimization.max_bound", "at least 0"},
-      {R"({"em": {"iterations": -1}})", "em.iterations", "between 0 and 100000"},
-      {R"({"em": {"iterations": 100001}})", "em.iterations", "between 0 and 100000"},
-      {R"({"em": {"experts": 0}})", "em.experts", "between 1 and 10000"},
-      {R"({"em": {"experts": 10001}})", "em.experts", "between 1 and 10000"},
-      {R"({"em": {"expert_init_range": -1}})", "em.expert_init_range", "at least 0"},
-      {R"({"em": {"gate_variance": 0}})", "em.gate_variance", "greater than 0"},
-      {R"({"em": {"gate_variance": -2}})", "em.gate_variance", "greater than 0"},
-      {R"({"sleep": {"max_cycles": 0}})", "sleep.max_cycles", "between 1 and 1000"},
-      {R"({"sleep": {"max_cycles": 1001}})", "sleep.max_cycles", "between 1 and 1000"},
-      {R"({"validation": {"tolerance": -0.01}})", "validation.tolerance", "at least 0"},
-      {R"({"pruning": {"threshold": -1e-6}})", "pruning.threshold", "at least 0"},
-      {R"({"split_column": -1})", "split_column", "at least 0"},
-      {R"({"split_column": 2147483648})", "split_column", "at most 2147483647"},
-      {R"({"seed": -1})", "seed", "between 0 and 9223372036854775807"},
-      {R"({"seed": 9223372036854775808})", "seed", "between 0 and 9223372036854775807"},
-      {R"({"seed": 18446744073709551615})", "seed", "between 0 and 9223372036854775807"},
-      {R"({"dataset": {"name": "nelson", "test_fraction": 0}})", "dataset.test_fraction", "in (0, 1)"},
-      {R"({"dataset": {"name": "nelson", "test_fraction": 1}})", "dataset.test_fraction", "in (0, 1)"},
-      {R"({"dataset": {"name": "nelson", "outputs": 0}})", "dataset.outputs", "at least 1"},
-      {R"({"init_model": {"run": -1}})", "init_model.run", "at least 0", ConfigSource::rest},
-      {R"({"init_model": {"run": 1, "trial": -1}})", "init_model.trial", "between 0 and 999", ConfigSource::rest},
-  });
-}
-
 TEST_CASE("values on the edges of their ranges are accepted") {
   check_accepted({
       R"({"online": {"window": 1, "forgetting_factor": 1, "init_experts": 0, "active_threshold": 0}})",
@@ -267,87 +195,6 @@ TEST_CASE("non-finite numbers are rejected") {
   }
 }
 
-TEST_CASE("unknown keys are rejected, with a suggestion for near misses") {
-  struct Case {
-    const char* document;
-    const char* field;
-    const char* suggestion;  ///< nullptr: none expected
-  };
-  const std::vector<Case> cases = {
-      {R"({"online": {"splitting_treshold": 1e-60}})", "online.splitting_treshold", "online.splitting_threshold"},
-      {R"({"Seed": 3})", "Seed", "seed"},
-      {R"({"methd": "em"})", "methd", "method"},
-      {R"({"em": {"expert": 3}})", "em.expert", "em.experts"},
-      {R"({"EM": {}})", "EM", "em"},
-      {R"({"optimisation": {}})", "optimisation", "optimization"},
-      {R"({"validation": {"tolerence": 0.1}})", "validation.tolerence", "validation.tolerance"},
-      {R"({"dataset": {"nam": "nelson"}})", "dataset.nam", "dataset.name"},
-      {R"({"sleep": {"cycles": 3}})", "sleep.cycles", nullptr},
-      {R"({"colour": "blue"})", "colour", nullptr},
-      {R"({"x": 1})", "x", nullptr},
-  };
-  for (const Case& item : cases) {
-    INFO("document: " << std::string(item.document));
-    const auto failure = failure_of(json::parse(item.document));
-    REQUIRE(failure.has_value());
-    CHECK(failure->field == item.field);
-    INFO("message: " << failure->message);
-    CHECK(failure->message.find(std::string("unknown key '") + item.field + "'") != std::string::npos);
-    if (item.suggestion != nullptr) {
-      CHECK(failure->message.find(std::string("did you mean '") + item.suggestion + "'?") != std::string::npos);
-    } else {
-      CHECK(failure->message.find("did you mean") == std::string::npos);
-    }
-  }
-  const auto rest = failure_of(json::parse(R"({"init_model": {"run": 1, "trail": 2}})"), ConfigSource::rest);
-  REQUIRE(rest.has_value());
-  CHECK(rest->field == "init_model.trail");
-  CHECK(rest->message.find("did you mean 'init_model.trial'?") != std::string::npos);
-}
-
-TEST_CASE("values of the wrong type are rejected with the key named") {
-  check_rejected({
-      {R"([1, 2])", "", "the config must be an object"},
-      {R"("sine")", "", "the config must be an object"},
-      {R"({"trials": "10"})", "trials", "trials must be an integer (got \"10\")"},
-      {R"({"trials": 2.5})", "trials", "must be an integer"},
-      {R"({"trials": 2.0})", "trials", "must be an integer"},
-      {R"({"trials": true})", "trials", "must be an integer"},
-      {R"({"seed": 1.5})", "seed", "must be an integer"},
-      {R"({"em": {"experts": 3.0}})", "em.experts", "must be an integer"},
-      {R"({"standardize": 1})", "standardize", "standardize must be true or false (got 1)"},
-      {R"({"archiving": "yes"})", "archiving", "true or false"},
-      {R"({"pruning": {"enabled": null}})", "pruning.enabled", "true or false"},
-      {R"({"online": {"window": true}})", "online.window", "online.window must be a number (got true)"},
-      {R"({"online": {"window": "25"}})", "online.window", "must be a number"},
-      {R"({"online": {"window": [25]}})", "online.window", "must be a number (got an array)"},
-      {R"({"online": 3})", "online", "online must be an object (got 3)"},
-      {R"({"em": []})", "em", "em must be an object"},
-      {R"({"method": 1})", "method", R"(method must be "wake_sleep", "online" or "em" (got 1))"},
-      {R"({"method": "EM"})", "method", "did you mean 'em'?"},
-      {R"({"method": "sleep"})", "method", R"(must be "wake_sleep", "online" or "em" (got "sleep"))"},
-      {R"({"split": "contigous"})", "split", "did you mean 'contiguous'?"},
-      {R"({"order": "sort"})", "order", "did you mean 'sorted'?"},
-      {R"({"online": {"split_test": "chi2"}})", "online.split_test", R"("density" or "mahalanobis")"},
-      {R"({"online": {"gate_adaptation": "none"}})", "online.gate_adaptation", R"("fixed", "mean" or "full")"},
-      {R"({"online": {"new_expert": "own"}})", "online.new_expert", R"("own_point", "nearest" or "random")"},
-      {R"({"online": {"forgetting": true}})", "online.forgetting", R"("weighted" or "literal")"},
-      {R"({"pruning": {"rule": "protect"}})", "pruning.rule", "did you mean 'protected'?"},
-      {R"({"validation": {"rule": "per-point"}})", "validation.rule", "did you mean 'per_point'?"},
-      {R"({"validation": {"data": "train"}})", "validation.data", R"("test" or "day")"},
-      {R"({"em": {"init": "kmeans"}})", "em.init", "did you mean 'kmeans++'?"},
-      {R"({"em": {"gate_variance": "automatic"}})", "em.gate_variance",
-       R"(em.gate_variance must be "auto", "per_input" or a positive number (got "automatic"))"},
-      {R"({"em": {"gate_variance": true}})", "em.gate_variance", "or a positive number (got true)"},
-      {R"({"online": {"enabled": 0}})", "online.enabled", "true or false"},
-      {R"({"dataset": 3})", "dataset", "dataset must be a name or an object (got 3)"},
-      {R"({"dataset": ""})", "dataset", "non-empty string"},
-      {R"({"dataset": {"name": ""}})", "dataset.name", "non-empty string"},
-      {R"({"dataset": {"name": "nelson", "outputs": "2"}})", "dataset.outputs", "must be an integer"},
-      {R"({"dataset": {"name": "nelson", "test": 1}})", "dataset.test", "non-empty string"},
-  });
-}
-
 TEST_CASE("dataset: names, CLI paths and the object form") {
   struct Case {
     const char* document;
@@ -376,20 +223,6 @@ TEST_CASE("dataset: names, CLI paths and the object form") {
   CHECK(split.outputs == 2);
   CHECK(parse(R"({"dataset": {"name": "n", "test": "t"}})", ConfigSource::rest).dataset.test_name == "t");
   CHECK(parse(R"({"dataset": {"path": "a.csv", "test_path": "b.csv"}})").dataset.test_path == "b.csv");
-
-  check_rejected({
-      {R"({"dataset": {"path": "a.csv"}})", "dataset.path",
-       "dataset.path is not accepted over REST; upload the CSV and use its name", ConfigSource::rest},
-      {R"({"dataset": {"name": "n", "test_path": "t.csv"}})", "dataset.test_path", "not accepted over REST",
-       ConfigSource::rest},
-      {R"({"dataset": {"name": "n", "path": "a.csv"}})", "dataset.path",
-       "dataset.name and dataset.path are mutually exclusive"},
-      {R"({"dataset": {"name": "n", "test": "t", "test_fraction": 0.2}})", "dataset.test_fraction",
-       "dataset.test and dataset.test_fraction are mutually exclusive", ConfigSource::rest},
-      {R"({"dataset": {"name": "n", "test_path": "t.csv", "test_fraction": 0.2}})", "dataset.test_fraction",
-       "mutually exclusive"},
-      {R"({"dataset": {"name": "n", "test": "t", "test_path": "t.csv"}})", "dataset.test_path", "mutually exclusive"},
-  });
 }
 
 TEST_CASE("init_model: a path on the CLI, a run and trial over REST") {
@@ -408,16 +241,6 @@ TEST_CASE("init_model: a path on the CLI, a run and trial over REST") {
   for (const ConfigSource source : {ConfigSource::cli, ConfigSource::rest}) {
     CHECK_FALSE(parse(R"({"init_model": null})", source).init_model.has_value());
   }
-
-  check_rejected({
-      {R"({"init_model": {"run": 1, "trial": 0}})", "init_model", "model.json path or null on the command line"},
-      {R"({"init_model": 3})", "init_model", "model.json path"},
-      {R"({"init_model": ""})", "init_model", "non-empty string"},
-      {R"({"init_model": "model.json"})", "init_model", "paths are not accepted", ConfigSource::rest},
-      {R"({"init_model": {"trial": 1}})", "init_model.run", "init_model.run is required", ConfigSource::rest},
-      {R"({"init_model": {"run": "7"}})", "init_model.run", "must be an integer", ConfigSource::rest},
-      {R"({"init_model": {"run": 7, "trial": 1000}})", "init_model.trial", "between 0 and 999", ConfigSource::rest},
-  });
 }
 
 TEST_CASE("apply_override sets a value at a key path") {

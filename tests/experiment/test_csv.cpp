@@ -1,4 +1,5 @@
-// CSV parsing: the accepted syntax and every rejection with its line and column.
+// CSV parsing: the accepted syntax, messages and the limits at small sizes. The rejected CSVs are the
+// table tests/hostile/cases/csv.json (tests/hostile/test_csv.cpp).
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -103,53 +104,6 @@ TEST_CASE("what() names source, line and column") {
   const auto whole_file = error_of("a,b\n1,2\n", CsvLimits{.max_bytes = 3});
   REQUIRE(whole_file.has_value());
   CHECK(std::string(whole_file->what()).starts_with("data.csv: "));
-}
-
-TEST_CASE("empty input and a header alone are rejected") {
-  check_error("", 1, 0, "empty");
-  check_error("\xEF\xBB\xBF", 1, 0, "empty");
-  check_error("\n \r\n", 1, 0, "empty");
-  check_error("a,b\n", 2, 0, "no data rows");
-  check_error("a,b\r\n\r\n", 2, 0, "no data rows");
-}
-
-TEST_CASE("ragged rows name the expected and found counts") {
-  check_error("a,b,c\n1,2,3\n4,5\n", 3, 3, "expected 3 fields, found 2");
-  check_error("a,b\n1,2,3\n", 2, 3, "expected 2 fields, found 3");
-  check_error("a,b\n1,2\n3,4\n5,6,\n", 4, 3, "expected 2 fields, found 3");
-}
-
-TEST_CASE("cells that are not finite numbers are rejected where they are") {
-  check_error("a,b\n1,abc\n", 2, 2, "'abc' is not a number (column 'b')");
-  check_error("a,b\n1,2\n1.5.2,3\n", 3, 1, "not a number");
-  check_error("a,b\n1,2 3\n", 2, 2, "not a number");
-  check_error("a,b\n0x10,2\n", 2, 1, "not a number");
-  check_error("a,b\n++1,2\n", 2, 1, "not a number");
-  check_error("a,b\n1,\n", 2, 2, "empty cell");
-  check_error("a,b\n1,\"\"\n", 2, 2, "empty cell");
-  check_error("a,b\nnan,2\n", 2, 1, "'nan' is not a finite number");
-  check_error("a,b\n1,inf\n", 2, 2, "not a finite number");
-  check_error("a,b\n1,-Infinity\n", 2, 2, "not a finite number");
-  check_error("a,b\n1,2\n3,1e999\n", 3, 2, "out of the range");
-  check_error("a,b\n-1e400,2\n", 2, 1, "out of the range");
-  check_error("a,b\n1e400x,2\n", 2, 1, "not a number");
-}
-
-TEST_CASE("header names must be present, distinct and at least two") {
-  check_error("a,b,a\n1,2,3\n", 1, 3, "duplicate column name 'a' (also column 1)");
-  check_error("a,,c\n1,2,3\n", 1, 2, "empty column name");
-  check_error("a,\" \"\n1,2\n", 1, 2, "empty column name");
-  check_error("a\n1\n", 1, 0, "at least 2 columns");
-}
-
-TEST_CASE("quotes must be closed on their line and end their field") {
-  check_error("a,b\n\"1,2\n", 2, 1, "unterminated");
-  check_error("a,b\n1,\"2\"x\n", 2, 2, "after a closing quote");
-}
-
-TEST_CASE("blank lines before the end are rejected") {
-  check_error("a,b\n1,2\n\n3,4\n", 3, 0, "blank line");
-  check_error("\na,b\n1,2\n", 1, 0, "blank line");
 }
 
 TEST_CASE("size limits: bytes, line length, rows and columns") {

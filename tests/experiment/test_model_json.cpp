@@ -1,4 +1,5 @@
-// model.json: a bit-exact round trip, optional parts, and validation naming the bad field.
+// model.json: a bit-exact round trip, optional parts, priors and symmetry tolerances. The rejected
+// models are the table tests/hostile/cases/model.json (tests/hostile/test_model.cpp).
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -195,76 +196,3 @@ TEST_CASE("a covariance within 1e-9 of symmetric is accepted and symmetrised") {
   CHECK(c(0, 1) == c(1, 0));
 }
 
-TEST_CASE("each validation failure names its field") {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  struct Case {
-    const char* field;
-    std::function<void(json&)> change;
-  };
-  const std::vector<Case> cases = {
-      {"", [](json& d) { d = json::array(); }},
-      {"input_dim", [](json& d) { d.erase("input_dim"); }},
-      {"input_dim", [](json& d) { d["input_dim"] = 0; }},
-      {"input_dim", [](json& d) { d["input_dim"] = 2.5; }},
-      {"input_dim", [](json& d) { d["input_dim"] = "2"; }},
-      {"output_dim", [](json& d) { d.erase("output_dim"); }},
-      {"output_dim", [](json& d) { d["output_dim"] = -1; }},
-      {"day", [](json& d) { d.erase("day"); }},
-      {"day", [](json& d) { d["day"] = -1; }},
-      {"gates", [](json& d) { d.erase("gates"); }},
-      {"gates", [](json& d) { d["gates"] = json::object(); }},
-      {"gates", [](json& d) {
-         d["gates"] = json::array();
-         d["experts"] = json::array();
-       }},
-      {"experts", [](json& d) { d.erase("experts"); }},
-      {"experts", [](json& d) { d["experts"].erase(2); }},
-      {"gates[1]", [](json& d) { d["gates"][1] = 3; }},
-      {"experts[1]", [](json& d) { d["experts"][1] = json::array(); }},
-      {"gates[1].alpha", [](json& d) { d["gates"][1].erase("alpha"); }},
-      {"gates[1].alpha", [](json& d) { d["gates"][1]["alpha"] = -0.1; }},
-      {"gates[1].alpha", [](json& d) { d["gates"][1]["alpha"] = "0.2"; }},
-      {"gates[1].alpha", [](json& d) { d["gates"][1]["alpha"] = nullptr; }},  // NaN as nlohmann writes it
-      {"gates[1].alpha", [nan](json& d) { d["gates"][1]["alpha"] = nan; }},
-      {"gates[2].mean", [](json& d) { d["gates"][2].erase("mean"); }},
-      {"gates[2].mean", [](json& d) { d["gates"][2]["mean"].push_back(1.0); }},
-      {"gates[2].mean", [](json& d) { d["gates"][2]["mean"] = 1.0; }},
-      {"gates[2].mean[0]", [](json& d) { d["gates"][2]["mean"][0] = "x"; }},
-      {"gates[2].mean[1]", [](json& d) { d["gates"][2]["mean"][1] = std::numeric_limits<double>::infinity(); }},
-      {"gates[2].covariance", [](json& d) { d["gates"][2].erase("covariance"); }},
-      {"gates[2].covariance", [](json& d) { d["gates"][2]["covariance"].erase(1); }},
-      {"gates[2].covariance[1]", [](json& d) { d["gates"][2]["covariance"][1].erase(0); }},
-      {"gates[2].covariance[1]", [](json& d) { d["gates"][2]["covariance"][1] = 2.0; }},
-      {"gates[2].covariance[0][1]", [](json& d) { d["gates"][2]["covariance"][0][1] = nullptr; }},
-      {"gates[2].covariance", [](json& d) { d["gates"][2]["covariance"] = {{1.0, 0.5}, {0.4, 1.0}}; }},
-      {"gates[2].covariance", [](json& d) { d["gates"][2]["covariance"] = {{1.0, 2.0}, {2.0, 1.0}}; }},
-      {"gates[2].covariance", [](json& d) { d["gates"][2]["covariance"] = {{1.0, 0.0}, {0.0, 0.0}}; }},
-      {"gates[2].covariance", [](json& d) { d["gates"][2]["covariance"] = {{-1.0, 0.0}, {0.0, -1.0}}; }},
-      {"gates[0].age", [](json& d) { d["gates"][0].erase("age"); }},
-      {"gates[0].age", [](json& d) { d["gates"][0]["age"] = 0.5; }},
-      {"gates[0].swa", [](json& d) { d["gates"][0].erase("swa"); }},
-      {"gates[0].swa", [](json& d) { d["gates"][0]["swa"] = -1.0; }},
-      {"experts[1].beta", [](json& d) { d["experts"][1].erase("beta"); }},
-      {"experts[1].beta", [](json& d) { d["experts"][1]["beta"].erase(2); }},  // the bias row missing
-      {"experts[1].beta[0]", [](json& d) { d["experts"][1]["beta"][0].push_back(1.0); }},
-      {"experts[1].beta[2][1]", [](json& d) { d["experts"][1]["beta"][2][1] = false; }},
-      {"experts[1].variance", [](json& d) { d["experts"][1].erase("variance"); }},
-      {"experts[1].variance", [](json& d) { d["experts"][1]["variance"] = 0.0; }},
-      {"experts[1].variance", [](json& d) { d["experts"][1]["variance"] = -0.1; }},
-      {"experts[0].rls_p", [](json& d) { d["experts"][0]["rls_p"].erase(0); }},
-      {"experts[0].rls_p[2]", [](json& d) { d["experts"][0]["rls_p"][2] = {1.0}; }},
-      {"experts[0].rls_denominator", [](json& d) { d["experts"][0]["rls_denominator"] = -1.0; }},
-      {"experts[0].rls_denominator", [](json& d) { d["experts"][0]["rls_denominator"] = "1"; }},
-      {"standardize", [](json& d) { d["standardize"] = 1; }},
-      {"standardize.input_mean", [](json& d) { d["standardize"].erase("input_mean"); }},
-      {"standardize.output_mean", [](json& d) { d["standardize"]["output_mean"] = {1.0}; }},
-      {"standardize.input_std[1]", [](json& d) { d["standardize"]["input_std"][1] = 0.0; }},
-      {"standardize.output_std[0]", [](json& d) { d["standardize"]["output_std"][0] = -2.0; }},
-      {"standardize.output_std[1]", [](json& d) { d["standardize"]["output_std"][1] = nullptr; }},
-  };
-  CHECK(error_field(mutated([](json&) {})) == "(accepted)");
-  for (const Case& c : cases) {
-    const json document = mutated(c.change);
-    CHECK_MESSAGE(error_field(document) == c.field, "expected a failure on '" << c.field << "'");
-  }
-}

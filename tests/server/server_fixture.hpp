@@ -98,6 +98,22 @@ inline json body_of(const httplib::Result& result) {
   return body;
 }
 
+/// CHECKs the status and the error shape {"error": message, "field": path or null} of an answer;
+/// returns the error's field (empty for null).
+inline std::string expect_error(const httplib::Result& result, int status) {
+  REQUIRE(result);
+  INFO(result->body.substr(0, 500));
+  CHECK(result->status == status);
+  CHECK(result->get_header_value("Content-Type") == "application/json");
+  json body;
+  REQUIRE_NOTHROW(body = json::parse(result->body));
+  CHECK(body.at("error").is_string());
+  CHECK(!body.at("error").get<std::string>().empty());
+  REQUIRE(body.contains("field"));
+  CHECK((body.at("field").is_null() || body.at("field").is_string()));
+  return body.at("field").is_null() ? "" : body.at("field").get<std::string>();
+}
+
 /// POST /api/runs; REQUIREs 202 and returns the new id.
 inline std::int64_t start_run(httplib::Client& client, const json& config) {
   const auto result = client.Post("/api/runs", config.dump(), "application/json");
