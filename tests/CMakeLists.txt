@@ -30,8 +30,8 @@ foreach(source ${hostile_tests})
   string(REPLACE "test_" "hostile_" target ${stem})
   target_compile_definitions(${target} PRIVATE WSMOE_HOSTILE_CASES="${CMAKE_CURRENT_SOURCE_DIR}/hostile/cases")
 endforeach()
-# The CLI tests and hostile_cli run the built binary.
-set(binary_tests hostile_cli)
+# The CLI tests, hostile_cli and server_crash run the built binary.
+set(binary_tests hostile_cli server_crash)
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.cpp)
 foreach(source ${cli_tests})
   get_filename_component(stem ${source} NAME_WE)

@@ -1,9 +1,13 @@
 #include "experiment/outputs.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 #include <system_error>
 
@@ -175,16 +179,31 @@ std::string run_file(const RunResult& run, const std::string& name) {
 
 void write_file_atomically(const std::string& path, const std::string& contents) {
   const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + temporary);
-    out << contents;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + temporary);
+  const auto failed = [&](const std::string& what) {
+    return std::runtime_error("cannot write " + temporary + ": " + what + ": " + std::strerror(errno));
+  };
+  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw failed("open");
+  for (std::size_t done = 0; done < contents.size();) {
+    const ssize_t n = ::write(fd, contents.data() + done, contents.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const std::runtime_error error = failed("write");
+      ::close(fd);
+      throw error;
+    }
+    done += static_cast<std::size_t>(n);
   }
+  // On disk before the rename makes it visible: a power cut leaves the old file or the new one.
+  if (::fsync(fd) != 0 || ::close(fd) != 0) throw failed("fsync");
   std::error_code error;
   std::filesystem::rename(temporary, path, error);
   if (error) throw std::runtime_error("cannot rename " + temporary + " to " + path + ": " + error.message());
+  const std::string folder = std::filesystem::path(path).parent_path().string();
+  if (const int dir = ::open(folder.empty() ? "." : folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); dir >= 0) {
+    ::fsync(dir);  // the rename itself; best effort
+    ::close(dir);
+  }
 }
 
 OutputFiles run_output_files(const RunResult& run) {

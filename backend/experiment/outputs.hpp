@@ -41,7 +41,8 @@ const std::vector<std::string>& run_file_names();
 /// The contents of one run file by name ("summary.csv", …); throws std::out_of_range for another name.
 std::string run_file(const RunResult& run, const std::string& name);
 
-/// Writes `contents` to `path` through a temporary file and a rename, so a crash never leaves half a file.
+/// Writes `contents` to `path` through a temporary file, fsync and a rename, so that neither a crash nor a
+/// power cut leaves half a file: `path` holds the old contents or the new ones.
 void write_file_atomically(const std::string& path, const std::string& contents);
 /// Files as (path relative to an output folder, contents).
 using OutputFiles = std::vector<std::pair<std::string, std::string>>;

@@ -3,6 +3,7 @@
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -78,6 +79,12 @@ Server::Server(ServerOptions options) : options_(std::move(options)) {
   // Some slack over the largest limit: bodies just over a limit reach the route, which names the limit.
   http_->set_payload_max_length(std::max(options_.api.max_body_bytes, options_.api.max_upload_bytes) + (64u << 10));
   http_->set_tcp_nodelay(true);
+  // httplib 0.11 listens with a backlog of 5: a burst of connections overflows it and the kernel drops
+  // them unanswered. Keep the listening socket, so that bind() can widen its backlog.
+  http_->set_socket_options([this](socket_t sock) {
+    httplib::default_socket_options(sock);
+    listen_fd_ = sock;
+  });
   register_routes(*http_, *context_);
 }
 
@@ -101,6 +108,9 @@ int Server::bind() {
                               " (in use, or not an address of this machine)");
     port_ = options_.port;
   }
+  constexpr int kListenBacklog = 1024;  // the kernel caps it at net.core.somaxconn
+  if (listen_fd_ >= 0 && ::listen(listen_fd_, kListenBacklog) != 0)
+    throw ServerConfigError(std::string("cannot listen: ") + std::strerror(errno));
   return port_;
 }
 

@@ -71,6 +71,7 @@ class Server {
   int port_ = 0;
   int interrupted_at_start_ = 0;
   int lock_fd_ = -1;  ///< flock on data_dir/wsmoe.lock: one server per data folder
+  int listen_fd_ = -1;  ///< the listening socket, once bind() made it
   std::unique_ptr<Store> store_;
   std::unique_ptr<EventHub> hub_;
   std::unique_ptr<Executor> executor_;
