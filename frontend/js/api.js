@@ -170,7 +170,7 @@ export const api = {
   sweeps: async ({ limit = 100, offset = 0 } = {}) =>
     listOf(await request(`/api/sweeps?limit=${enc(limit)}&offset=${enc(offset)}`), 'sweeps'),
   sweep: (id, opts) => request(`/api/sweeps/${enc(id)}`, opts),
-  /** {config, grid: {key: [values]}, rank}: 202 {id, cells}. */
+  /** {config, grid: {key: [values]} | random: {samples, ranges: {key: range}}, rank}: 202 {id, cells}. */
   createSweep: (spec) => request('/api/sweeps', { method: 'POST', body: spec }),
   cancelSweep: (id) => request(`/api/sweeps/${enc(id)}/cancel`, { method: 'POST' }),
   deleteSweep: (id) => request(`/api/sweeps/${enc(id)}`, { method: 'DELETE' }),

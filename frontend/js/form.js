@@ -521,7 +521,7 @@ export class RunForm {
     this.submitButton.textContent = 'Starting…';
     try {
       if (sweeping) {
-        const result = await api.createSweep({ config, grid: sweep.grid, rank: sweep.rank });
+        const result = await api.createSweep({ config, [sweep.kind]: sweep[sweep.kind], rank: sweep.rank });
         this.hooks.onSweepSubmitted?.(result?.id, result?.cells ?? sweep.cells);
       } else {
         const result = await api.createRun(config);
@@ -540,13 +540,13 @@ export class RunForm {
     }
   }
 
-  /** A 4xx's message next to its field: a run's config key, or a sweep's config key, grid row or rank. */
+  /** A 4xx's message next to its field: a run's config key, or a sweep's config key, row, samples or rank. */
   showServerError(error, sweeping) {
     if (!sweeping) return this.showError(error.field, error.message);
     const place = sweepErrorTarget(error.field);
     if (place.target === 'config') return this.showError(place.field, error.message);
-    if (place.target === 'grid' && this.sweep.showError(place.key, error.message)) return true;
-    if (place.target === 'rank' && this.sweep.showError('rank', error.message)) return true;
+    if ((place.target === 'grid' || place.target === 'range') && this.sweep.showError(place.key, error.message)) return true;
+    if ((place.target === 'rank' || place.target === 'samples') && this.sweep.showError(place.target, error.message)) return true;
     return this.showError(null, error.message);
   }
 }

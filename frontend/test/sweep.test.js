@@ -3,6 +3,7 @@ import assert from 'node:assert/strict';
 import {
   SWEEPABLE, parseGridValues, gridFromRows, sweepErrorTarget, spansDecades, parameterAxis, sweepPoints,
   rankCells, describeSweep, describeCell, valueText, isDescending, cellMetric,
+  rangeKindsFor, parseRange, parseSamples, randomFromRows, MAX_SWEEP_CELLS,
 } from '../js/lib/sweep.js';
 
 test('grid values are read as the field reads them', () => {
@@ -41,6 +42,54 @@ test('the grid keeps the rows\u2019 order and counts the cells', () => {
   assert.equal(bad.errors[0].key, 'days');
 });
 
+test('each key offers the ranges the sweep module accepts for it, its default first', () => {
+  assert.deepEqual(rangeKindsFor('online.splitting_threshold'), ['log_uniform', 'uniform', 'choice']);
+  assert.deepEqual(rangeKindsFor('optimization.max_bound'), ['uniform', 'log_uniform', 'choice']);
+  assert.deepEqual(rangeKindsFor('days'), ['int_uniform', 'choice']); // a real-valued draw is no day count
+  assert.deepEqual(rangeKindsFor('optimization.bounds'), ['choice']);
+  assert.deepEqual(rangeKindsFor('online.split_test'), ['choice']);
+  assert.deepEqual(rangeKindsFor('dataset'), []);
+});
+
+test('a range is read from its text as the module takes it', () => {
+  assert.deepEqual(parseRange('online.splitting_threshold', 'log_uniform', '1e-100, 1e-40'), { range: { log_uniform: [1e-100, 1e-40] } });
+  assert.deepEqual(parseRange('optimization.max_bound', 'uniform', '0.1 2'), { range: { uniform: [0.1, 2] } });
+  assert.deepEqual(parseRange('days', 'int_uniform', '1;10'), { range: { int_uniform: [1, 10] } });
+  assert.deepEqual(parseRange('days', 'int_uniform', '3, 3'), { range: { int_uniform: [3, 3] } }); // a ≤ b
+  assert.deepEqual(parseRange('online.split_test', 'choice', 'density, mahalanobis'), { range: { choice: ['density', 'mahalanobis'] } });
+  assert.deepEqual(parseRange('optimization.bounds', 'choice', 'true false'), { range: { choice: [true, false] } });
+  assert.match(parseRange('online.splitting_threshold', 'log_uniform', '0, 1e-40').error, /0 < low/);
+  assert.match(parseRange('online.splitting_threshold', 'log_uniform', '-1, 1').error, /0 < low/);
+  assert.match(parseRange('optimization.max_bound', 'uniform', '2, 2').error, /low end must be below/);
+  assert.match(parseRange('days', 'int_uniform', '5, 2').error, /at most/);
+  assert.match(parseRange('days', 'int_uniform', '1, 2.5').error, /2\.5.*whole number/);
+  assert.match(parseRange('optimization.max_bound', 'uniform', '0.1').error, /low and the high end/);
+  assert.match(parseRange('optimization.max_bound', 'uniform', '0.1, 1, 2').error, /low and the high end/);
+  assert.match(parseRange('optimization.max_bound', 'uniform', '0.1, x').error, /“x” is not a number/);
+  assert.match(parseRange('days', 'uniform', '1, 3').error, /does not fit.*int_uniform or choice/);
+  assert.match(parseRange('online.split_test', 'choice', 'fast').error, /one of density, mahalanobis/);
+  assert.match(parseRange('dataset', 'choice', 'sine').error, /not a key the form can vary/);
+});
+
+test('a random search keeps the rows\u2019 order; its cells are its samples', () => {
+  assert.deepEqual(parseSamples('50'), { samples: 50 });
+  assert.deepEqual(parseSamples(String(MAX_SWEEP_CELLS)), { samples: MAX_SWEEP_CELLS });
+  for (const bad of ['0', '-3', '2.5', '', 'x', String(MAX_SWEEP_CELLS + 1)]) assert.match(parseSamples(bad).error, /Samples/, bad);
+  const { random, cells, errors } = randomFromRows([
+    { key: 'online.splitting_threshold', kind: 'log_uniform', text: '1e-100 1e-40' },
+    { key: '', kind: '', text: 'ignored' },
+    { key: 'days', kind: 'int_uniform', text: '1, 4' },
+  ], '20');
+  assert.deepEqual(errors, []);
+  assert.equal(cells, 20);
+  assert.deepEqual(random, { samples: 20, ranges: { 'online.splitting_threshold': { log_uniform: [1e-100, 1e-40] }, days: { int_uniform: [1, 4] } } });
+  assert.deepEqual(Object.keys(random.ranges), ['online.splitting_threshold', 'days']);
+  const bad = randomFromRows([{ key: 'days', kind: 'int_uniform', text: '1' }, { key: 'days', kind: 'choice', text: '1' }], '0');
+  assert.deepEqual(bad.errors.map((e) => e.key), ['samples', 'days', 'days']);
+  assert.match(bad.errors[2].message, /twice/);
+  assert.equal(bad.cells, 0);
+});
+
 test('server errors about a sweep go to the config field, the grid row, the rank or the sweep', () => {
   assert.deepEqual(sweepErrorTarget('config.online.window'), { target: 'config', field: 'online.window' });
   assert.deepEqual(sweepErrorTarget('grid.days[1]'), { target: 'grid', key: 'days', index: 1 });
@@ -50,6 +99,13 @@ test('server errors about a sweep go to the config field, the grid row, the rank
   assert.deepEqual(sweepErrorTarget('grid'), { target: 'sweep' });
   assert.deepEqual(sweepErrorTarget(null), { target: 'sweep' });
   assert.deepEqual(sweepErrorTarget('body'), { target: 'sweep' });
+  // A random search's: the samples, or the row of the range's key (with or without the kind and index).
+  assert.deepEqual(sweepErrorTarget('random.samples'), { target: 'samples' });
+  assert.deepEqual(sweepErrorTarget('random.ranges.online.splitting_threshold.log_uniform'), { target: 'range', key: 'online.splitting_threshold' });
+  assert.deepEqual(sweepErrorTarget('random.ranges.days.int_uniform[1]'), { target: 'range', key: 'days' });
+  assert.deepEqual(sweepErrorTarget('random.ranges.online.windw'), { target: 'range', key: 'online.windw' });
+  assert.deepEqual(sweepErrorTarget('random.ranges'), { target: 'sweep' });
+  assert.deepEqual(sweepErrorTarget('random'), { target: 'sweep' });
 });
 
 test('thresholds spanning more than two decades get a log axis', () => {
@@ -63,6 +119,24 @@ test('thresholds spanning more than two decades get a log axis', () => {
   assert.equal(parameterAxis([1, 4, 10]).type, 'linear');
   assert.deepEqual(parameterAxis([true, false, true]), { type: 'category', labels: ['true', 'false'] });
   assert.deepEqual(parameterAxis(['online', 'em']), { type: 'category', labels: ['online', 'em'] });
+  // Drawn log-uniformly: a log axis whatever the draws span; other ranges go by the values.
+  assert.equal(parameterAxis([2e-50, 5e-50], { log_uniform: [1e-50, 1e-49] }).type, 'logarithmic');
+  assert.equal(parameterAxis([2e-50, 5e-50], { uniform: [1e-50, 1e-49] }).type, 'linear');
+  assert.equal(parameterAxis([1e-90, 1e-45], { uniform: [1e-100, 1e-40] }).type, 'logarithmic');
+});
+
+test('a random search\u2019s chart takes its axis from the key\u2019s range', () => {
+  const random = {
+    kind: 'random', keys: ['online.splitting_threshold'],
+    parameters: [{ key: 'online.splitting_threshold', range: { log_uniform: [1e-60, 1e-59] } }],
+    cells: [
+      { cell: 1, run: 4, values: { 'online.splitting_threshold': 2e-60 }, summary: { rmse_avg: 0.1 } },
+      { cell: 2, run: 5, values: { 'online.splitting_threshold': 7e-60 }, summary: { rmse_avg: 0.2 } },
+    ],
+  };
+  const { axis, points } = sweepPoints(random, 'online.splitting_threshold', 'rmse_avg');
+  assert.equal(axis.type, 'logarithmic');
+  assert.deepEqual(points.map((p) => [p.x, p.y]), [[2e-60, 0.1], [7e-60, 0.2]]);
 });
 
 const sweep = {

@@ -2,7 +2,8 @@
 // (values per key), the sweep's group in the runs list unfolding into its cells, a chart per varied
 // hyperparameter (a log axis for the threshold), the metric selector re-ranking the cells, opening a
 // configuration as a run, sweep.csv through fetch, and a sweep's field errors from the browser and from
-// the server; no console errors, no request leaving the server.
+// the server; a random search from the form (samples, a range per key) and its errors; no console
+// errors, no request leaving the server.
 //
 //   cd frontend && npm ci && npm run vendor && npm run test:e2e
 import { test, before, after } from 'node:test';
@@ -40,12 +41,17 @@ async function waitForSweep(id, statuses) {
   }
 }
 
-/** Fills sweep row `n` (adding rows as needed) with a key and its values. */
-async function sweepRow(n, key, values) {
+/** Fills sweep row `n` (adding rows as needed) with a key, (random search) its range's kind, and its values. */
+async function sweepRow(n, key, values, range) {
   const rows = page.locator('.sweep-row');
   while ((await rows.count()) <= n) await page.click(tid('sweep-add'));
   await rows.nth(n).locator(tid('sweep-key')).selectOption(key);
+  if (range) await rows.nth(n).locator(tid('sweep-range')).selectOption(range);
   await rows.nth(n).locator(tid('sweep-values')).fill(values);
+}
+
+async function removeSweepRows() {
+  while ((await page.locator(tid('sweep-remove')).count()) > 0) await page.locator(tid('sweep-remove')).first().click();
 }
 
 test('a grid sweep starts from the form with values per key', async () => {
@@ -150,7 +156,93 @@ test('a sweep\u2019s errors show at its rows: from the browser, and the server\u
   assert.equal((await api('/api/sweeps')).body.total, before, 'no sweep was created');
 
   // Without a key varied, the form starts a single run again.
-  while ((await page.locator(tid('sweep-remove')).count()) > 0) await page.locator(tid('sweep-remove')).first().click();
+  await removeSweepRows();
+  assert.equal(await page.textContent(tid('start-run')), 'Start run');
+});
+
+test('a random search starts from the form with samples and a range per key', async () => {
+  assert.equal(await page.locator(tid('sweep-samples')).isVisible(), false, 'a grid has no samples');
+  await page.selectOption(tid('sweep-kind'), 'random');
+  await page.fill(tid('sweep-samples'), '3');
+  // Each key offers its ranges, the natural one first: log-uniform for a threshold, whole numbers for days.
+  await sweepRow(0, 'online.splitting_threshold', '1e-100, 1e-40');
+  assert.equal(await page.locator(`.sweep-row ${tid('sweep-range')}`).first().inputValue(), 'log_uniform');
+  await sweepRow(1, 'days', '1, 2');
+  assert.deepEqual(await page.locator(`.sweep-row ${tid('sweep-range')}`).nth(1).locator('option').evaluateAll((os) => os.map((o) => o.value)),
+    ['int_uniform', 'choice']);
+  await sweepRow(2, 'optimization.max_bound', '0.5, 1.5', 'uniform');
+  await sweepRow(3, 'online.split_covariance', 'initial, gate', 'choice');
+  assert.equal(await page.textContent(tid('start-run')), 'Start sweep (3 cells)');
+  assert.match(await page.textContent(tid('sweep-cells-count')), /^3 configurations drawn from the form’s seed/);
+  const [request] = await Promise.all([
+    page.waitForRequest((r) => r.url().endsWith('/api/sweeps') && r.method() === 'POST'),
+    page.click(tid('start-run')),
+  ]);
+  const body = request.postDataJSON();
+  assert.equal(body.grid, undefined);
+  assert.deepEqual(body.random, {
+    samples: 3,
+    ranges: {
+      'online.splitting_threshold': { log_uniform: [1e-100, 1e-40] },
+      days: { int_uniform: [1, 2] },
+      'optimization.max_bound': { uniform: [0.5, 1.5] },
+      'online.split_covariance': { choice: ['initial', 'gate'] },
+    },
+  });
+  assert.deepEqual(Object.keys(body.random.ranges), ['online.splitting_threshold', 'days', 'optimization.max_bound', 'online.split_covariance']);
+  assert.equal(body.config.trials, 1);
+  await page.waitForFunction((previous) => ![null, previous].includes(globalThis.wsmoe.selectedSweep), sweepId);
+  const id = await page.evaluate(() => globalThis.wsmoe.selectedSweep);
+  const random = await waitForSweep(id, ['finished', 'failed', 'cancelled', 'interrupted']);
+  assert.equal(random.status, 'finished');
+  assert.equal(random.kind, 'random');
+  assert.equal(random.cells.length, 3);
+  for (const { values } of random.cells) {
+    assert.ok(values['online.splitting_threshold'] >= 1e-100 && values['online.splitting_threshold'] <= 1e-40);
+    assert.ok([1, 2].includes(values.days));
+    assert.ok(values['optimization.max_bound'] >= 0.5 && values['optimization.max_bound'] < 1.5);
+    assert.ok(['initial', 'gate'].includes(values['online.split_covariance']));
+  }
+
+  // Its view: a chart per key — a log axis for the log-uniform threshold, the choices as categories.
+  await page.waitForFunction(() => document.querySelector('#sweep-status')?.textContent === 'finished', null, { timeout: 20_000 });
+  await page.waitForFunction(() => [...document.querySelectorAll('[data-testid="sweep-chart"]')]
+    .every((c) => c.dataset.points === '3'), null, { timeout: 20_000 });
+  const scale = (key) => page.locator(`${tid('sweep-chart')}[data-key="${key}"]`).getAttribute('data-scale');
+  assert.equal(await page.locator(tid('sweep-chart')).count(), 4);
+  assert.equal(await scale('online.splitting_threshold'), 'logarithmic');
+  assert.equal(await scale('optimization.max_bound'), 'linear');
+  assert.equal(await scale('online.split_covariance'), 'category');
+  assert.equal(await page.locator(`${tid('sweep-table')} tbody tr`).count(), 3);
+  assert.match(await page.locator(`li[data-sweep-id="${id}"] .run-title`).textContent(),
+    /random search over online\.splitting_threshold × days × optimization\.max_bound × online\.split_covariance · 3 cells/);
+  await page.screenshot({ path: join(ensureArtifacts(), 'sweep-random.png'), fullPage: true });
+});
+
+test('a random search\u2019s errors show at its samples and rows: from the browser, and the server\u2019s 400', async () => {
+  const before = (await api('/api/sweeps')).body.total;
+  await removeSweepRows();
+  const errorAt = (field) => page.locator(`${tid('field-error')}[data-field="${field}"]`);
+  await page.fill(tid('sweep-samples'), '0');
+  await sweepRow(0, 'online.splitting_threshold', '0, 1e-40');
+  await page.click(tid('start-run'));
+  await errorAt('random.samples').waitFor();
+  assert.match(await errorAt('random.samples').textContent(), /a whole number from 1 to 10000/);
+  assert.match(await errorAt('random.ranges.online.splitting_threshold').textContent(), /0 < low/);
+  await page.fill(tid('sweep-samples'), '2');
+  assert.equal(await page.locator(`.sweep-fields ${tid('field-error')}`).count(), 0, 'editing clears the errors');
+
+  // What only the server can tell: windows below 1 among the draws.
+  await sweepRow(0, 'online.window', '0, 0.5', 'uniform');
+  watch.allow((text) => /status of 400/.test(text));
+  await page.click(tid('start-run'));
+  await errorAt('random.ranges.online.window').waitFor();
+  assert.match(await errorAt('random.ranges.online.window').textContent(), /online\.window/);
+  watch.allow(null);
+  assert.equal((await api('/api/sweeps')).body.total, before, 'no sweep was created');
+
+  await removeSweepRows();
+  await page.selectOption(tid('sweep-kind'), 'grid');
   assert.equal(await page.textContent(tid('start-run')), 'Start run');
 });
 

@@ -1,5 +1,6 @@
-// Sweeps (docs/api.md, "Sweeps"): the grid the form describes, where the server's errors about a
-// sweep belong, and what a sweep's charts and table show. Pure (unit tested).
+// Sweeps (docs/api.md, "Sweeps"; docs/sweeps.md, "The spec"): the grid or random search the form
+// describes, where the server's errors about a sweep belong, and what a sweep's charts and table show.
+// Pure (unit tested).
 
 import { FIELDS } from './config.js';
 import { parseNumber, parseInteger, formatNumber } from './sci.js';
@@ -69,23 +70,120 @@ export function parseGridValues(key, text) {
   return { values };
 }
 
+/** The most cells (grid) or samples (random search) a sweep may have: kMaxSweepCells of experiment/sweep.hpp. */
+export const MAX_SWEEP_CELLS = 10000;
+
+/**
+ * The random-search ranges (experiment/sweep.hpp), each with what its text holds:
+ * uniform and log_uniform "low, high" (a < b; 0 < a for log_uniform, drawn uniformly in log space),
+ * int_uniform "low, high" (whole numbers, a ≤ b), choice "v1, v2, …" (the values, read as the grid's).
+ */
+export const RANGE_KINDS = [
+  { kind: 'log_uniform', label: 'log-uniform', title: 'log-uniform in [low, high]: uniform in log space, for thresholds' },
+  { kind: 'uniform', label: 'uniform', title: 'uniform in [low, high]' },
+  { kind: 'int_uniform', label: 'integers', title: 'a whole number in low … high, each equally likely' },
+  { kind: 'choice', label: 'one of', title: 'one of the values, each equally likely' },
+];
+const RANGE_KIND_NAMES = RANGE_KINDS.map((r) => r.kind);
+
+/**
+ * The ranges a key can take, the first its default: thresholds (sci) log-uniform, other numbers
+ * uniform, whole numbers int_uniform (a real-valued draw would not be a valid value), and
+ * true/false and menus a choice of values.
+ */
+export function rangeKindsFor(key) {
+  switch (SWEEPABLE_BY_KEY.get(key)?.type) {
+    case 'sci': return ['log_uniform', 'uniform', 'choice'];
+    case 'number': return ['uniform', 'log_uniform', 'choice'];
+    case 'int': return ['int_uniform', 'choice'];
+    case 'bool':
+    case 'enum': return ['choice'];
+    default: return [];
+  }
+}
+
+/**
+ * A random-search range from its text: ('online.splitting_threshold', 'log_uniform', '1e-100, 1e-40')
+ * → {range: {log_uniform: [1e-100, 1e-40]}}; {error} when the text does not fit the kind or the key.
+ */
+export function parseRange(key, kind, text) {
+  const field = SWEEPABLE_BY_KEY.get(key);
+  if (!field) return { error: `${key} is not a key the form can vary` };
+  if (!rangeKindsFor(key).includes(kind)) {
+    return { error: `${field.label}: a ${kind} range does not fit it; use ${rangeKindsFor(key).join(' or ')}` };
+  }
+  if (kind === 'choice') {
+    const { values, error } = parseGridValues(key, text);
+    return error ? { error } : { range: { choice: values } };
+  }
+  const words = String(text ?? '').split(/[\s,;]+/).filter(Boolean);
+  const integers = kind === 'int_uniform';
+  if (words.length !== 2) return { error: `${field.label}: give the low and the high end, e.g. ${integers ? '1, 10' : kind === 'log_uniform' ? '1e-100, 1e-40' : '0.1, 2'}` };
+  const [low, high] = words.map((w) => (integers ? parseInteger(w) : parseNumber(w)));
+  for (const [word, value] of [[words[0], low], [words[1], high]]) {
+    if (Number.isNaN(value)) return { error: `${field.label}: “${word}” is not ${integers ? 'a whole number' : 'a number such as 1e-60'}` };
+  }
+  if (kind === 'log_uniform' && !(low > 0)) return { error: `${field.label}: a log-uniform range needs 0 < low (got ${words[0]})` };
+  if (integers ? low > high : !(low < high)) return { error: `${field.label}: the low end must be ${integers ? 'at most' : 'below'} the high end` };
+  return { range: { [kind]: [low, high] } };
+}
+
+/** The number of samples of a random search as typed: {samples} (1 … MAX_SWEEP_CELLS), or {error}. */
+export function parseSamples(text) {
+  const samples = parseInteger(String(text ?? ''));
+  if (Number.isNaN(samples) || samples < 1 || samples > MAX_SWEEP_CELLS) {
+    return { error: `Samples: a whole number from 1 to ${MAX_SWEEP_CELLS}` };
+  }
+  return { samples };
+}
+
+/**
+ * The random search of the form's sweep rows [{key, kind, text}] and its samples' text (rows without
+ * a key are skipped): {random: {samples, ranges: {key: range}} in row order, cells: the samples,
+ * errors: [{key, message}]} — an error about the samples has the key 'samples'.
+ */
+export function randomFromRows(rows, samplesText) {
+  const { samples, error } = parseSamples(samplesText);
+  const { parts: ranges, errors } = readRows(rows, ({ key, kind, text }) => {
+    const parsed = parseRange(key, kind, text);
+    return parsed.error ? parsed : { value: parsed.range };
+  });
+  if (error) errors.unshift({ key: 'samples', message: error });
+  return { random: { samples: samples ?? 0, ranges }, cells: samples ?? 0, errors };
+}
+
+/**
+ * The rows that have a key, each read by `read(row)` → {value} or {error}: {parts: {key: value} in row
+ * order, errors: [{key, message}]}; a key in two rows is an error at the second.
+ */
+function readRows(rows, read) {
+  const parts = {};
+  const errors = [];
+  const seen = new Set();
+  for (const row of rows) {
+    const { key } = row;
+    if (!key) continue;
+    if (seen.has(key)) {
+      errors.push({ key, message: `${SWEEPABLE_BY_KEY.get(key)?.label ?? key} is in the sweep twice` });
+      continue;
+    }
+    seen.add(key);
+    const { value, error } = read(row);
+    if (error) errors.push({ key, message: error });
+    else parts[key] = value;
+  }
+  return { parts, errors };
+}
+
 /**
  * The grid of the form's sweep rows [{key, text}] (rows without a key are skipped):
  * {grid: {key: values} in row order, cells: the number of configurations, errors: [{key, message}]}.
  */
 export function gridFromRows(rows) {
-  const grid = {};
-  const errors = [];
-  for (const { key, text } of rows) {
-    if (!key) continue;
-    if (key in grid) {
-      errors.push({ key, message: `${SWEEPABLE_BY_KEY.get(key)?.label ?? key} is in the sweep twice` });
-      continue;
-    }
+  const { parts: grid, errors } = readRows(rows, ({ key, text }) => {
     const { values, error } = parseGridValues(key, text);
-    if (error) errors.push({ key, message: error });
-    else grid[key] = values;
-  }
+    return error ? { error } : { value: values };
+  });
   const keys = Object.keys(grid);
   const cells = keys.length === 0 ? 0 : keys.reduce((n, key) => n * grid[key].length, 1);
   return { grid, cells, errors };
@@ -94,14 +192,19 @@ export function gridFromRows(rows) {
 /**
  * Where the server's error about a sweep belongs, from its `field`:
  * "config.online.window" → {target: 'config', field: 'online.window'}; "grid.days[1]" →
- * {target: 'grid', key: 'days', index: 1}; "rank" → {target: 'rank'}; anything else → {target: 'sweep'}.
+ * {target: 'grid', key: 'days', index: 1}; "random.ranges.days.int_uniform[0]" (or without the
+ * kind or the index) → {target: 'range', key: 'days'}; "random.samples" → {target: 'samples'};
+ * "rank" → {target: 'rank'}; anything else → {target: 'sweep'}.
  */
 export function sweepErrorTarget(field) {
   if (typeof field !== 'string') return { target: 'sweep' };
   if (field.startsWith('config.')) return { target: 'config', field: field.slice('config.'.length) };
   if (field === 'rank') return { target: 'rank' };
+  if (field === 'random.samples') return { target: 'samples' };
   const grid = /^grid\.(.+?)(?:\[(\d+)\])?$/.exec(field);
   if (grid) return { target: 'grid', key: grid[1], index: grid[2] === undefined ? null : Number(grid[2]) };
+  const range = new RegExp(`^random\\.ranges\\.(.+?)(?:\\.(?:${RANGE_KIND_NAMES.join('|')})(?:\\[\\d+\\])?)?$`).exec(field);
+  if (range) return { target: 'range', key: range[1] };
   return { target: 'sweep' };
 }
 
@@ -127,12 +230,14 @@ export function cellMetric(cell, metric) {
 
 /**
  * The x axis of a parameter's chart from its values: 'logarithmic' for thresholds (positive numbers
- * spanning more than two decades), 'linear' for other numbers, 'category' for anything else
- * (with the distinct values as labels, in first-seen order).
+ * spanning more than two decades, or drawn from a log_uniform range whatever they span), 'linear' for
+ * other numbers, 'category' for anything else (with the distinct values as labels, in first-seen order).
+ * @param {Array} values @param {object} [range] the key's random-search range, e.g. {log_uniform: [a, b]}
  */
-export function parameterAxis(values) {
+export function parameterAxis(values, range) {
   if (values.length > 0 && values.every((v) => typeof v === 'number' && Number.isFinite(v))) {
-    return { type: spansDecades(values) ? 'logarithmic' : 'linear', labels: [] };
+    const log = spansDecades(values) || (range?.log_uniform !== undefined && values.every((v) => v > 0));
+    return { type: log ? 'logarithmic' : 'linear', labels: [] };
   }
   const labels = [];
   for (const v of values) if (!labels.includes(valueText(v))) labels.push(valueText(v));
@@ -145,7 +250,8 @@ export function parameterAxis(values) {
  */
 export function sweepPoints(sweep, key, metric) {
   const cells = sweep?.cells ?? [];
-  const axis = parameterAxis(cells.map((c) => c.values?.[key]).filter((v) => v !== undefined));
+  const range = sweep?.parameters?.find((p) => p.key === key)?.range;
+  const axis = parameterAxis(cells.map((c) => c.values?.[key]).filter((v) => v !== undefined), range);
   const points = [];
   for (const cell of cells) {
     const y = cellMetric(cell, metric);
