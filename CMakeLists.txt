@@ -13,6 +13,9 @@ option(WSMOE_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(WSMOE_NATIVE "Tune for this machine (-march=native); OFF gives a portable x86-64 build" ON)
 option(WSMOE_BUILD_TESTS "Build the test suite" ON)
 option(WSMOE_MPI "Run wsmoe sweep across the ranks of mpirun when MPI (Open MPI) is found" ON)
+set(WSMOE_SANITIZE "" CACHE STRING
+    "Sanitizers for every target, e.g. address,undefined or thread (clang, with WSMOE_OPENMP=OFF; scripts/test-sanitizers.sh)")
+option(WSMOE_FUZZ "Build the libFuzzer targets of fuzz/ (clang; scripts/fuzz.sh)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 if(WSMOE_OPENMP)
@@ -33,7 +36,7 @@ endif()
 add_library(wsmoe_flags INTERFACE)
 target_compile_options(wsmoe_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
   # GCC 12 reports false positives inside its own AVX-512 intrinsics as inlined by Eigen.
-  -Wno-maybe-uninitialized)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 if(WSMOE_WERROR)
   target_compile_options(wsmoe_flags INTERFACE -Werror)
 endif()
@@ -48,7 +51,19 @@ target_compile_definitions(wsmoe_flags INTERFACE
   WSMOE_BUILD_KIND="${WSMOE_BUILD_KIND}"
   WSMOE_BUILD_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_RELEASE}")
 
+if(WSMOE_SANITIZE)
+  # A finding stops the program (and so fails its test) instead of only printing.
+  add_compile_options(-fsanitize=${WSMOE_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${WSMOE_SANITIZE})
+endif()
+if(WSMOE_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 add_subdirectory(backend)
+if(WSMOE_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(WSMOE_BUILD_TESTS)
   enable_testing()

@@ -2,7 +2,9 @@
 # Installs everything wsmoe needs to build, run and test on Debian 12 (as root, or with sudo).
 # Used by the README's quick start, by .ci/run and by docker/Dockerfile.
 #   scripts/install-deps.sh            build and run dependencies (Node.js and npm fetch the dashboard's Chart.js)
-#   scripts/install-deps.sh --test     also what the test suite needs (Chromium for the browser tests)
+#   scripts/install-deps.sh --test     also what the test suite needs (Chromium for the browser tests; clang, its
+#                                      sanitizer and libFuzzer runtimes and llvm-symbolizer for the sanitizer and
+#                                      fuzz stages)
 set -euo pipefail
 
 want_test=0
@@ -21,7 +23,7 @@ packages=(
   nodejs npm
 )
 if [ "$want_test" -eq 1 ]; then
-  packages+=(chromium curl)
+  packages+=(chromium curl clang libclang-rt-14-dev llvm)
 fi
 
 missing=()
