@@ -95,13 +95,22 @@ CellReport decode(const std::string& in) {
 // SIGTERM is blocked in every thread of every rank (MPI's own included: it is blocked before
 // MPI_Init); on rank 0 a thread of its own waits for it, takes the note's lock — so that a cell
 // being written is finished first and the note matches the disk — prints the note and exits.
-// A worker dying of the SIGTERM would end mpirun's grace period at once and have rank 0 killed
-// mid-note (seen in tests/cli/test_sweep.cpp), so workers leave it blocked and wait for the SIGKILL.
+// The runtime's SIGKILL follows within a second, so once the SIGTERM is in, no other thread takes
+// the note again (writing the next cell, and the next, would starve the note thread: std::mutex is
+// not fair). A worker dying of the SIGTERM would end mpirun's grace period at once and have rank 0
+// killed mid-note (seen in tests/cli/test_sweep.cpp), so workers leave it blocked and wait for the SIGKILL.
 
 class AbortNote {
  public:
-  /// Holds the note: while held, a SIGTERM waits.
-  [[nodiscard]] std::unique_lock<std::mutex> hold() { return std::unique_lock(mutex_); }
+  /// Holds the note: while held, a SIGTERM waits. After a SIGTERM it never returns (the process ends).
+  [[nodiscard]] std::unique_lock<std::mutex> hold() {
+    std::unique_lock lock(mutex_);
+    if (stopping_) {
+      lock.unlock();
+      for (;;) std::this_thread::sleep_for(std::chrono::hours(1));
+    }
+    return lock;
+  }
   /// Replaces the text; call while holding the note.
   void set(std::string text) { text_ = std::move(text); }
 
@@ -113,7 +122,8 @@ class AbortNote {
       sigaddset(&signals, SIGTERM);
       int signal = 0;
       sigwait(&signals, &signal);
-      const auto lock = hold();
+      stopping_ = true;
+      const std::lock_guard lock(mutex_);
       std::cerr << text_ << std::flush;
       std::_Exit(1);
     }).detach();
@@ -121,6 +131,7 @@ class AbortNote {
 
  private:
   std::mutex mutex_;
+  std::atomic<bool> stopping_{false};
   std::string text_;
 };
 
