@@ -3,7 +3,7 @@ import assert from 'node:assert/strict';
 import {
   SWEEPABLE, parseGridValues, gridFromRows, sweepErrorTarget, spansDecades, parameterAxis, sweepPoints,
   rankCells, describeSweep, describeCell, valueText, isDescending, cellMetric,
-  rangeKindsFor, parseRange, parseSamples, randomFromRows, MAX_SWEEP_CELLS,
+  rangeKindsFor, parseRange, parseSamples, randomFromRows, MAX_SWEEP_CELLS, logScaled,
 } from '../js/lib/sweep.js';
 
 test('grid values are read as the field reads them', () => {
@@ -119,24 +119,39 @@ test('thresholds spanning more than two decades get a log axis', () => {
   assert.equal(parameterAxis([1, 4, 10]).type, 'linear');
   assert.deepEqual(parameterAxis([true, false, true]), { type: 'category', labels: ['true', 'false'] });
   assert.deepEqual(parameterAxis(['online', 'em']), { type: 'category', labels: ['online', 'em'] });
-  // Drawn log-uniformly: a log axis whatever the draws span; other ranges go by the values.
-  assert.equal(parameterAxis([2e-50, 5e-50], { log_uniform: [1e-50, 1e-49] }).type, 'logarithmic');
-  assert.equal(parameterAxis([2e-50, 5e-50], { uniform: [1e-50, 1e-49] }).type, 'linear');
-  assert.equal(parameterAxis([1e-90, 1e-45], { uniform: [1e-100, 1e-40] }).type, 'logarithmic');
+  // A key on a log scale gets a log axis whatever its values span (if they are all positive).
+  assert.equal(parameterAxis([1e-6, 1e-5, 1e-4], true).type, 'logarithmic');
+  assert.equal(parameterAxis([1e-6, 1e-5, 1e-4]).type, 'linear');
+  assert.equal(parameterAxis([0, 1e-5], true).type, 'linear');
+  // Thresholds and log-uniform draws are on a log scale; other keys and ranges go by their values.
+  assert.equal(logScaled({}, 'pruning.threshold'), true);
+  assert.equal(logScaled({}, 'online.splitting_threshold'), true);
+  assert.equal(logScaled({}, 'days'), false);
+  assert.equal(logScaled({ parameters: [{ key: 'optimization.max_bound', range: { log_uniform: [0.1, 2] } }] }, 'optimization.max_bound'), true);
+  assert.equal(logScaled({ parameters: [{ key: 'optimization.max_bound', range: { uniform: [0.1, 2] } }] }, 'optimization.max_bound'), false);
+  assert.equal(logScaled({ parameters: [{ key: 'optimization.max_bound', values: [0.1, 2] }] }, 'optimization.max_bound'), false);
+});
+
+test('a pruning threshold grid within two decades still charts on a log axis', () => {
+  const grid = { kind: 'grid', keys: ['pruning.threshold'], cells: [1e-6, 1e-5, 1e-4].map((v, i) => (
+    { cell: i + 1, run: i + 1, values: { 'pruning.threshold': v }, summary: { rmse_avg: 0.1 } })) };
+  assert.equal(sweepPoints(grid, 'pruning.threshold', 'rmse_avg').axis.type, 'logarithmic');
 });
 
 test('a random search\u2019s chart takes its axis from the key\u2019s range', () => {
   const random = {
-    kind: 'random', keys: ['online.splitting_threshold'],
-    parameters: [{ key: 'online.splitting_threshold', range: { log_uniform: [1e-60, 1e-59] } }],
+    kind: 'random', keys: ['optimization.max_bound'],
+    parameters: [{ key: 'optimization.max_bound', range: { log_uniform: [0.1, 2] } }],
     cells: [
-      { cell: 1, run: 4, values: { 'online.splitting_threshold': 2e-60 }, summary: { rmse_avg: 0.1 } },
-      { cell: 2, run: 5, values: { 'online.splitting_threshold': 7e-60 }, summary: { rmse_avg: 0.2 } },
+      { cell: 1, run: 4, values: { 'optimization.max_bound': 0.2 }, summary: { rmse_avg: 0.1 } },
+      { cell: 2, run: 5, values: { 'optimization.max_bound': 1.5 }, summary: { rmse_avg: 0.2 } },
     ],
   };
-  const { axis, points } = sweepPoints(random, 'online.splitting_threshold', 'rmse_avg');
+  const { axis, points } = sweepPoints(random, 'optimization.max_bound', 'rmse_avg');
   assert.equal(axis.type, 'logarithmic');
-  assert.deepEqual(points.map((p) => [p.x, p.y]), [[2e-60, 0.1], [7e-60, 0.2]]);
+  assert.deepEqual(points.map((p) => [p.x, p.y]), [[0.2, 0.1], [1.5, 0.2]]);
+  random.parameters[0].range = { uniform: [0.1, 2] };
+  assert.equal(sweepPoints(random, 'optimization.max_bound', 'rmse_avg').axis.type, 'linear');
 });
 
 const sweep = {

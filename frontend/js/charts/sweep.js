@@ -1,6 +1,6 @@
 // A sweep's chart of one varied hyperparameter against the chosen metric: one point per finished
-// cell, the best one marked; a log axis for thresholds (values spanning more than two decades, or drawn
-// log-uniformly), the values themselves for non-numeric keys. Clicking a point opens that cell's run.
+// cell, the best one marked; a log axis for thresholds and log-uniform draws (and any values spanning
+// more than two decades), the values themselves for non-numeric keys. Clicking a point opens that cell's run.
 
 import { axis, recordPoints, setEmpty, ACCENT, DANGER, withAlpha } from './base.js';
 import { sweepPoints, metricLabel, rankCells, cellMetric } from '../lib/sweep.js';

@@ -229,15 +229,24 @@ export function cellMetric(cell, metric) {
 }
 
 /**
- * The x axis of a parameter's chart from its values: 'logarithmic' for thresholds (positive numbers
- * spanning more than two decades, or drawn from a log_uniform range whatever they span), 'linear' for
- * other numbers, 'category' for anything else (with the distinct values as labels, in first-seen order).
- * @param {Array} values @param {object} [range] the key's random-search range, e.g. {log_uniform: [a, b]}
+ * Whether a varied key is on a log scale whatever its values span: a threshold (a key the form sets
+ * with a log10 slider: the splitting, pruning and active thresholds, the gate variance) or a key of a
+ * random search drawn log-uniformly.
  */
-export function parameterAxis(values, range) {
+export function logScaled(sweep, key) {
+  const range = sweep?.parameters?.find((p) => p.key === key)?.range;
+  return SWEEPABLE_BY_KEY.get(key)?.type === 'sci' || range?.log_uniform !== undefined;
+}
+
+/**
+ * The x axis of a parameter's chart from its values: 'logarithmic' for positive numbers spanning more
+ * than two decades, or of a key on a log scale (`log`, see logScaled), 'linear' for other numbers,
+ * 'category' for anything else (with the distinct values as labels, in first-seen order).
+ */
+export function parameterAxis(values, log = false) {
   if (values.length > 0 && values.every((v) => typeof v === 'number' && Number.isFinite(v))) {
-    const log = spansDecades(values) || (range?.log_uniform !== undefined && values.every((v) => v > 0));
-    return { type: log ? 'logarithmic' : 'linear', labels: [] };
+    const logarithmic = spansDecades(values) || (log && values.every((v) => v > 0));
+    return { type: logarithmic ? 'logarithmic' : 'linear', labels: [] };
   }
   const labels = [];
   for (const v of values) if (!labels.includes(valueText(v))) labels.push(valueText(v));
@@ -250,8 +259,7 @@ export function parameterAxis(values, range) {
  */
 export function sweepPoints(sweep, key, metric) {
   const cells = sweep?.cells ?? [];
-  const range = sweep?.parameters?.find((p) => p.key === key)?.range;
-  const axis = parameterAxis(cells.map((c) => c.values?.[key]).filter((v) => v !== undefined), range);
+  const axis = parameterAxis(cells.map((c) => c.values?.[key]).filter((v) => v !== undefined), logScaled(sweep, key));
   const points = [];
   for (const cell of cells) {
     const y = cellMetric(cell, metric);
