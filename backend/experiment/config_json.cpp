@@ -59,7 +59,8 @@ std::string quote(const json& value) {
   if (value.is_object()) return "an object";
   if (value.is_array()) return "an array";
   if (value.is_number_float() && !std::isfinite(value.get<double>())) return format_number(value.get<double>());
-  std::string text = value.dump();
+  // A --set value is any byte string: invalid UTF-8 is shown as U+FFFD rather than thrown over.
+  std::string text = value.dump(-1, ' ', false, json::error_handler_t::replace);
   constexpr std::size_t max_length = 60;
   if (text.size() > max_length) text = text.substr(0, max_length - 3) + "...";
   return text;

@@ -167,7 +167,9 @@ const std::vector<std::string>& run_file_names() {
 }
 
 std::string run_file(const RunResult& run, const std::string& name) {
-  if (name == "config.json") return config_file_json(run.config).dump(2) + "\n";
+  // A name or path given with --set may not be UTF-8; config.json shows such bytes as U+FFFD.
+  if (name == "config.json")
+    return config_file_json(run.config).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   if (name == "summary.csv") return summary_csv({run.summary});
   if (name == "trials.csv") return trials_csv(run);
   if (name == "curves.csv") return curves_csv(run);
