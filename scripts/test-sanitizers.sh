@@ -21,9 +21,10 @@ for stage in "${stages[@]}"; do
     asan)
       configure_asan
       cmake --build build-asan -j"$(nproc)"
+      # docker_dockerfile checks the release binary's packaging (its libraries, OpenMP's among them), not code.
       ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1 \
       UBSAN_OPTIONS=print_stacktrace=1 \
-        ctest --test-dir build-asan --output-on-failure -j"$(nproc)"
+        ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^docker_'
       ;;
     tsan)
       configure_sanitized build-tsan thread
