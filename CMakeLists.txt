@@ -41,15 +41,21 @@ if(WSMOE_WERROR)
   target_compile_options(wsmoe_flags INTERFACE -Werror)
 endif()
 if(WSMOE_NATIVE)
-  target_compile_options(wsmoe_flags INTERFACE -march=native)
+  set(WSMOE_ARCH_FLAG -march=native)
   set(WSMOE_BUILD_KIND "native")
 else()
-  target_compile_options(wsmoe_flags INTERFACE -march=x86-64-v2)
+  set(WSMOE_ARCH_FLAG -march=x86-64-v2)
   set(WSMOE_BUILD_KIND "portable")
 endif()
+target_compile_options(wsmoe_flags INTERFACE ${WSMOE_ARCH_FLAG})
+# The flags `wsmoe --version` and `wsmoe bench` report: the build type's optimisation flags and the -march.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" build_type_upper)
+string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${build_type_upper}} ${WSMOE_ARCH_FLAG}" WSMOE_BUILD_FLAGS)
+string(REGEX REPLACE " +" " " WSMOE_BUILD_FLAGS "${WSMOE_BUILD_FLAGS}")
 target_compile_definitions(wsmoe_flags INTERFACE
   WSMOE_BUILD_KIND="${WSMOE_BUILD_KIND}"
-  WSMOE_BUILD_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_RELEASE}")
+  WSMOE_BUILD_FLAGS="${WSMOE_BUILD_FLAGS}"
+  WSMOE_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
 
 if(WSMOE_SANITIZE)
   # A finding stops the program (and so fails its test) instead of only printing.

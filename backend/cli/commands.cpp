@@ -98,10 +98,7 @@ int reproduce_command(const ReproduceArgs& args) {
     std::vector<Summary> summaries;
     double total_seconds = 0.0;
     for (const Preset& preset : presets) {
-      nlohmann::json document = preset.config;
-      document["trials"] = args.trials;
-      document["threads"] = args.threads;
-      const RunConfig config = parse_config(document, ConfigSource::cli);
+      const RunConfig config = preset_config(preset, args.trials, args.threads);
       const RunResult run = run_with_progress(config, {}, preset.name);
       total_seconds += run.summary.seconds;
       rows.push_back({preset, run.summary});
@@ -154,6 +151,7 @@ void register_commands(CLI::App& app, std::function<int()>& dispatch) {
   register_serve_command(app, dispatch);
   register_healthcheck_command(app, dispatch);
   register_sweep_command(app, dispatch);
+  register_bench_command(app, dispatch);
 }
 
 }  // namespace wsmoe::cli

@@ -42,5 +42,7 @@ void register_serve_command(CLI::App& app, std::function<int()>& dispatch);
 void register_healthcheck_command(CLI::App& app, std::function<int()>& dispatch);
 /// Adds `sweep` (sweep.cpp; sweep_mpi.cpp under mpirun).
 void register_sweep_command(CLI::App& app, std::function<int()>& dispatch);
+/// Adds `bench` (bench.cpp).
+void register_bench_command(CLI::App& app, std::function<int()>& dispatch);
 
 }  // namespace wsmoe::cli

@@ -4,6 +4,8 @@
 #include <map>
 #include <sstream>
 
+#include "experiment/config_json.hpp"
+
 namespace wsmoe {
 namespace {
 
@@ -42,6 +44,13 @@ ClaimVerdict not_run(int number, std::string statement, const std::string& table
 }
 
 }  // namespace
+
+RunConfig preset_config(const Preset& preset, int trials, int threads) {
+  nlohmann::json document = preset.config;
+  document["trials"] = trials;
+  document["threads"] = threads;
+  return parse_config(document, ConfigSource::cli);
+}
 
 std::vector<ClaimVerdict> evaluate_claims(const std::vector<ReproducedRow>& rows) {
   const RowIndex index(rows);

@@ -23,6 +23,9 @@ struct ClaimVerdict {
   std::string figures;     ///< the figures that decide it
 };
 
+/// The run config of a preset with `trials` trials on `threads` threads (0 = all cores), as `wsmoe reproduce` runs it.
+RunConfig preset_config(const Preset& preset, int trials, int threads);
+
 /// Claims 1–6 from the rows that were run (a claim whose presets are missing is not evaluated).
 std::vector<ClaimVerdict> evaluate_claims(const std::vector<ReproducedRow>& rows);
 

@@ -10,5 +10,7 @@ std::string git_commit();
 /// "native" (-march=native) or "portable" (x86-64-v2), and the compiler flags.
 std::string build_kind();
 std::string build_flags();
+/// The compiler and its version, e.g. "GNU 12.2.0".
+std::string compiler();
 
 }  // namespace wsmoe

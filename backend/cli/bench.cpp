@@ -1,0 +1,408 @@
+// `wsmoe bench [--json] [--repeat N]`: the engine's speed on fixed seeds and sizes (docs/performance.md).
+//
+// Every figure is the median of `repeat` timed runs of the same work (wall clock); the set-up (data,
+// starting model) is built once, outside the timing. The JSON keys are DESIGN.md §8's.
+#include <sys/resource.h>
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cli/commands.hpp"
+#include "core/em.hpp"
+#include "core/em_init.hpp"
+#include "core/online.hpp"
+#include "core/trust_region.hpp"
+#include "experiment/presets.hpp"
+#include "experiment/reproduce.hpp"
+#include "experiment/runner.hpp"
+#include "experiment/version.hpp"
+
+#ifdef WSMOE_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+namespace wsmoe::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using nlohmann::json;
+
+struct BenchArgs {
+  bool json = false;
+  int repeat = 5;
+  std::string only = "all";
+};
+
+/// Wall-clock and process CPU seconds (all threads) of one timed run.
+struct Timing {
+  double wall = 0.0;
+  double cpu = 0.0;
+};
+
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+class Stopwatch {
+ public:
+  Stopwatch() : wall_(Clock::now()), cpu_(cpu_seconds()) {}
+  [[nodiscard]] Timing elapsed() const {
+    return {std::chrono::duration<double>(Clock::now() - wall_).count(), cpu_seconds() - cpu_};
+  }
+
+ private:
+  Clock::time_point wall_;
+  double cpu_;
+};
+
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+/// The medians over `repeat` calls of `run`, which returns the Timing of the part it times.
+template <class Run>
+Timing median_timing(int repeat, Run&& run) {
+  std::vector<double> wall, cpu;
+  for (int r = 0; r < repeat; ++r) {
+    const Timing t = run();
+    wall.push_back(t.wall);
+    cpu.push_back(t.cpu);
+  }
+  return {median(wall), median(cpu)};
+}
+
+// ---- the tasks ------------------------------------------------------------------------------------
+
+/// The sine task of the thesis (§6): x uniform on (0, 14), y = sin x + N(0, 0.1).
+Data sine_stream(int n, std::uint64_t seed) {
+  Rng rng(seed);
+  Data data{Matrix(n, 1), Matrix(n, 1)};
+  for (int i = 0; i < n; ++i) {
+    data.inputs(i, 0) = rng.uniform(0.0, 14.0);
+    data.targets(i, 0) = std::sin(data.inputs(i, 0)) + std::sqrt(0.1) * rng.normal();
+  }
+  return data;
+}
+
+/// The 2-D cross function on [−1, 1]²: max(exp(−10x₁²), exp(−50x₂²), 1.25·exp(−5(x₁²+x₂²))) + N(0, 0.1²).
+Data cross_stream(int n, std::uint64_t seed) {
+  Rng rng(seed);
+  Data data{Matrix(n, 2), Matrix(n, 1)};
+  for (int i = 0; i < n; ++i) {
+    const double a = rng.uniform(-1.0, 1.0), b = rng.uniform(-1.0, 1.0);
+    data.inputs(i, 0) = a;
+    data.inputs(i, 1) = b;
+    data.targets(i, 0) = std::max({std::exp(-10.0 * a * a), std::exp(-50.0 * b * b),
+                                   1.25 * std::exp(-5.0 * (a * a + b * b))}) +
+                         0.1 * rng.normal();
+  }
+  return data;
+}
+
+/// D inputs uniform on [−1, 1]^D, y = sin(πx₁) + x₂x₃ + 0.5·x_D + N(0, 0.1²): the large EM and D = 8 online cases.
+Data smooth_data(Eigen::Index n, int d, std::uint64_t seed) {
+  Rng rng(seed);
+  Data data{Matrix(n, d), Matrix(n, 1)};
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (int j = 0; j < d; ++j) data.inputs(i, j) = rng.uniform(-1.0, 1.0);
+    const auto x = data.inputs.row(i);
+    data.targets(i, 0) = std::sin(3.141592653589793 * x(0)) + (d > 2 ? x(1) * x(2) : 0.0) + 0.5 * x(d - 1) +
+                         0.1 * rng.normal();
+  }
+  return data;
+}
+
+// ---- online learning ------------------------------------------------------------------------------
+
+struct OnlineCase {
+  std::string key;
+  std::string title;
+  Data stream;
+  OnlineOptions options;
+};
+
+std::vector<OnlineCase> online_cases() {
+  std::vector<OnlineCase> cases;
+  const OnlineOptions sine;  // the thesis' sine settings (DESIGN.md §8 defaults, threshold 1e-60): ≈ 20 experts
+  cases.push_back({"sine", "sine, D = 1, thesis settings", sine_stream(400000, 11), sine});
+  OnlineOptions cross;  // threshold chosen for about 60 experts with the default gate variance 0.001
+  cross.splitting_threshold = 1e-9;
+  cross.expert_variance = 0.01;
+  cases.push_back({"cross", "2-D cross, D = 2", cross_stream(400000, 12), cross});
+  OnlineOptions d8;  // 64 experts from the first 64 samples, then no split (the split test never fires)
+  d8.init_experts = 64;
+  d8.splitting_threshold = 1e-300;
+  d8.gate_variance = 0.05;
+  d8.expert_variance = 0.01;
+  cases.push_back({"d8_k64", "D = 8, 64 experts", smooth_data(100000, 8, 13), d8});
+  return cases;
+}
+
+struct OnlineFigure {
+  double samples_per_s = 0.0;
+  double cpu_samples_per_s = 0.0;  ///< per CPU second
+  int experts = 0;
+};
+
+/// One pass over the stream in its (random) order, from an empty model, on one thread.
+OnlineFigure measure_online(const OnlineCase& c, int repeat) {
+  OnlineFigure figure;
+  const Timing t = median_timing(repeat, [&] {
+    Model model(static_cast<int>(c.stream.input_dim()), static_cast<int>(c.stream.output_dim()));
+    OnlineLearner learner(c.options);
+    Rng rng(7);
+    const Stopwatch watch;
+    for (Eigen::Index i = 0; i < c.stream.size(); ++i)
+      learner.learn(model, c.stream.inputs.row(i).transpose(), c.stream.targets.row(i).transpose(), rng,
+                    i < c.options.init_experts);
+    const Timing elapsed = watch.elapsed();
+    figure.experts = model.size();
+    return elapsed;
+  });
+  figure.samples_per_s = static_cast<double>(c.stream.size()) / t.wall;
+  figure.cpu_samples_per_s = static_cast<double>(c.stream.size()) / t.cpu;
+  return figure;
+}
+
+// ---- one EM iteration -----------------------------------------------------------------------------
+
+struct EmCase {
+  std::string key;
+  Eigen::Index n;
+  int d;
+  int k;
+};
+
+/// The dense arithmetic of one E- plus M-step (docs/performance.md), a multiply-add counted as two flops:
+/// per point and expert, the whitening L⁻¹(x − μ) and its squared norm D(D+1) + 2D, the prediction and
+/// residual 2(D+1)M + 2M, the weighted gram of z = [x − c; 1] and its cross terms with y
+/// 2((D+1)(D+2)/2 + (D+1)M + M).
+double em_flops(const EmCase& c, int m) {
+  const double d = c.d;
+  const double per_pair = d * (d + 1) + 2 * d + 2 * (d + 1) * m + 2 * m + 2 * ((d + 1) * (d + 2) / 2 + (d + 1) * m + m);
+  return per_pair * static_cast<double>(c.n) * c.k;
+}
+
+struct EmFigure {
+  Timing plain;
+  Timing bounded;
+  double gflops = 0.0;
+  double peak_rss_mb = 0.0;
+  double data_mb = 0.0;
+};
+
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // kilobytes on Linux
+}
+
+/// The starting model: K random training points as gate means, the first step from the gating, one EM step.
+Model em_start(const Data& data, int k) {
+  EmOptions options;
+  options.experts = k;
+  options.init = EmInit::random;
+  Rng rng(5);
+  Model model = initial_em_model(data, options, rng);
+  m_step(model, streamed_statistics(model, data, Weights::gating), MStepOptions{});
+  em_iteration(model, data, MStepOptions{});
+  return model;
+}
+
+EmFigure measure_em(const EmCase& c, int repeat) {
+  const Data data = smooth_data(c.n, c.d, 21);
+  const Model start = em_start(data, c.k);
+  EmFigure figure;
+  figure.data_mb = static_cast<double>(data.inputs.size() + data.targets.size()) * 8.0 / (1024.0 * 1024.0);
+  figure.plain = median_timing(repeat, [&] {
+    Model model = start;
+    const Stopwatch watch;
+    em_iteration(model, data, MStepOptions{});
+    return watch.elapsed();
+  });
+  // Bounded: every expert's bound ε_k = 1/K (max_bound 1, uniform ζ, age 1), the reference the start.
+  const TrustRegion region{start, Vector::Constant(c.k, 1.0 / c.k)};
+  figure.bounded = median_timing(repeat, [&] {
+    Model model = start;
+    const Stopwatch watch;
+    bounded_em_iteration(model, data, region, 1e-8);
+    return watch.elapsed();
+  });
+  figure.gflops = em_flops(c, static_cast<int>(data.output_dim())) / figure.plain.wall / 1e9;
+  figure.peak_rss_mb = peak_rss_mb();
+  return figure;
+}
+
+// ---- reproduce --------------------------------------------------------------------------------------
+
+/// `wsmoe reproduce --table all` (10 trials each) without printing.
+Timing reproduce_timing(int threads) {
+  const Stopwatch watch;
+  for (const Preset& preset : presets_for_table("all")) run_experiment(preset_config(preset, 10, threads), {});
+  return watch.elapsed();
+}
+
+// ---- the build --------------------------------------------------------------------------------------
+
+std::string cpu_name() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+
+#ifdef WSMOE_HAVE_OPENMP
+constexpr bool kOpenMp = true;
+int available_threads() { return omp_get_max_threads(); }
+#else
+constexpr bool kOpenMp = false;
+int available_threads() { return 1; }
+#endif
+
+json build_json() {
+  return {{"kind", build_kind()},
+          {"flags", build_flags()},
+          {"compiler", compiler()},
+          {"openmp", kOpenMp},
+          {"threads", available_threads()},
+          {"eigen_simd", Eigen::SimdInstructionSetsInUse()},
+          {"cpu", cpu_name()},
+          {"commit", git_commit()}};
+}
+
+std::string fixed(double value, int digits) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", digits, value);
+  return buffer;
+}
+
+/// One part of the bench: its JSON keys and the lines of its text report.
+struct Section {
+  json keys = json::object();
+  std::vector<std::string> lines;
+};
+
+Section online_section(int repeat) {
+  Section s;
+  s.lines.push_back("online learning, one thread, one pass from an empty model:");
+  json rates = json::object(), cpu = json::object(), experts = json::object();
+  for (const OnlineCase& c : online_cases()) {
+    const OnlineFigure f = measure_online(c, repeat);
+    rates[c.key] = f.samples_per_s;
+    cpu[c.key] = f.cpu_samples_per_s;
+    experts[c.key] = f.experts;
+    s.lines.push_back("  " + c.title + ": " + fixed(f.samples_per_s / 1e6, 3) + " M samples/s (per CPU second " +
+                      fixed(f.cpu_samples_per_s / 1e6, 3) + " M; " + std::to_string(c.stream.size()) + " samples, " +
+                      std::to_string(f.experts) + " experts)");
+  }
+  s.keys["online_samples_per_s"] = rates;
+  s.keys["online_samples_per_cpu_s"] = cpu;
+  s.keys["online_experts"] = experts;
+  return s;
+}
+
+Section em_section(int repeat) {
+  Section s;
+  s.lines.push_back("one EM iteration (E- and M-step), " + std::to_string(available_threads()) + " thread(s):");
+  const EmCase cases[] = {{"N100000_D8_K32", 100000, 8, 32}, {"N1000000_D8_K64", 1000000, 8, 64}};
+  json plain = json::object(), bounded = json::object(), gflops = json::object(), rss = json::object(),
+       cpu = json::object(), bounded_cpu = json::object();
+  for (const EmCase& c : cases) {
+    const EmFigure f = measure_em(c, repeat);
+    plain[c.key] = f.plain.wall;
+    cpu[c.key] = f.plain.cpu;
+    bounded[c.key] = f.bounded.wall;
+    bounded_cpu[c.key] = f.bounded.cpu;
+    gflops[c.key] = f.gflops;
+    s.lines.push_back("  N = " + std::to_string(c.n) + ", D = " + std::to_string(c.d) + ", K = " + std::to_string(c.k) +
+                      ": plain " + fixed(f.plain.wall, 3) + " s (" + fixed(f.gflops, 1) + " GFLOP/s; CPU " +
+                      fixed(f.plain.cpu, 3) + " s), bounded " + fixed(f.bounded.wall, 3) + " s (CPU " +
+                      fixed(f.bounded.cpu, 3) + " s)");
+    if (c.n == 1000000) {
+      rss[c.key] = f.peak_rss_mb;
+      const double budget = 2.0 * f.data_mb + 8.0 * static_cast<double>(c.n) * c.k / (1024.0 * 1024.0);
+      s.lines.push_back("  peak resident memory of the process after it: " + fixed(f.peak_rss_mb, 0) + " MiB (data " +
+                        fixed(f.data_mb, 0) + " MiB; 2 x data + 8NK bytes = " + fixed(budget, 0) + " MiB)");
+    }
+  }
+  s.keys["em_iter_s"] = plain;
+  s.keys["em_bounded_iter_s"] = bounded;
+  s.keys["em_gflops"] = gflops;
+  s.keys["peak_rss_mb"] = rss;
+  s.keys["em_iter_cpu_s"] = cpu;
+  s.keys["em_bounded_iter_cpu_s"] = bounded_cpu;
+  return s;
+}
+
+Section reproduce_section(int repeat) {
+  Section s;
+  json seconds = json::object(), cpu = json::object();
+  for (const int threads : {1, 2}) {
+    const Timing t = median_timing(repeat, [&] { return reproduce_timing(threads); });
+    seconds["threads" + std::to_string(threads)] = t.wall;
+    cpu["threads" + std::to_string(threads)] = t.cpu;
+  }
+  const double one = seconds["threads1"], two = seconds["threads2"];
+  s.lines.push_back("reproduce --table all (10 trials each): 1 thread " + fixed(one, 2) + " s (CPU " +
+                    fixed(cpu["threads1"].get<double>(), 2) + " s), 2 threads " + fixed(two, 2) + " s (CPU " +
+                    fixed(cpu["threads2"].get<double>(), 2) + " s): " + fixed(one / two, 2) + "x");
+  s.keys["reproduce_s"] = seconds;
+  s.keys["reproduce_cpu_s"] = cpu;
+  return s;
+}
+
+int bench_command(const BenchArgs& args) {
+  json out = json::object();
+  std::vector<std::string> lines;
+  auto run = [&](const std::string& name, Section (*section)(int)) {
+    if (args.only != "all" && args.only != name) return;
+    if (!args.json) std::cerr << "  measuring " << name << "...\n";
+    const Section s = section(args.repeat);
+    out.update(s.keys);
+    lines.insert(lines.end(), s.lines.begin(), s.lines.end());
+  };
+  run("online", online_section);
+  run("em", em_section);
+  run("reproduce", reproduce_section);
+  out["build"] = build_json();
+  out["repeat"] = args.repeat;
+  if (args.json) {
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+  const json& b = out["build"];
+  std::cout << "wsmoe bench: medians of " << args.repeat << " runs, wall clock\n"
+            << "build: " << b["kind"].get<std::string>() << " (" << b["flags"].get<std::string>() << "), "
+            << b["compiler"].get<std::string>() << ", Eigen SIMD " << b["eigen_simd"].get<std::string>() << ", "
+            << b["threads"].get<int>() << " OpenMP thread(s), " << b["cpu"].get<std::string>() << "\n";
+  for (const auto& line : lines) std::cout << line << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void register_bench_command(CLI::App& app, std::function<int()>& dispatch) {
+  static BenchArgs args;
+  CLI::App* bench = app.add_subcommand("bench", "Measure the engine's speed on fixed tasks (docs/performance.md)");
+  bench->add_flag("--json", args.json, "print one JSON object (the keys of DESIGN.md section 8)");
+  bench->add_option("--repeat", args.repeat, "timed runs per figure (the median is reported)")
+      ->default_val(5)->check(CLI::Range(1, 100));
+  bench->add_option("--only", args.only, "online, em, reproduce or all")
+      ->default_val("all")->check(CLI::IsMember({"online", "em", "reproduce", "all"}));
+  bench->callback([&] { dispatch = [] { return bench_command(args); }; });
+}
+
+}  // namespace wsmoe::cli
