@@ -4,6 +4,7 @@ add_library(wsmoe_core
   linalg.cpp
   rng.cpp
   model.cpp
+  batch.cpp
   rls.cpp
   online.cpp
   em.cpp
@@ -15,6 +16,8 @@ add_library(wsmoe_core
 )
 target_include_directories(wsmoe_core PUBLIC ${PROJECT_SOURCE_DIR}/backend)
 target_link_libraries(wsmoe_core PUBLIC Eigen3::Eigen PRIVATE wsmoe_flags)
+# The block kernels' `omp simd` loops vectorise with or without WSMOE_OPENMP (batch.hpp).
+target_compile_options(wsmoe_core PRIVATE -fopenmp-simd)
 if(WSMOE_OPENMP)
   target_link_libraries(wsmoe_core PUBLIC OpenMP::OpenMP_CXX)
   target_compile_definitions(wsmoe_core PUBLIC WSMOE_HAVE_OPENMP=1)

@@ -3,18 +3,11 @@
 #include <cmath>
 #include <limits>
 
+#include "core/batch.hpp"
 #include "core/linalg.hpp"
 
 namespace wsmoe {
 namespace {
-
-/// Rows x − centre, and a trailing column of ones.
-Matrix centred_design(const Matrix& inputs, const Vector& centre) {
-  Matrix z(inputs.rows(), inputs.cols() + 1);
-  z.leftCols(inputs.cols()) = inputs.rowwise() - centre.transpose();
-  z.col(inputs.cols()).setOnes();
-  return z;
-}
 
 /// [[I, from − to], [0, 1]]: maps z = [x − from; 1] to z' = [x − to; 1].
 Matrix shift_matrix(const Vector& from, const Vector& to) {
@@ -24,40 +17,174 @@ Matrix shift_matrix(const Vector& from, const Vector& to) {
   return t;
 }
 
+/// Every expert's weighted moments over a pass (add_weighted_moments of batch.hpp), one record of
+/// F(F+1)/2 values per expert and chunk, F = D + 1 + M; chunks are combined in chunk order.
+class StatisticsAccumulator {
+ public:
+  /// One record per column of `centres` (D×K), the c_k of z = [x − c_k; 1].
+  StatisticsAccumulator(const Data& data, Matrix centres)
+      : k_(static_cast<int>(centres.cols())),
+        d_(data.input_dim()),
+        m_(data.output_dim()),
+        f_(d_ + 1 + m_),
+        record_(f_ * (f_ + 1) / 2),
+        chunks_(chunk_count(data.size())),
+        centres_(std::move(centres)),
+        sums_(static_cast<std::size_t>(chunks_ * k_ * record_), 0.0) {}
+
+  /// Adds a block of chunk `chunk` with weights h (block.padded() values, 0 past its rows) for expert k.
+  void add(Eigen::Index chunk, int k, const Block& block, const double* h) {
+    add_weighted_moments(block, centres_.col(k).data(), h, m_, sums_.data() + (chunk * k_ + k) * record_);
+  }
+
+  /// The chunks combined in order, as ExpertStatistics.
+  [[nodiscard]] std::vector<ExpertStatistics> finish() const {
+    std::vector<double> combined(static_cast<std::size_t>(k_ * record_), 0.0);
+    for (Eigen::Index c = 0; c < chunks_; ++c)
+      for (std::size_t i = 0; i < combined.size(); ++i)
+        combined[i] += sums_[static_cast<std::size_t>(c * k_ * record_) + i];
+    std::vector<ExpertStatistics> stats(static_cast<std::size_t>(k_));
+    for (int k = 0; k < k_; ++k) {
+      const double* record = combined.data() + k * record_;
+      auto at = [&](Eigen::Index i, Eigen::Index j) { return record[i * f_ - i * (i - 1) / 2 + (j - i)]; };  // i ≤ j
+      ExpertStatistics& s = stats[static_cast<std::size_t>(k)];
+      s.centre = centres_.col(k);
+      s.gram.resize(d_ + 1, d_ + 1);
+      s.cross.resize(d_ + 1, m_);
+      s.target_energy = 0.0;
+      for (Eigen::Index i = 0; i <= d_; ++i) {
+        for (Eigen::Index j = i; j <= d_; ++j) s.gram(i, j) = s.gram(j, i) = at(i, j);
+        for (Eigen::Index m = 0; m < m_; ++m) s.cross(i, m) = at(i, d_ + 1 + m);
+      }
+      for (Eigen::Index m = 0; m < m_; ++m) s.target_energy += at(d_ + 1 + m, d_ + 1 + m);
+      s.weight = s.gram(d_, d_);
+    }
+    return stats;
+  }
+
+ private:
+  int k_;
+  Eigen::Index d_, m_, f_, record_, chunks_;
+  Matrix centres_;
+  std::vector<double> sums_;
+};
+
+/// The experts' gate means, the centres of their statistics.
+Matrix gate_means(const Model& model) {
+  Matrix centres(model.input_dim(), model.size());
+  for (int k = 0; k < model.size(); ++k) centres.col(k) = model.expert(k).gate.mean();
+  return centres;
+}
+
+/// The weights of `weights` for one block into `terms` (K × padded, zero past the block's rows);
+/// returns the block's Σ log p(x, y) (joint) or Σ log p(x) (gating).
+class BlockWeights {
+ public:
+  BlockWeights(const PackedModel& packed, Weights weights)
+      : packed_(packed),
+        weights_(weights),
+        terms_(static_cast<std::size_t>(kBlockRows * packed.size())),
+        predicted_(static_cast<std::size_t>(kBlockRows * packed.size() * packed.output_dim())),
+        lse_(static_cast<std::size_t>(kBlockRows)) {}
+
+  double compute(const Block& block) {
+    const Eigen::Index padded = block.padded();
+    packed_.gate_terms(block, terms_.data());  // (2.12) or (2.6), unnormalised, in log space
+    if (weights_ == Weights::joint) {
+      packed_.predictions(block, predicted_.data());
+      packed_.add_expert_terms(block, predicted_.data(), terms_.data());
+    }
+    normalise_columns(terms_.data(), padded, packed_.size(), lse_.data());
+    double sum = 0.0;
+    for (Eigen::Index p = 0; p < block.rows(); ++p) sum += lse_[static_cast<std::size_t>(p)];
+    for (int k = 0; k < packed_.size(); ++k)
+      std::fill(terms_.data() + k * padded + block.rows(), terms_.data() + (k + 1) * padded, 0.0);
+    return sum;
+  }
+  /// h_nk (or g_k(x_n)) of the last block, for expert k.
+  [[nodiscard]] const double* of(int k, Eigen::Index padded) const { return terms_.data() + k * padded; }
+
+ private:
+  const PackedModel& packed_;
+  Weights weights_;
+  std::vector<double> terms_, predicted_, lse_;
+};
+
+/// Fills responsibilities (N×K) with the weights of `weights`; returns the pass' log likelihood.
+double responsibilities_pass(const Model& model, const Data& data, Weights weights, Matrix& responsibilities) {
+  const Eigen::Index n = data.size();
+  const int k = model.size();
+  responsibilities.resize(n, k);
+  const PackedModel packed(model);
+  std::vector<double> ll(static_cast<std::size_t>(chunk_count(n)), 0.0);
+  for_each_chunk(n, k, [&](Eigen::Index chunk, Eigen::Index first, Eigen::Index rows) {
+    BlockWeights block_weights(packed, weights);
+    for_each_block(first, rows, [&](Eigen::Index start, Eigen::Index count) {
+      const Block block(data.inputs, &data.targets, start, count);
+      ll[static_cast<std::size_t>(chunk)] += block_weights.compute(block);
+      for (int j = 0; j < k; ++j) {
+        const double* h = block_weights.of(j, block.padded());
+        std::copy(h, h + count, responsibilities.col(j).data() + start);
+      }
+    });
+  });
+  return ordered_sum(ll);
+}
+
 }  // namespace
 
 double e_step(const Model& model, const Data& data, Matrix& responsibilities) {
-  responsibilities = model.log_joint_terms(data);  // (2.12), unnormalised, in log space
-  const Vector joint = row_log_sum_exp(responsibilities);
-  responsibilities = (responsibilities.colwise() - joint).array().exp();
-  return joint.sum();
+  return responsibilities_pass(model, data, Weights::joint, responsibilities);
 }
 
 void gating_responsibilities(const Model& model, const Data& data, Matrix& responsibilities) {
-  responsibilities = model.log_gate_terms(data.inputs);  // (2.6) in log space
-  const Vector totals = row_log_sum_exp(responsibilities);
-  responsibilities = (responsibilities.colwise() - totals).array().exp();
+  responsibilities_pass(model, data, Weights::gating, responsibilities);
 }
 
 std::vector<ExpertStatistics> expert_statistics(const Model& model, const Data& data, const Matrix& responsibilities) {
-  std::vector<ExpertStatistics> stats(static_cast<std::size_t>(model.size()));
-  for (int j = 0; j < model.size(); ++j) {
-    ExpertStatistics& s = stats[static_cast<std::size_t>(j)];
-    s.centre = model.expert(j).gate.mean();
-    const Matrix z = centred_design(data.inputs, s.centre);
-    const Vector h = responsibilities.col(j);
-    const Matrix hz = z.array().colwise() * h.array();
-    s.gram = z.transpose() * hz;
-    s.cross = hz.transpose() * data.targets;
-    s.weight = h.sum();
-    s.target_energy = (data.targets.rowwise().squaredNorm().array() * h.array()).sum();
-  }
-  return stats;
+  StatisticsAccumulator acc(data, gate_means(model));
+  for_each_chunk(data.size(), model.size(), [&](Eigen::Index chunk, Eigen::Index first, Eigen::Index rows) {
+    std::vector<double> h(static_cast<std::size_t>(kBlockRows), 0.0);
+    for_each_block(first, rows, [&](Eigen::Index start, Eigen::Index count) {
+      const Block block(data.inputs, &data.targets, start, count);
+      for (int k = 0; k < model.size(); ++k) {
+        std::copy_n(responsibilities.col(k).data() + start, count, h.begin());
+        std::fill(h.begin() + count, h.begin() + block.padded(), 0.0);
+        acc.add(chunk, k, block, h.data());
+      }
+    });
+  });
+  return acc.finish();
+}
+
+std::vector<ExpertStatistics> streamed_statistics(const Model& model, const Data& data, Weights weights,
+                                                  double* log_likelihood) {
+  const PackedModel packed(model);
+  StatisticsAccumulator acc(data, gate_means(model));
+  std::vector<double> ll(static_cast<std::size_t>(chunk_count(data.size())), 0.0);
+  for_each_chunk(data.size(), model.size(), [&](Eigen::Index chunk, Eigen::Index first, Eigen::Index rows) {
+    BlockWeights block_weights(packed, weights);
+    for_each_block(first, rows, [&](Eigen::Index start, Eigen::Index count) {
+      const Block block(data.inputs, &data.targets, start, count);
+      ll[static_cast<std::size_t>(chunk)] += block_weights.compute(block);
+      for (int k = 0; k < model.size(); ++k) acc.add(chunk, k, block, block_weights.of(k, block.padded()));
+    });
+  });
+  if (log_likelihood != nullptr) *log_likelihood = ordered_sum(ll);
+  return acc.finish();
 }
 
 Matrix input_gram(const Data& data, const Vector& centre) {
-  const Matrix z = centred_design(data.inputs, centre);
-  return z.transpose() * z;
+  StatisticsAccumulator acc(data, centre);  // one record with every weight 1
+  for_each_chunk(data.size(), 1, [&](Eigen::Index chunk, Eigen::Index first, Eigen::Index rows) {
+    for_each_block(first, rows, [&](Eigen::Index start, Eigen::Index count) {
+      const Block block(data.inputs, &data.targets, start, count);
+      std::vector<double> h(static_cast<std::size_t>(block.padded()), 0.0);
+      std::fill_n(h.begin(), count, 1.0);
+      acc.add(chunk, 0, block, h.data());
+    });
+  });
+  return acc.finish().front().gram;
 }
 
 Matrix recentre_gram(const Matrix& gram, const Vector& from, const Vector& to) {
@@ -130,9 +257,9 @@ void m_step(Model& model, const std::vector<ExpertStatistics>& stats, const MSte
   }
 }
 
-double em_iteration(Model& model, const Data& data, const MStepOptions& options, Matrix& responsibilities) {
-  const double before = e_step(model, data, responsibilities);
-  m_step(model, expert_statistics(model, data, responsibilities), options);
+double em_iteration(Model& model, const Data& data, const MStepOptions& options) {
+  double before = 0.0;
+  m_step(model, streamed_statistics(model, data, Weights::joint, &before), options);
   return before;
 }
 

@@ -42,6 +42,19 @@ void gating_responsibilities(const Model& model, const Data& data, Matrix& respo
 /// The statistics of every expert from the responsibilities of an E-step.
 std::vector<ExpertStatistics> expert_statistics(const Model& model, const Data& data, const Matrix& responsibilities);
 
+/// Which weights a streamed pass gives point n for expert k.
+enum class Weights {
+  joint,   ///< h_nk of the E-step (2.12)
+  gating,  ///< g_k(x_n) (2.6), ignoring y
+};
+
+/// The E-step and every expert's statistics in one pass over blocks of points (batch.hpp), without
+/// an N×K matrix: the same as expert_statistics() of e_step() (or of gating_responsibilities()), up to
+/// the order of summation, and bitwise the same on any number of threads. `log_likelihood`, when
+/// given, receives Σ_n log p(x_n, y_n) (joint) or Σ_n log p(x_n) (gating) under the model as it was.
+std::vector<ExpertStatistics> streamed_statistics(const Model& model, const Data& data, Weights weights,
+                                                  double* log_likelihood = nullptr);
+
 /// Σ_n z zᵀ with z = [x − centre; 1] (no weights): X̃ᵀX̃ in those coordinates.
 Matrix input_gram(const Data& data, const Vector& centre);
 
@@ -71,7 +84,7 @@ void update_priors(Model& model, const std::vector<ExpertStatistics>& stats, dou
 /// The plain M-step (2.14)–(2.17) with weighted least squares for β.
 void m_step(Model& model, const std::vector<ExpertStatistics>& stats, const MStepOptions& options);
 
-/// One EM iteration (E then M) in place; returns the joint log likelihood before it.
-double em_iteration(Model& model, const Data& data, const MStepOptions& options, Matrix& responsibilities);
+/// One EM iteration (E then M, streamed: no N×K matrix) in place; returns the joint log likelihood before it.
+double em_iteration(Model& model, const Data& data, const MStepOptions& options);
 
 }  // namespace wsmoe

@@ -57,17 +57,16 @@ class TrustRegionEm final : public OptimizationPhase {
 
   void optimise(Model& model, const Data& today, const Vector& epsilon,
                 const std::function<void(int)>& after_iteration) override {
-    Matrix responsibilities;
     if (options_.bounds) {
       const TrustRegion region{model, epsilon};  // the reference: the model as the optimisation began
       for (int i = 1; i <= options_.iterations; ++i) {
-        bounded_em_iteration(model, today, region, kMinExpertWeight, responsibilities);
+        bounded_em_iteration(model, today, region, kMinExpertWeight);
         after_iteration(i);
       }
     } else {
       const MStepOptions m_options{options_.learn_expert_variance, kMinExpertWeight};
       for (int i = 1; i <= options_.iterations; ++i) {
-        em_iteration(model, today, m_options, responsibilities);
+        em_iteration(model, today, m_options);
         after_iteration(i);
       }
     }
@@ -233,16 +232,13 @@ Model fit_em(const Data& train, const EmOptions& options, std::uint64_t seed, co
   Rng rng(seed);
   Model model = initial_em_model(train, options, rng);
   const MStepOptions m_options{options.learn_expert_variance, kMinExpertWeight};
-  Matrix responsibilities;
   if (observer != nullptr) observer->on_phase(1, Phase::optimize);
   for (int i = 1; i <= options.iterations; ++i) {
     if (observer != nullptr && observer->stop_requested()) throw Cancelled();
-    if (i == 1 && options.first_step == EmFirstStep::gating) {
-      gating_responsibilities(model, train, responsibilities);
-      m_step(model, expert_statistics(model, train, responsibilities), m_options);
-    } else {
-      em_iteration(model, train, m_options, responsibilities);
-    }
+    if (i == 1 && options.first_step == EmFirstStep::gating)
+      m_step(model, streamed_statistics(model, train, Weights::gating), m_options);
+    else
+      em_iteration(model, train, m_options);
     if (observer != nullptr) {
       CurvePoint point{1, Phase::optimize, i, model.size(), 0.0, 0.0, -1};
       if (evaluator) {

@@ -1,5 +1,7 @@
 #include "core/model.hpp"
 
+#include "core/batch.hpp"
+
 #include <cmath>
 #include <limits>
 
@@ -68,47 +70,114 @@ double Model::log_responsibilities(const Eigen::Ref<const Vector>& x, const Eige
   return joint;
 }
 
-Matrix Model::log_gate_terms(const Matrix& inputs) const {
-  Matrix terms(inputs.rows(), size());
-  for (int k = 0; k < size(); ++k)
-    terms.col(k) = safe_log(expert(k).alpha) + expert(k).gate.log_density_rows(inputs).array();
+namespace {
+
+/// The sums and predictions a pass over the rows can give; a null pointer asks for nothing.
+struct RowPass {
+  const Matrix* targets = nullptr;  ///< needed for the two sums
+  double* joint = nullptr;          ///< Σ_n log p(x_n, y_n)
+  double* conditional = nullptr;    ///< Σ_n log p(y_n | x_n)
+  Matrix* predicted = nullptr;      ///< ŷ(x_n), N×M
+};
+
+/// One pass over blocks of rows (batch.hpp) computing every figure `pass` asks for.
+void row_pass(const Model& model, const Matrix& inputs, const RowPass& pass) {
+  const PackedModel packed(model);
+  const Eigen::Index n = inputs.rows();
+  const int k = model.size();
+  const int m = model.output_dim();
+  if (pass.predicted != nullptr) pass.predicted->setZero(n, m);
+  std::vector<double> joint(static_cast<std::size_t>(chunk_count(n)), 0.0), conditional(joint);
+  for_each_chunk(n, k, [&](Eigen::Index chunk, Eigen::Index first, Eigen::Index rows) {
+    std::vector<double> gate(static_cast<std::size_t>(kBlockRows * k)), work(gate.size()),
+        predicted(static_cast<std::size_t>(kBlockRows * k * m)), lse_gate(kBlockRows), lse_joint(kBlockRows);
+    for_each_block(first, rows, [&](Eigen::Index start, Eigen::Index count) {
+      const Block block(inputs, pass.targets, start, count);
+      const Eigen::Index padded = block.padded();
+      packed.gate_terms(block, gate.data());
+      packed.predictions(block, predicted.data());
+      if (pass.targets != nullptr) {
+        std::copy_n(gate.begin(), padded * k, work.begin());
+        packed.add_expert_terms(block, predicted.data(), work.data());
+        column_log_sum_exp(work.data(), padded, k, lse_joint.data());
+        for (Eigen::Index p = 0; p < count; ++p) joint[static_cast<std::size_t>(chunk)] += lse_joint[static_cast<std::size_t>(p)];
+      }
+      if (pass.conditional == nullptr && pass.predicted == nullptr) return;
+      normalise_columns(gate.data(), padded, k, lse_gate.data());  // now g_k(x_n) (2.6)
+      if (pass.conditional != nullptr)
+        for (Eigen::Index p = 0; p < count; ++p)
+          conditional[static_cast<std::size_t>(chunk)] +=
+              lse_joint[static_cast<std::size_t>(p)] - lse_gate[static_cast<std::size_t>(p)];
+      if (pass.predicted == nullptr) return;
+      for (int out_m = 0; out_m < m; ++out_m) {
+        double* out = pass.predicted->col(out_m).data() + start;
+        for (int j = 0; j < k; ++j) {
+          const double* g = gate.data() + j * padded;
+          const double* y = predicted.data() + (static_cast<Eigen::Index>(j) * m + out_m) * padded;
+          for (Eigen::Index p = 0; p < count; ++p) out[p] += g[p] * y[p];
+        }
+      }
+    });
+  });
+  if (pass.joint != nullptr) *pass.joint = ordered_sum(joint);
+  if (pass.conditional != nullptr) *pass.conditional = ordered_sum(conditional);
+}
+
+/// Copies rows 0 … count−1 of a K × padded block into rows start … of the N×K matrix `out`.
+void copy_block(const double* block, Eigen::Index padded, Eigen::Index start, Eigen::Index count, Matrix& out) {
+  for (Eigen::Index j = 0; j < out.cols(); ++j) std::copy_n(block + j * padded, count, out.col(j).data() + start);
+}
+
+/// The N×K log gate terms, with the expert terms added when `data` has targets to use.
+Matrix log_terms(const Model& model, const Matrix& inputs, const Matrix* targets) {
+  const PackedModel packed(model);
+  const Eigen::Index n = inputs.rows();
+  const int k = model.size();
+  Matrix terms(n, k);
+  for_each_chunk(n, k, [&](Eigen::Index, Eigen::Index first, Eigen::Index rows) {
+    std::vector<double> block_terms(static_cast<std::size_t>(kBlockRows * k)),
+        predicted(static_cast<std::size_t>(kBlockRows * k * model.output_dim()));
+    for_each_block(first, rows, [&](Eigen::Index start, Eigen::Index count) {
+      const Block block(inputs, targets, start, count);
+      packed.gate_terms(block, block_terms.data());
+      if (targets != nullptr) {
+        packed.predictions(block, predicted.data());
+        packed.add_expert_terms(block, predicted.data(), block_terms.data());
+      }
+      copy_block(block_terms.data(), block.padded(), start, count, terms);
+    });
+  });
   return terms;
 }
+
+}  // namespace
+
+Matrix Model::log_gate_terms(const Matrix& inputs) const { return log_terms(*this, inputs, nullptr); }
 
 Matrix Model::expert_predictions(int k, const Matrix& inputs) const {
   const Matrix& beta = expert(k).beta;
   return (inputs * beta.topRows(inputs.cols())).rowwise() + beta.row(inputs.cols());
 }
 
-Matrix Model::log_joint_terms(const Data& data) const {
-  constexpr double log_2pi = 1.8378770664093454835606594728112;
-  Matrix terms = log_gate_terms(data.inputs);
-  const auto m = static_cast<double>(output_dim_);
-  for (int k = 0; k < size(); ++k) {
-    const double variance = expert(k).variance;
-    const Vector squared_error = (data.targets - expert_predictions(k, data.inputs)).rowwise().squaredNorm();
-    terms.col(k).array() += -0.5 * m * (log_2pi + std::log(variance)) - (0.5 / variance) * squared_error.array();
-  }
-  return terms;
-}
+Matrix Model::log_joint_terms(const Data& data) const { return log_terms(*this, data.inputs, &data.targets); }
 
 Matrix Model::predict_rows(const Matrix& inputs) const {
-  const Matrix log_gates = log_gate_terms(inputs);
-  const Vector totals = row_log_sum_exp(log_gates);
-  Matrix out = Matrix::Zero(inputs.rows(), output_dim_);
-  for (int k = 0; k < size(); ++k) {
-    const Vector g = (log_gates.col(k) - totals).array().exp();
-    out += (expert_predictions(k, inputs).array().colwise() * g.array()).matrix();
-  }
+  Matrix out;
+  row_pass(*this, inputs, {nullptr, nullptr, nullptr, &out});
   return out;
 }
 
 double Model::log_likelihood(const Data& data) const {
-  // log p(y|x) = log p(x, y) − log p(x)
-  return row_log_sum_exp(log_joint_terms(data)).sum() - row_log_sum_exp(log_gate_terms(data.inputs)).sum();
+  double conditional = 0.0;
+  row_pass(*this, data.inputs, {&data.targets, nullptr, &conditional, nullptr});
+  return conditional;
 }
 
-double Model::joint_log_likelihood(const Data& data) const { return row_log_sum_exp(log_joint_terms(data)).sum(); }
+double Model::joint_log_likelihood(const Data& data) const {
+  double joint = 0.0;
+  row_pass(*this, data.inputs, {&data.targets, &joint, nullptr, nullptr});
+  return joint;
+}
 
 double mean_squared_error(const Matrix& predicted, const Matrix& targets) {
   if (targets.size() == 0) return 0.0;
@@ -117,8 +186,9 @@ double mean_squared_error(const Matrix& predicted, const Matrix& targets) {
 
 Evaluation evaluate(const Model& model, const Data& data) {
   Evaluation result;
-  result.log_likelihood = model.log_likelihood(data);
-  result.mse = mean_squared_error(model.predict_rows(data.inputs), data.targets);
+  Matrix predicted;
+  row_pass(model, data.inputs, {&data.targets, nullptr, &result.log_likelihood, &predicted});
+  result.mse = mean_squared_error(predicted, data.targets);
   result.rmse = std::sqrt(result.mse);
   return result;
 }

@@ -105,10 +105,9 @@ double bounded_expert_step(Matrix& beta, const Matrix& reference_beta, double va
   return eta;
 }
 
-double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& region, double min_weight,
-                            Matrix& responsibilities) {
-  const double before = e_step(model, data, responsibilities);
-  const auto stats = expert_statistics(model, data, responsibilities);
+double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& region, double min_weight) {
+  double before = 0.0;
+  const auto stats = streamed_statistics(model, data, Weights::joint, &before);
   const Vector data_centre = data.inputs.colwise().mean().transpose();
   const Matrix gram = input_gram(data, data_centre);
   update_priors(model, stats, min_weight);

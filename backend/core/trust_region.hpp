@@ -51,8 +51,7 @@ double bounded_expert_step(Matrix& beta, const Matrix& reference_beta, double va
 double expert_kl(const Matrix& beta, const Matrix& reference_beta, double variance, const Matrix& data_gram,
                  const Vector& centre, Eigen::Index n_points);
 
-/// One bounded EM iteration in place; returns the joint log likelihood before it.
-double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& region, double min_weight,
-                            Matrix& responsibilities);
+/// One bounded EM iteration in place (streamed E-step, as em_iteration); returns the joint log likelihood before it.
+double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& region, double min_weight);
 
 }  // namespace wsmoe

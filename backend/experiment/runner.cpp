@@ -289,12 +289,19 @@ RunResult run_experiment(const RunConfig& config, const RunOptions& options) {
 #ifdef WSMOE_HAVE_OPENMP
   if (threads <= 0) threads = omp_get_max_threads();
 #endif
-  threads = std::max(1, std::min(threads, config.trials));
+  threads = std::max(1, threads);
+  // OpenMP across trials when there are several; inside the trial's EM passes (core/batch.hpp) when the
+  // trials run one at a time; never both. Either way the results do not depend on the thread count.
+  const int trial_threads = std::min(threads, config.trials);
+  [[maybe_unused]] const int inner_threads = trial_threads == 1 ? threads : 1;
   // Trial 0 also records the dataset's names; every trial writes only its own slot.
 #ifdef WSMOE_HAVE_OPENMP
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(trial_threads)
 #endif
   for (int t = 0; t < config.trials; ++t) {
+#ifdef WSMOE_HAVE_OPENMP
+    omp_set_num_threads(inner_threads);  // the nested regions this trial starts
+#endif
     try {
       run.trials[static_cast<std::size_t>(t)] = run_trial(config, options, t, t == 0 ? &run : nullptr);
     } catch (...) {

@@ -73,13 +73,12 @@ struct Ascent {
 
 Ascent check_ascent(Model& model, const Data& train, const MStepOptions& m_options, int iterations) {
   Ascent a;
-  Matrix h;
   double previous = model.joint_log_likelihood(train);
   a.start = previous;
   for (int i = 1; i <= iterations; ++i) {
     CAPTURE(i);
     const bool collapsed_before = smallest_gate_variance(model) < 1e-10;
-    const double before = em_iteration(model, train, m_options, h);
+    const double before = em_iteration(model, train, m_options);
     CHECK(before == doctest::Approx(previous).epsilon(1e-10));  // e_step's LL is the model's
     const double after = model.joint_log_likelihood(train);
     REQUIRE(std::isfinite(after));
@@ -160,8 +159,7 @@ TEST_CASE("a gate collapsed on one point keeps its covariance, so the joint LL d
   model.add_expert(spike);
   model.add_expert(rest);
   const double before = model.joint_log_likelihood(data);
-  Matrix h;
-  em_iteration(model, data, MStepOptions{}, h);
+  em_iteration(model, data, MStepOptions{});
   const double after = model.joint_log_likelihood(data);
   MESSAGE("joint LL ", before, " -> ", after, ", spike variance ", model.expert(0).gate.covariance()(0, 0));
   CHECK(after >= before - 1e-9 * std::abs(before));
@@ -329,7 +327,8 @@ TEST_CASE("an expert without responsibility keeps its parameters and its prior")
   }
   const Expert far = model.expert(1);
   Matrix h;
-  em_iteration(model, data, MStepOptions{}, h);
+  e_step(model, data, h);  // the responsibilities of the iteration's E-step
+  em_iteration(model, data, MStepOptions{});
   CHECK(h.col(1).sum() < 1e-8);
   CHECK(model.expert(1).alpha == 0.2);
   CHECK(model.expert(1).gate.mean() == far.gate.mean());

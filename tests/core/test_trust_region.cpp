@@ -58,12 +58,11 @@ TEST_CASE("every bounded M-step keeps each gate and each expert within ε_k of t
     const Data today = shifted_sine(seed + 50, 280, 0.0, 7.0, 0.5);
     const Vector zeta = normalise_activity(responsibility_mass(model, today));
     const TrustRegion region{model, trust_region_bounds(model, zeta, 0.5, true)};
-    Matrix h;
     int active = 0;
     int gates_active = 0;
     double worst_ratio = 0.0;
     for (int i = 1; i <= 40; ++i) {
-      bounded_em_iteration(model, today, region, 1e-8, h);
+      bounded_em_iteration(model, today, region, 1e-8);
       for (int j = 0; j < model.size(); ++j) {
         CAPTURE(i);
         CAPTURE(j);
@@ -109,8 +108,7 @@ TEST_CASE("ε = 0 leaves every μ, Σ and β exactly as they were") {
   const Model reference = model;
   const Data today = shifted_sine(55, 280, 0.0, 7.0, 0.5);
   const TrustRegion region{model, Vector::Zero(model.size())};
-  Matrix h;
-  for (int i = 0; i < 5; ++i) bounded_em_iteration(model, today, region, 1e-8, h);
+  for (int i = 0; i < 5; ++i) bounded_em_iteration(model, today, region, 1e-8);
   for (int j = 0; j < model.size(); ++j) {
     CAPTURE(j);
     CHECK(model.expert(j).gate.mean() == reference.expert(j).gate.mean());
@@ -124,11 +122,10 @@ TEST_CASE("a huge ε is plain EM") {
   Model plain = bounded;
   const Data today = shifted_sine(56, 280, 0.0, 7.0, 0.5);
   const TrustRegion region{bounded, Vector::Constant(bounded.size(), 1e12)};
-  Matrix h;
   const MStepOptions m_options{false, 1e-8};
   for (int i = 0; i < 10; ++i) {
-    bounded_em_iteration(bounded, today, region, 1e-8, h);
-    em_iteration(plain, today, m_options, h);
+    bounded_em_iteration(bounded, today, region, 1e-8);
+    em_iteration(plain, today, m_options);
   }
   REQUIRE(bounded.size() == plain.size());
   double largest = 0.0;

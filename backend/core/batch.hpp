@@ -1,0 +1,135 @@
+#pragma once
+/// Streamed passes over the rows of a data set: the batched densities of §2 and the E- and M-step
+/// sums of §4 computed block by block, with no N×K×D temporaries.
+///
+/// The rows are cut into blocks of kBlockRows points and the blocks into chunks of kChunkBlocks
+/// blocks. A chunk is the unit of parallel work and of every reduction: each chunk sums its blocks in
+/// order, and the chunks' partial sums are combined in chunk order. The cut depends on N only, so a
+/// pass gives bitwise the same result on any number of threads.
+///
+/// Per block and expert k the kernels compute, vectorised over the block's points,
+///   z = L_k⁻¹ (x − μ_k)   by forward substitution with the Cholesky factor of Σ_k = L_k L_kᵀ,
+///   log α_k + log p_k(x) = log α_k − ½ (D log 2π + log det Σ_k + ‖z‖²)           (2.5)
+///   log N(y; β_kᵀx̃, σ_k² I) = −½ M (log 2π + log σ_k²) − ‖y − β_kᵀx̃‖² / (2σ_k²)
+/// from factors packed once per pass (PackedModel): the Cholesky factors are not recomputed.
+#include <algorithm>
+#include <vector>
+
+#include "core/model.hpp"
+
+#ifdef WSMOE_HAVE_OPENMP
+#include <omp.h>
+#endif
+
+namespace wsmoe {
+
+inline constexpr Eigen::Index kBlockRows = 512;
+inline constexpr Eigen::Index kChunkBlocks = 8;
+inline constexpr Eigen::Index kChunkRows = kBlockRows * kChunkBlocks;
+
+/// Passes with at least this many point-expert pairs (and two chunks) run on every OpenMP thread.
+inline constexpr double kParallelPairs = 1 << 17;
+
+/// Number of chunks of a pass over n rows.
+inline Eigen::Index chunk_count(Eigen::Index n) { return (n + kChunkRows - 1) / kChunkRows; }
+
+/// Whether a pass over n rows with k experts runs its chunks on several threads: when it is large
+/// enough and not inside a parallel region already (a trial of a run that is parallel across trials).
+bool runs_parallel(Eigen::Index n, int k);
+
+/// Calls body(chunk, first_row, rows) for every chunk of n rows, on several threads when
+/// runs_parallel(n, k). `body` must write only to its chunk's slots.
+template <class Body>
+void for_each_chunk(Eigen::Index n, int k, Body&& body) {
+  const Eigen::Index chunks = chunk_count(n);
+  auto one = [&](Eigen::Index c) {
+    const Eigen::Index first = c * kChunkRows;
+    body(c, first, std::min(kChunkRows, n - first));
+  };
+#ifdef WSMOE_HAVE_OPENMP
+  if (runs_parallel(n, k)) {
+#pragma omp parallel for schedule(dynamic, 1)
+    for (Eigen::Index c = 0; c < chunks; ++c) one(c);
+    return;
+  }
+#endif
+  for (Eigen::Index c = 0; c < chunks; ++c) one(c);
+}
+
+/// Calls body(first_row, rows) for every block of the chunk rows first … first+rows−1, in order.
+template <class Body>
+void for_each_block(Eigen::Index first, Eigen::Index rows, Body&& body) {
+  for (Eigen::Index start = first; start < first + rows; start += kBlockRows)
+    body(start, std::min(kBlockRows, first + rows - start));
+}
+
+/// Sums per-chunk partial values in chunk order.
+double ordered_sum(const std::vector<double>& partial);
+
+/// A block of rows as the kernels read it: every column as `padded()` contiguous values, padded()
+/// the block's rows rounded up to the SIMD width. A whole block points into the matrices; a ragged
+/// last block is a copy, padded with zeros. Column D of the inputs is the constant 1 of x̃.
+class Block {
+ public:
+  Block(const Matrix& inputs, const Matrix* targets, Eigen::Index first, Eigen::Index rows);
+
+  [[nodiscard]] Eigen::Index rows() const { return rows_; }
+  [[nodiscard]] Eigen::Index padded() const { return padded_; }
+  [[nodiscard]] Eigen::Index input_dim() const { return d_; }
+  /// Every column: the D inputs, the ones of x̃, then the targets.
+  [[nodiscard]] const double* const* columns() const { return columns_.data(); }
+  /// Input column i < D, or the ones of x̃ for i = D.
+  [[nodiscard]] const double* input(Eigen::Index i) const { return columns_[static_cast<std::size_t>(i)]; }
+  /// Target column m (only when the block was made with targets).
+  [[nodiscard]] const double* target(Eigen::Index m) const {
+    return columns_[static_cast<std::size_t>(d_ + 1 + m)];
+  }
+
+ private:
+  Eigen::Index rows_, padded_, d_;
+  std::vector<double> copy_;
+  std::vector<const double*> columns_;
+};
+
+/// The constants of every expert that a pass needs, packed once per pass.
+class PackedModel {
+ public:
+  explicit PackedModel(const Model& model);
+
+  [[nodiscard]] int size() const { return k_; }
+  [[nodiscard]] int input_dim() const { return d_; }
+  [[nodiscard]] int output_dim() const { return m_; }
+
+  /// Row k of `out` (K × padded, row k at out + k·padded) gets log α_k + log p_k(x_n).
+  void gate_terms(const Block& block, double* out) const;
+  /// β_kᵀ x̃_n: output m of expert k in row k·M + m of `out` (K·M × padded).
+  void predictions(const Block& block, double* out) const;
+  /// Adds log N(y_n; β_kᵀx̃_n, σ_k² I) to row k of `terms` from the predictions of predictions().
+  void add_expert_terms(const Block& block, const double* predicted, double* terms) const;
+
+ private:
+  int k_ = 0, d_ = 0, m_ = 0;
+  Matrix means_;        ///< D×K
+  Matrix lower_;        ///< D(D−1)/2 × K: L_k's strict lower triangle, row by row
+  Matrix inv_diag_;     ///< D×K: 1 / L_k,ii
+  Vector gate_const_;   ///< log α_k − ½ (D log 2π + log det Σ_k)
+  Matrix beta_;         ///< (D+1) × K·M
+  Vector expert_const_; ///< −½ M (log 2π + log σ_k²)
+  Vector inv_var_;      ///< 1 / σ_k²
+};
+
+/// In place over k rows of `padded` values (row j at terms + j·padded): t_jn ← exp(t_jn − lse_n) with
+/// lse_n = log Σ_j exp(t_jn), written to lse[n] (an all −∞ column gives −∞, as log_sum_exp does).
+void normalise_columns(double* terms, Eigen::Index padded, int k, double* lse);
+
+/// lse[n] = log Σ_j exp(t_jn) over k rows of `padded` values, leaving them as they are.
+void column_log_sum_exp(const double* terms, Eigen::Index padded, int k, double* lse);
+
+/// Adds to `sums` the upper triangle, row by row, of Σ_n h_n f_n f_nᵀ over the block's rows, with
+/// f = [x − centre; 1; y] of length F = D + 1 + M ((F(F+1)/2 values): the weighted moments of one
+/// expert centred on its c_k. h holds padded() weights, 0 past rows(). A block whose weights are
+/// all 0 adds exactly nothing and is skipped.
+void add_weighted_moments(const Block& block, const double* centre, const double* h, Eigen::Index outputs,
+                          double* sums);
+
+}  // namespace wsmoe
