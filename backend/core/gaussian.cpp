@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 namespace wsmoe {
 namespace {
@@ -91,8 +92,25 @@ bool Gaussian::try_set_covariance(const Matrix& covariance) {
 }
 
 double Gaussian::mahalanobis2(const Eigen::Ref<const Vector>& x) const {
-  const Vector z = cholesky_.triangularView<Eigen::Lower>().solve(x - mean_);
-  return z.squaredNorm();
+  // ‖L⁻¹(x − μ)‖² by forward substitution, without allocating for D ≤ 32 (the per-sample online path).
+  const Eigen::Index d = mean_.size();
+  constexpr Eigen::Index kOnStack = 32;
+  double on_stack[kOnStack];
+  std::vector<double> on_heap;
+  double* z = on_stack;
+  if (d > kOnStack) {
+    on_heap.resize(static_cast<std::size_t>(d));
+    z = on_heap.data();
+  }
+  const double* l = cholesky_.data();
+  double q = 0.0;
+  for (Eigen::Index i = 0; i < d; ++i) {
+    double s = x(i) - mean_(i);
+    for (Eigen::Index j = 0; j < i; ++j) s -= l[i + j * d] * z[j];
+    z[i] = s / l[i + i * d];
+    q += z[i] * z[i];
+  }
+  return q;
 }
 
 double Gaussian::log_density(const Eigen::Ref<const Vector>& x) const {

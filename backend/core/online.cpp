@@ -73,13 +73,39 @@ bool OnlineLearner::learn(Model& model, const Eigen::Ref<const Vector>& x, const
 }
 
 void OnlineLearner::update(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y) {
-  model.log_responsibilities(x, y, log_h_);  // (2.12)
+  // (2.12) for every expert, as Model::log_responsibilities computes it, into reused arrays, with the
+  // K logs and exps vectorised.
+  constexpr double kLog2Pi = 1.8378770664093454835606594728112;
+  const int k = model.size();
+  const Eigen::Index d = x.size();
+  const Eigen::Index m = y.size();
+  alpha_.resize(k);
+  variance_.resize(k);
+  log_h_.resize(k);
+  for (int j = 0; j < k; ++j) {
+    const Expert& e = model.expert(j);
+    double squared_error = 0.0;
+    for (Eigen::Index o = 0; o < m; ++o) {
+      const double r = y(o) - (e.beta.col(o).head(d).dot(x) + e.beta(d, o));  // y − β_jᵀx̃
+      squared_error += r * r;
+    }
+    alpha_(j) = e.alpha;
+    variance_(j) = e.variance;
+    log_h_(j) = -0.5 * (e.gate.log_det() + e.gate.mahalanobis2(x) + squared_error / e.variance);
+  }
+  log_h_ += alpha_.max(std::numeric_limits<double>::min()).log() - (0.5 * static_cast<double>(m)) * variance_.log() -
+            0.5 * static_cast<double>(d + m) * kLog2Pi;
+  log_h_ -= log_sum_exp(log_h_.matrix());
+  alpha_ = log_h_.exp();  // now h_j
+
   const double rate = 1.0 / options_.window;
-  const Vector x_aug = augment(x);
   const bool weighted = options_.forgetting == Forgetting::weighted;
-  for (int j = 0; j < model.size(); ++j) {
+  x_aug_.resize(d + 1);
+  x_aug_.head(d) = x;
+  x_aug_(d) = 1.0;
+  for (int j = 0; j < k; ++j) {
     Expert& e = model.expert(j);
-    const double h = std::exp(log_h_(j));
+    const double h = alpha_(j);
     e.alpha += rate * (h - e.alpha);                            // (4.1)
     e.rls_denominator = (1.0 - rate) * e.rls_denominator + h;   // (4.4)
     e.swa += h;                                                 // step 5
@@ -91,7 +117,7 @@ void OnlineLearner::update(Model& model, const Eigen::Ref<const Vector>& x, cons
         e.gate.set_covariance(e.gate.covariance() + step * (diff * diff.transpose() - e.gate.covariance()));  // (4.3)
       e.gate.set_mean(e.gate.mean() + step * diff);             // (4.2)
     }
-    rls_update(e.beta, e.rls_p, x_aug, y, h, effective_forgetting(options_.forgetting_factor, h, weighted));
+    rls_update(e.beta, e.rls_p, x_aug_, y, h, effective_forgetting(options_.forgetting_factor, h, weighted));
   }
 }
 

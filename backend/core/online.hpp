@@ -41,7 +41,9 @@ class OnlineLearner {
 
  private:
   OnlineOptions options_;
-  Vector log_h_;  // scratch for the responsibilities, reused across samples
+  // Scratch reused across samples (no allocation unless K or D changed).
+  Eigen::ArrayXd log_h_, alpha_, variance_;
+  Vector x_aug_;
 };
 
 }  // namespace wsmoe
