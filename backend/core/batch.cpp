@@ -35,12 +35,12 @@ const double* ones() {
   return values.data();
 }
 
-using ArrayMap = Eigen::Map<Eigen::ArrayXd>;
-using ConstArrayMap = Eigen::Map<const Eigen::ArrayXd>;
+using ArrayMap = Eigen::Map<Eigen::ArrayXd, Eigen::AlignedMax>;
+using ConstArrayMap = Eigen::Map<const Eigen::ArrayXd, Eigen::AlignedMax>;
 
 /// Per-thread scratch of at least `size` doubles (or vectors), kept between calls (no allocation once warm).
 double* thread_scratch(std::size_t size) {
-  thread_local std::vector<double> scratch;
+  thread_local BlockBuffer scratch;
   if (scratch.size() < size) scratch.resize(size);
   return scratch.data();
 }

@@ -63,6 +63,11 @@ void for_each_block(Eigen::Index first, Eigen::Index rows, Body&& body) {
     body(start, std::min(kBlockRows, first + rows - start));
 }
 
+/// The buffers that the kernels and Eigen's vectorised exp work on. They are aligned to the SIMD
+/// width (and every row of a block is a multiple of it long), so that no value goes through a scalar
+/// path that depends on where the allocator put the buffer: results must not depend on the thread.
+using BlockBuffer = std::vector<double, Eigen::aligned_allocator<double>>;
+
 /// Sums per-chunk partial values in chunk order.
 double ordered_sum(const std::vector<double>& partial);
 

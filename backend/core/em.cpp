@@ -107,7 +107,7 @@ class BlockWeights {
  private:
   const PackedModel& packed_;
   Weights weights_;
-  std::vector<double> terms_, predicted_, lse_;
+  BlockBuffer terms_, predicted_, lse_;
 };
 
 /// Fills responsibilities (N×K) with the weights of `weights`; returns the pass' log likelihood.

@@ -89,7 +89,7 @@ void row_pass(const Model& model, const Matrix& inputs, const RowPass& pass) {
   if (pass.predicted != nullptr) pass.predicted->setZero(n, m);
   std::vector<double> joint(static_cast<std::size_t>(chunk_count(n)), 0.0), conditional(joint);
   for_each_chunk(n, k, [&](Eigen::Index chunk, Eigen::Index first, Eigen::Index rows) {
-    std::vector<double> gate(static_cast<std::size_t>(kBlockRows * k)), work(gate.size()),
+    BlockBuffer gate(static_cast<std::size_t>(kBlockRows * k)), work(gate.size()),
         predicted(static_cast<std::size_t>(kBlockRows * k * m)), lse_gate(kBlockRows), lse_joint(kBlockRows);
     for_each_block(first, rows, [&](Eigen::Index start, Eigen::Index count) {
       const Block block(inputs, pass.targets, start, count);
@@ -135,7 +135,7 @@ Matrix log_terms(const Model& model, const Matrix& inputs, const Matrix* targets
   const int k = model.size();
   Matrix terms(n, k);
   for_each_chunk(n, k, [&](Eigen::Index, Eigen::Index first, Eigen::Index rows) {
-    std::vector<double> block_terms(static_cast<std::size_t>(kBlockRows * k)),
+    BlockBuffer block_terms(static_cast<std::size_t>(kBlockRows * k)),
         predicted(static_cast<std::size_t>(kBlockRows * k * model.output_dim()));
     for_each_block(first, rows, [&](Eigen::Index start, Eigen::Index count) {
       const Block block(inputs, targets, start, count);
