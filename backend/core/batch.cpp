@@ -202,6 +202,15 @@ void PackedModel::add_expert_terms(const Block& block, const double* predicted, 
 
 namespace {
 
+/// exp(v), and exactly 0 where it would be below the smallest normal double: Eigen's vectorised exp
+/// returns about 5e-309 for any v under −709 where exp underflows, and a weight that should be 0 (a
+/// collapsed gate's far points) must be 0, not a denormal that the M-step would turn into a variance.
+template <class Expression>
+auto flushed_exp(const Expression& v) {
+  constexpr double kLogSmallestNormal = -708.3964185322641;  // log(DBL_MIN)
+  return (v < kLogSmallestNormal).select(0.0, v.exp());
+}
+
 /// top[n] = max_j t_jn (k ≥ 1).
 void column_max(const double* terms, Eigen::Index padded, int k, ArrayMap& top) {
   top = ConstArrayMap(terms, padded);
@@ -224,7 +233,7 @@ void column_log_sum_exp(const double* terms, Eigen::Index padded, int k, double*
   ArrayMap top(scratch, padded), total(scratch + padded, padded);
   column_max(terms, padded, k, top);
   total.setZero();
-  for (int j = 0; j < k; ++j) total += (ConstArrayMap(terms + j * padded, padded) - top).exp();
+  for (int j = 0; j < k; ++j) total += flushed_exp(ConstArrayMap(terms + j * padded, padded) - top);
   finish_lse(top, total, padded, lse);
 }
 
@@ -239,7 +248,7 @@ void normalise_columns(double* terms, Eigen::Index padded, int k, double* lse) {
   total.setZero();
   for (int j = 0; j < k; ++j) {
     ArrayMap t(terms + j * padded, padded);
-    t = (t - top).exp();
+    t = flushed_exp(t - top);
     total += t;
   }
   finish_lse(top, total, padded, lse);
