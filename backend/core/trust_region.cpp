@@ -25,25 +25,49 @@ double solve_multiplier(const std::function<double(double)>& kl, double epsilon,
   // Bracket: lo infeasible, hi feasible, moving from η = scale by factors of 16.
   double lo = 0.0;
   double hi = scale;
-  if (kl(hi) <= epsilon) {
+  double kl_lo = 0.0;
+  double kl_hi = kl(hi);
+  if (kl_hi <= epsilon) {
     lo = hi / 16.0;
-    while (kl(lo) <= epsilon) {
+    while ((kl_lo = kl(lo)) <= epsilon) {
       hi = lo;
+      kl_hi = kl_lo;
       lo /= 16.0;
       if (lo < 1e-300) return hi;
     }
   } else {
     do {
       lo = hi;
+      kl_lo = kl_hi;
       hi *= 16.0;
       if (hi > 1e300) return std::numeric_limits<double>::infinity();
-    } while (!(kl(hi) <= epsilon));
+    } while (!((kl_hi = kl(hi)) <= epsilon));
   }
-  // Bisection in log η, keeping hi feasible.
+  // A bracketed solve in log η (Illinois regula falsi on log KL − log ε, which is close to linear in
+  // log η; a bisection step whenever the interpolation is not usable), keeping hi feasible.
+  const double log_epsilon = std::log(epsilon);
+  double u_lo = std::log(lo), u_hi = std::log(hi);
+  double g_lo = std::log(kl_lo) - log_epsilon, g_hi = std::log(kl_hi) - log_epsilon;
+  int kept = 0;  // +1: hi moved last, −1: lo moved last
   for (int i = 0; i < 200 && hi > lo * (1.0 + 1e-12); ++i) {
-    const double mid = std::sqrt(lo * hi);
-    if (kl(mid) <= epsilon) hi = mid;
-    else lo = mid;
+    double u = 0.5 * (u_lo + u_hi);
+    if (std::isfinite(g_lo) && std::isfinite(g_hi) && g_lo > g_hi) {
+      const double secant = u_hi - g_hi * (u_hi - u_lo) / (g_hi - g_lo);
+      if (secant > u_lo && secant < u_hi) u = secant;
+    }
+    const double mid = std::exp(u);
+    if (!(mid > lo && mid < hi)) break;  // the bracket cannot shrink any further in floating point
+    const double value = kl(mid);
+    const double g = std::log(value) - log_epsilon;
+    if (value <= epsilon) {
+      hi = mid, u_hi = u, g_hi = g;
+      if (kept == 1) g_lo *= 0.5;  // Illinois: the end that stays has its value halved
+      kept = 1;
+    } else {
+      lo = mid, u_lo = u, g_lo = g;
+      if (kept == -1) g_hi *= 0.5;
+      kept = -1;
+    }
   }
   return hi;
 }

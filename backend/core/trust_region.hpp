@@ -9,7 +9,7 @@
 ///   μ*(η) = (Σ_n h_nk x_n + η μ_ref) / (N_k + η)
 ///   Σ*(η) = (Σ_n h_nk (x_n − μ*)(x_n − μ*)ᵀ + η Σ_ref + η (μ* − μ_ref)(μ* − μ_ref)ᵀ) / (N_k + η)
 /// η = 0 when the plain step satisfies the bound; otherwise the η at which the
-/// bound is active, found by bisection in log η (KL falls as η grows; the dual of 4.23/4.29).
+/// bound is active, found by a bracketed solve in log η (KL falls as η grows; the dual of 4.23/4.29).
 ///
 /// Expert (4.30, 4.31), with N today's points and G = X̃ᵀX̃:
 ///   β*(η) = (X̃ᵀH_kX̃ + (η/N) G)⁻¹ (X̃ᵀH_kY + (η/N) G β_ref)
@@ -36,7 +36,7 @@ struct TrustRegion {
 /// `zeta` is normalised to sum 1 over the experts.
 Vector trust_region_bounds(const Model& model, const Vector& zeta, double max_bound, bool time_consolidation);
 
-/// The smallest η ≥ 0 (up to bisection tolerance) with kl(η) ≤ epsilon, assuming kl falls in η;
+/// The smallest η ≥ 0 (to a relative 1e-12) with kl(η) ≤ epsilon, assuming kl falls in η;
 /// 0 when kl(0) ≤ epsilon. Returns +∞ when no finite η found satisfies the bound.
 double solve_multiplier(const std::function<double(double)>& kl, double epsilon, double scale);
 
