@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace wsmoe {
 namespace {
@@ -224,17 +225,38 @@ void finish_lse(const ArrayMap& top, const ArrayMap& total, Eigen::Index padded,
 
 }  // namespace
 
+namespace {
+
+/// lse[n] = log Σ_j exp(t_jn) over k ≥ 1 rows; with kStore, t_jn ← exp(t_jn − max_j t_jn) on the way.
+/// Returns the per-column sums Σ_j exp(t_jn − max_j t_jn), valid until the next use of the scratch.
+template <bool kStore>
+double* log_sum_exp_columns(std::conditional_t<kStore, double*, const double*> terms, Eigen::Index padded, int k,
+                            double* lse) {
+  double* scratch = thread_scratch(static_cast<std::size_t>(2 * padded));
+  ArrayMap top(scratch, padded), total(scratch + padded, padded);
+  column_max(terms, padded, k, top);
+  total.setZero();
+  for (int j = 0; j < k; ++j) {
+    if constexpr (kStore) {
+      ArrayMap t(terms + j * padded, padded);
+      t = flushed_exp(t - top);
+      total += t;
+    } else {
+      total += flushed_exp(ConstArrayMap(terms + j * padded, padded) - top);
+    }
+  }
+  finish_lse(top, total, padded, lse);
+  return total.data();
+}
+
+}  // namespace
+
 void column_log_sum_exp(const double* terms, Eigen::Index padded, int k, double* lse) {
   if (k == 0) {
     std::fill(lse, lse + padded, kNegInf);
     return;
   }
-  double* scratch = thread_scratch(static_cast<std::size_t>(2 * padded));
-  ArrayMap top(scratch, padded), total(scratch + padded, padded);
-  column_max(terms, padded, k, top);
-  total.setZero();
-  for (int j = 0; j < k; ++j) total += flushed_exp(ConstArrayMap(terms + j * padded, padded) - top);
-  finish_lse(top, total, padded, lse);
+  log_sum_exp_columns<false>(terms, padded, k, lse);
 }
 
 void normalise_columns(double* terms, Eigen::Index padded, int k, double* lse) {
@@ -242,16 +264,7 @@ void normalise_columns(double* terms, Eigen::Index padded, int k, double* lse) {
     std::fill(lse, lse + padded, kNegInf);
     return;
   }
-  double* scratch = thread_scratch(static_cast<std::size_t>(2 * padded));
-  ArrayMap top(scratch, padded), total(scratch + padded, padded);
-  column_max(terms, padded, k, top);
-  total.setZero();
-  for (int j = 0; j < k; ++j) {
-    ArrayMap t(terms + j * padded, padded);
-    t = flushed_exp(t - top);
-    total += t;
-  }
-  finish_lse(top, total, padded, lse);
+  ArrayMap total(log_sum_exp_columns<true>(terms, padded, k, lse), padded);
   total = total.inverse();
   for (int j = 0; j < k; ++j) ArrayMap(terms + j * padded, padded) *= total;
 }
