@@ -40,7 +40,7 @@ bool runs_parallel(Eigen::Index n, int k);
 /// Calls body(chunk, first_row, rows) for every chunk of n rows, on several threads when
 /// runs_parallel(n, k). `body` must write only to its chunk's slots.
 template <class Body>
-void for_each_chunk(Eigen::Index n, int k, Body&& body) {
+void for_each_chunk(Eigen::Index n, [[maybe_unused]] int k, Body&& body) {
   const Eigen::Index chunks = chunk_count(n);
   auto one = [&](Eigen::Index c) {
     const Eigen::Index first = c * kChunkRows;

@@ -43,18 +43,6 @@ Problem problem(Eigen::Index n, int d, int m, int k, std::uint64_t seed) {
   return p;
 }
 
-bool same_model(const Model& a, const Model& b) {
-  if (a.size() != b.size()) return false;
-  for (int j = 0; j < a.size(); ++j) {
-    const Expert& x = a.expert(j);
-    const Expert& y = b.expert(j);
-    if (x.alpha != y.alpha || x.gate.mean() != y.gate.mean() || x.gate.covariance() != y.gate.covariance() ||
-        x.beta != y.beta || x.variance != y.variance)
-      return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 TEST_CASE("streamed statistics are the direct weighted sums, for fixed-size and run-time-size kernels") {
@@ -66,6 +54,7 @@ TEST_CASE("streamed statistics are the direct weighted sums, for fixed-size and 
     double ll = 0.0;
     const double e_ll = e_step(p.model, p.data, h);
     const auto streamed = streamed_statistics(p.model, p.data, Weights::joint, &ll);
+    const auto from_matrix = expert_statistics(p.model, p.data, h);
     CHECK(ll == doctest::Approx(e_ll).epsilon(1e-12));
     Vector log_h;
     for (Eigen::Index i = 0; i < p.data.size(); i += 97) {
@@ -85,13 +74,28 @@ TEST_CASE("streamed statistics are the direct weighted sums, for fixed-size and 
       CHECK((s.cross - cross).norm() <= 1e-11 * cross.norm());
       CHECK(s.target_energy == doctest::Approx(energy).epsilon(1e-12));
       CHECK(s.weight == doctest::Approx(h.col(j).sum()).epsilon(1e-12));
-      const ExpertStatistics& from_matrix = expert_statistics(p.model, p.data, h)[static_cast<std::size_t>(j)];
-      CHECK((from_matrix.gram - gram).norm() <= 1e-11 * gram.norm());
+      CHECK((from_matrix[static_cast<std::size_t>(j)].gram - gram).norm() <= 1e-11 * gram.norm());
     }
   }
 }
 
 #ifdef WSMOE_HAVE_OPENMP
+namespace {
+
+bool same_model(const Model& a, const Model& b) {
+  if (a.size() != b.size()) return false;
+  for (int j = 0; j < a.size(); ++j) {
+    const Expert& x = a.expert(j);
+    const Expert& y = b.expert(j);
+    if (x.alpha != y.alpha || x.gate.mean() != y.gate.mean() || x.gate.covariance() != y.gate.covariance() ||
+        x.beta != y.beta || x.variance != y.variance)
+      return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 TEST_CASE("EM gives bitwise the same model and likelihood on 1, 2 and 3 threads where the passes run in parallel") {
   // 3 chunks and a ragged one, K = 12: N·K ≈ 1.5e5 point-expert pairs, above the parallel threshold.
   const Eigen::Index n = 3 * kChunkRows + 123;
