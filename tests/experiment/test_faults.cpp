@@ -115,7 +115,8 @@ bool finishes(const RunConfig& config) {
 }  // namespace
 
 TEST_CASE("degenerate data runs to the end with finite outputs under each method's defaults") {
-  for (const auto& [name, data] : degenerate_data()) {
+  for (const auto& entry : degenerate_data()) {
+    const std::string& name = entry.first;  // not a structured binding: INFO captures it
     for (const char* method : {"wake_sleep", "online", "em"}) {
       for (const bool standardize : {false, true}) {
         INFO(name << ", " << method << (standardize ? ", standardized" : ""));
@@ -137,7 +138,8 @@ TEST_CASE("under the literal pitfall options degenerate data finishes finite or 
       {{"method", "em"}, {"em", {{"init", "kmeans++"}, {"first_step", "joint"}}}},
   };
   int finished = 0, faulted = 0;
-  for (const auto& [name, data] : degenerate_data()) {
+  for (const auto& entry : degenerate_data()) {
+    const std::string& name = entry.first;  // not a structured binding: INFO captures it
     for (const json& variant : variants) {
       INFO(name << ", " << variant.dump());
       (finishes(config_for(name, variant)) ? finished : faulted) += 1;

@@ -30,9 +30,11 @@ TEST_CASE("every hostile config is refused with its key named, from the CLI and 
   const std::vector<json> cases = cases_of(read_table("config.json"));
   CHECK(cases.size() >= 200);
   for (const json& c : cases) {
-    for (const auto& [source, name] : {std::pair{ConfigSource::cli, "cli"}, std::pair{ConfigSource::rest, "rest"}}) {
+    for (const auto& from : {std::pair{ConfigSource::cli, "cli"}, std::pair{ConfigSource::rest, "rest"}}) {
+      const ConfigSource source = from.first;  // not structured bindings: INFO captures them
+      const std::string name = from.second;
       if (!applies_to(c, name)) continue;
-      INFO(std::string(name) << ": " << describe(c));
+      INFO(name << ": " << describe(c));
       const auto error = failure(c, source);
       REQUIRE_MESSAGE(error.has_value(), "accepted");
       CHECK(error->field() == c.at("field").get<std::string>());

@@ -70,8 +70,8 @@ TEST_CASE("every hostile request of rest.json is answered with its status and fi
       CHECK(result->status == status);
     }
     const json present = c.value("present_headers", json::object()), absent = c.value("absent_headers", json::array());
-    for (const auto& [name, fragment] : present.items())
-      CHECK_MESSAGE(contains(result->get_header_value(name), fragment.get<std::string>()), name);
+    for (const auto& item : present.items())  // not a structured binding: CHECK_MESSAGE captures it
+      CHECK_MESSAGE(contains(result->get_header_value(item.key()), item.value().get<std::string>()), item.key());
     for (const json& name : absent) CHECK_MESSAGE(!result->has_header(name.get<std::string>()), name);
   }
   CHECK(total_runs(open_client) == 1);  // none of them started a run

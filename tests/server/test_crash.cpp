@@ -80,7 +80,9 @@ TEST_CASE("SIGKILL mid-run, then a restart on the same data folder") {
   TestServer server(test_options(dir.str()));
   httplib::Client client = server.client();
   CHECK(get_run(client, finished).at("status") == "finished");
-  for (const auto& [name, content] : files) {
+  for (const auto& file : files) {
+    const std::string& name = file.first;  // not a structured binding: CAPTURE captures it
+    const std::string& content = file.second;
     CAPTURE(name);
     CHECK(client.Get("/api/runs/" + std::to_string(finished) + "/" + name)->body == content);
   }

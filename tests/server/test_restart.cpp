@@ -38,7 +38,9 @@ TEST_CASE("a restart keeps finished runs and marks unfinished ones interrupted")
   httplib::Client client = server.client();
   const json again = get_run(client, finished);
   CHECK(again == finished_run);
-  for (const auto& [name, content] : files) {
+  for (const auto& file : files) {
+    const std::string& name = file.first;  // not a structured binding: CAPTURE captures it (clang 14)
+    const std::string& content = file.second;
     CAPTURE(name);
     CHECK(client.Get("/api/runs/" + std::to_string(finished) + "/" + name)->body == content);
   }
