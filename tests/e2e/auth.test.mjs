@@ -35,7 +35,14 @@ test('the token is asked for once and then sent with every API request', async (
   watch.allow(null);
   assert.equal(await page.evaluate(() => sessionStorage.getItem('wsmoe.token')), TOKEN);
 
-  // Long enough to be followed live (the event stream) rather than found finished.
+  // Followed live (the event stream) rather than found finished, however fast the engine: a run started
+  // first over the API holds the server's one run slot, so the dashboard's run waits queued behind it.
+  const blocker = await fetch(`${server.url}/api/runs`, {
+    method: 'POST',
+    headers: { Authorization: `Bearer ${TOKEN}`, 'Content-Type': 'application/json' },
+    body: JSON.stringify({ days: 10, trials: 10, optimization: { iterations: 150 } }),
+  });
+  assert.equal(blocker.status, 202);
   await page.selectOption(tid('preset'), 'table-6.4-4days');
   await page.fill(tid('trials'), '2');
   await page.click('details[data-group="optimization"] > summary');
