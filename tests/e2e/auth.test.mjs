@@ -91,3 +91,17 @@ test('no console errors and no request left the server', () => {
   assert.deepEqual(watch.problems, []);
   assert.deepEqual(watch.external, []);
 });
+
+test('neither the token nor a wrong one ever reaches the server’s output', async () => {
+  const wrong = 'e2e-wrong-token-77';
+  const refused = [
+    await fetch(`${server.url}/api/runs`, { headers: { Authorization: `Bearer ${wrong}` } }),
+    await fetch(`${server.url}/api/runs?token=${wrong}`),
+    await fetch(`${server.url}/api/runs/1?access_token=${TOKEN}`),
+  ];
+  assert.deepEqual(refused.map((r) => r.status), [401, 401, 401]);
+  const output = server.log();
+  assert.match(output, /\/api/, 'the server wrote its start-up lines');
+  assert.equal(output.includes(TOKEN), false, 'the token is not in the output');
+  assert.equal(output.includes(wrong), false, 'a wrong token is not in the output');
+});
