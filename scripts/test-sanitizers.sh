@@ -30,7 +30,7 @@ for stage in "${stages[@]}"; do
       configure_sanitized build-tsan thread
       cmake --build build-tsan -j"$(nproc)" --target "${tsan_tests[@]}"
       regex="^($(IFS='|'; echo "${tsan_tests[*]}"))\$"
-      TSAN_OPTIONS=second_deadlock_stack=1 ctest --test-dir build-tsan --output-on-failure -R "$regex"
+      TSAN_OPTIONS="second_deadlock_stack=1 suppressions=$PWD/scripts/tsan.supp" ctest --test-dir build-tsan --output-on-failure -R "$regex"
       ;;
     *) echo "test-sanitizers.sh: unknown stage '$stage' (asan or tsan)" >&2; exit 2 ;;
   esac

@@ -84,7 +84,7 @@ TEST_CASE("100 concurrent run submissions and 50 event streams: every request an
 
   AcceptedIds accepted;
   std::vector<int> post_status(kPosts, 0);
-  std::vector<bool> post_shaped(kPosts, false);
+  std::vector<char> post_shaped(kPosts, 0);  // not vector<bool>: its elements share words, and threads write them
   std::atomic<int> posts_done{0};
   std::mutex errors_mutex;
   std::vector<std::string> errors;  // the requests that got no answer
@@ -102,7 +102,7 @@ TEST_CASE("100 concurrent run submissions and 50 event streams: every request an
         post_status[static_cast<std::size_t>(i)] = result->status;
         const json body = json::parse(result->body, nullptr, false);
         if (result->status == 202 && body.contains("id")) {
-          post_shaped[static_cast<std::size_t>(i)] = true;
+          post_shaped[static_cast<std::size_t>(i)] = 1;
           accepted.add(body.at("id").get<std::int64_t>());
         } else if (result->status == 429) {
           post_shaped[static_cast<std::size_t>(i)] = body.contains("error") && body.contains("field");
@@ -138,7 +138,7 @@ TEST_CASE("100 concurrent run submissions and 50 event streams: every request an
   int answered = 0, queued = 0, refused = 0;
   for (int i = 0; i < kPosts; ++i) {
     CAPTURE(i);
-    CHECK(post_shaped[static_cast<std::size_t>(i)]);  // a 202 with an id or a 429 in the error shape
+    CHECK(post_shaped[static_cast<std::size_t>(i)] != 0);  // a 202 with an id or a 429 in the error shape
     answered += post_status[static_cast<std::size_t>(i)] != 0;
     queued += post_status[static_cast<std::size_t>(i)] == 202;
     refused += post_status[static_cast<std::size_t>(i)] == 429;
