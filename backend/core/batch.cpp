@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <new>
 #include <type_traits>
 
 namespace wsmoe {
@@ -39,9 +40,15 @@ const double* ones() {
 using ArrayMap = Eigen::Map<Eigen::ArrayXd, Eigen::AlignedMax>;
 using ConstArrayMap = Eigen::Map<const Eigen::ArrayXd, Eigen::AlignedMax>;
 
+/// The calling thread's free BlockBuffer storage.
+std::vector<std::unique_ptr<AlignedDoubles>>& buffer_pool() {
+  thread_local std::vector<std::unique_ptr<AlignedDoubles>> pool;
+  return pool;
+}
+
 /// Per-thread scratch of at least `size` doubles (or vectors), kept between calls (no allocation once warm).
 double* thread_scratch(std::size_t size) {
-  thread_local BlockBuffer scratch;
+  thread_local AlignedDoubles scratch;
   if (scratch.size() < size) scratch.resize(size);
   return scratch.data();
 }
@@ -68,6 +75,25 @@ constexpr int kMaxFixedDim = 8;
 constexpr int kMaxFixedFeatures = 12;
 
 }  // namespace
+
+BlockBuffer::BlockBuffer(std::size_t size) : size_(size) {
+  auto& pool = buffer_pool();
+  if (pool.empty()) {
+    storage_ = std::make_unique<AlignedDoubles>(size, 0.0);
+    return;
+  }
+  storage_ = std::move(pool.back());
+  pool.pop_back();
+  if (storage_->size() < size) storage_->resize(size);
+  std::fill_n(storage_->data(), size, 0.0);
+}
+
+BlockBuffer::~BlockBuffer() {
+  try {
+    buffer_pool().push_back(std::move(storage_));
+  } catch (const std::bad_alloc&) {  // the pool could not grow: the storage is freed instead
+  }
+}
 
 bool runs_parallel(Eigen::Index n, int k) {
 #ifdef WSMOE_HAVE_OPENMP

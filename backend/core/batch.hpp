@@ -13,6 +13,7 @@
 ///   log N(y; β_kᵀx̃, σ_k² I) = −½ M (log 2π + log σ_k²) − ‖y − β_kᵀx̃‖² / (2σ_k²)
 /// from factors packed once per pass (PackedModel): the Cholesky factors are not recomputed.
 #include <algorithm>
+#include <memory>
 #include <vector>
 
 #include "core/model.hpp"
@@ -63,10 +64,37 @@ void for_each_block(Eigen::Index first, Eigen::Index rows, Body&& body) {
     body(start, std::min(kBlockRows, first + rows - start));
 }
 
-/// The buffers that the kernels and Eigen's vectorised exp work on. They are aligned to the SIMD
-/// width (and every row of a block is a multiple of it long), so that no value goes through a scalar
-/// path that depends on where the allocator put the buffer: results must not depend on the thread.
-using BlockBuffer = std::vector<double, Eigen::aligned_allocator<double>>;
+/// Aligned storage of doubles, as BlockBuffer keeps it.
+using AlignedDoubles = std::vector<double, Eigen::aligned_allocator<double>>;
+
+/// A buffer of the kernels and of Eigen's vectorised exp, `size` doubles set to 0, borrowed from the
+/// calling thread's pool and given back to it when destroyed.
+///
+/// Aligned to the SIMD width (and every row of a block is a multiple of it long), so that no value
+/// goes through a scalar path that depends on where the allocator put the buffer: results must not
+/// depend on the thread. Pooled, so that a pass allocates nothing once its thread is warm: freeing
+/// buffers of a pass' size (a few hundred KiB) hands them back to the system, and faulting them in
+/// again on the next pass cost four times the arithmetic of the thesis' small passes
+/// (`wsmoe reproduce`: 3.7 s wall of which 2.1 s in the kernel, against 0.8 s pooled).
+class BlockBuffer {
+ public:
+  explicit BlockBuffer(std::size_t size);
+  ~BlockBuffer();
+  BlockBuffer(const BlockBuffer&) = delete;
+  BlockBuffer& operator=(const BlockBuffer&) = delete;
+
+  [[nodiscard]] double* data() { return storage_->data(); }
+  [[nodiscard]] const double* data() const { return storage_->data(); }
+  [[nodiscard]] std::size_t size() const { return size_; }
+  [[nodiscard]] double* begin() { return data(); }
+  [[nodiscard]] double* end() { return data() + size_; }
+  double& operator[](std::size_t i) { return data()[i]; }
+  const double& operator[](std::size_t i) const { return data()[i]; }
+
+ private:
+  std::unique_ptr<AlignedDoubles> storage_;  ///< at least size_ values; back to the pool when destroyed
+  std::size_t size_;
+};
 
 /// Sums per-chunk partial values in chunk order.
 double ordered_sum(const std::vector<double>& partial);

@@ -144,7 +144,7 @@ void gating_responsibilities(const Model& model, const Data& data, Matrix& respo
 std::vector<ExpertStatistics> expert_statistics(const Model& model, const Data& data, const Matrix& responsibilities) {
   StatisticsAccumulator acc(data, gate_means(model));
   for_each_chunk(data.size(), model.size(), [&](Eigen::Index chunk, Eigen::Index first, Eigen::Index rows) {
-    std::vector<double> h(static_cast<std::size_t>(kBlockRows), 0.0);
+    BlockBuffer h(static_cast<std::size_t>(kBlockRows));
     for_each_block(first, rows, [&](Eigen::Index start, Eigen::Index count) {
       const Block block(data.inputs, &data.targets, start, count);
       for (int k = 0; k < model.size(); ++k) {
@@ -179,7 +179,7 @@ Matrix input_gram(const Data& data, const Vector& centre) {
   for_each_chunk(data.size(), 1, [&](Eigen::Index chunk, Eigen::Index first, Eigen::Index rows) {
     for_each_block(first, rows, [&](Eigen::Index start, Eigen::Index count) {
       const Block block(data.inputs, &data.targets, start, count);
-      std::vector<double> h(static_cast<std::size_t>(block.padded()), 0.0);
+      BlockBuffer h(static_cast<std::size_t>(block.padded()));
       std::fill_n(h.begin(), count, 1.0);
       acc.add(chunk, 0, block, h.data());
     });
