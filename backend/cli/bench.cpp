@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -163,10 +164,10 @@ OnlineFigure measure_online(const OnlineCase& c, int repeat) {
     Model model(static_cast<int>(c.stream.input_dim()), static_cast<int>(c.stream.output_dim()));
     OnlineLearner learner(c.options);
     Rng rng(7);
+    std::vector<int> order(static_cast<std::size_t>(c.stream.size()));
+    std::iota(order.begin(), order.end(), 0);  // the streams are drawn in random order already
     const Stopwatch watch;
-    for (Eigen::Index i = 0; i < c.stream.size(); ++i)
-      learner.learn(model, c.stream.inputs.row(i).transpose(), c.stream.targets.row(i).transpose(), rng,
-                    i < c.options.init_experts);
+    learner.learn_pass(model, c.stream, order, rng, c.options.init_experts);
     const Timing elapsed = watch.elapsed();
     figure.experts = model.size();
     return elapsed;

@@ -6,6 +6,7 @@ add_library(wsmoe_core
   model.cpp
   batch.cpp
   rls.cpp
+  online_experts.cpp
   online.cpp
   em.cpp
   trust_region.cpp

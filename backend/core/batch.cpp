@@ -1,5 +1,7 @@
 #include "core/batch.hpp"
 
+#include "core/log_space.hpp"
+
 #include <cmath>
 #include <limits>
 #include <new>
@@ -228,15 +230,6 @@ void PackedModel::add_expert_terms(const Block& block, const double* predicted, 
 }
 
 namespace {
-
-/// exp(v), and exactly 0 where it would be below the smallest normal double: Eigen's vectorised exp
-/// returns about 5e-309 for any v under −709 where exp underflows, and a weight that should be 0 (a
-/// collapsed gate's far points) must be 0, not a denormal that the M-step would turn into a variance.
-template <class Expression>
-auto flushed_exp(const Expression& v) {
-  constexpr double kLogSmallestNormal = -708.3964185322641;  // log(DBL_MIN)
-  return (v < kLogSmallestNormal).select(0.0, v.exp());
-}
 
 /// top[n] = max_j t_jn (k ≥ 1).
 void column_max(const double* terms, Eigen::Index padded, int k, ArrayMap& top) {

@@ -28,9 +28,8 @@ constexpr double kMinExpertWeight = 1e-8;  // N_k below this: the expert keeps i
 class OnlineWake final : public WakePhase {
  public:
   explicit OnlineWake(const OnlineOptions& options) : learner_(options) {}
-  bool learn(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y, Rng& rng,
-             bool force_new) override {
-    return learner_.learn(model, x, y, rng, force_new);
+  int learn(Model& model, const Data& day, std::span<const int> order, Rng& rng, int forced) override {
+    return learner_.learn_pass(model, day, order, rng, forced);
   }
 
  private:
@@ -171,11 +170,12 @@ void WakeSleepLearner::wake(const Data& day, int day_number) {
   for (int epoch = 1; epoch <= options_.epochs; ++epoch) {
     check_stop();
     if (options_.order == Order::shuffled) order = rng_.permutation(n);
-    for (const int i : order) {
-      const bool force = model_.day() == 0 && fresh_samples_ < options_.online.init_experts;
-      if (model_.day() == 0) ++fresh_samples_;
-      wake_->learn(model_, day.inputs.row(i).transpose(), day.targets.row(i).transpose(), rng_, force);
+    int forced = 0;  // the first init_experts samples a fresh model sees each create an expert
+    if (model_.day() == 0) {
+      forced = static_cast<int>(std::clamp<long>(options_.online.init_experts - fresh_samples_, 0, n));
+      fresh_samples_ += n;
     }
+    wake_->learn(model_, day, order, rng_, forced);
     report(day_number, Phase::wake, epoch);
   }
 }

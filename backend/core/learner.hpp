@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <span>
 #include <stdexcept>
 
 #include "core/model.hpp"
@@ -77,10 +78,10 @@ using Evaluator = std::function<Evaluation(const Model&)>;
 class WakePhase {
  public:
   virtual ~WakePhase() = default;
-  /// Learns one sample; `force_new` asks for a new expert whatever the split test says
-  /// (the first init_experts samples of a fresh model). Returns whether an expert was created.
-  virtual bool learn(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y, Rng& rng,
-                     bool force_new) = 0;
+  /// Learns the samples order[0], order[1], … (rows of `day`) one after another: one epoch. The
+  /// first `forced` of them create an expert whatever the split test says (the first init_experts
+  /// samples of a fresh model). Returns how many experts were created.
+  virtual int learn(Model& model, const Data& day, std::span<const int> order, Rng& rng, int forced) = 0;
 };
 
 /// NREM 1–2.

@@ -2,35 +2,66 @@
 
 #include <cmath>
 #include <limits>
-#include <numbers>
+#include <stdexcept>
 
 #include "core/rls.hpp"
 
 namespace wsmoe {
 
-bool OnlineLearner::needs_new_expert(const Model& model, const Eigen::Ref<const Vector>& x) const {
-  if (model.empty()) return true;
+namespace {
+
+constexpr double kLog2Pi = 1.8378770664093454835606594728112;  // log(2π)
+
+}  // namespace
+
+double OnlineLearner::chi2_bound(int dof) const {
+  if (dof == chi2_dof_) return chi2_bound_;
   const double log_threshold = std::log(options_.splitting_threshold);
-  const auto dim = static_cast<double>(x.size());
-  const double v = options_.gate_variance;
-  const double initial_log_norm = -0.5 * dim * std::log(2.0 * std::numbers::pi * v);
-  const bool initial = options_.split_covariance == SplitCovariance::initial;
-  for (const auto& e : model.experts()) {
-    const double mahalanobis2 = initial ? (x - e.gate.mean()).squaredNorm() / v : e.gate.mahalanobis2(x);
-    const double log_score = options_.split_test == SplitTest::density
-                                 ? (initial ? initial_log_norm - 0.5 * mahalanobis2 : e.gate.log_density(x))
-                                 : log_chi2_survival(mahalanobis2, model.input_dim());
-    if (log_score >= log_threshold) return false;
+  const auto covers = [&](double d2) { return log_chi2_survival(d2, dof) >= log_threshold; };
+  double bound = -std::numeric_limits<double>::infinity();  // a threshold above 1: nothing covers
+  if (covers(0.0)) {
+    double low = 0.0, high = 1.0;  // the survival falls with d²: bracket its crossing, then bisect
+    while (covers(high) && high < std::numeric_limits<double>::max() / 2) low = high, high *= 2.0;
+    if (covers(high)) {
+      bound = std::numeric_limits<double>::infinity();
+    } else {
+      for (double mid = low + 0.5 * (high - low); mid > low && mid < high; mid = low + 0.5 * (high - low))
+        (covers(mid) ? low : high) = mid;
+      bound = low;
+    }
   }
-  return true;
+  chi2_dof_ = dof;
+  chi2_bound_ = bound;
+  return bound;
 }
 
-void OnlineLearner::add_expert(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y,
-                               Rng& rng) const {
-  const auto d = x.size();
-  const auto m = y.size();
+bool OnlineLearner::covered(OnlineExperts& experts, const double* x, Eigen::ArrayXd& distance) const {
+  if (experts.size() == 0) return false;
+  const int d = experts.input_dim();
+  const bool initial = options_.split_covariance == SplitCovariance::initial;
+  const double v = options_.gate_variance;
+  if (initial) {
+    experts.squared_distances(x, distance);
+    distance /= v;  // d² measured with gate_variance·I
+  } else {
+    experts.mahalanobis2(x, distance);
+  }
+  if (options_.split_test == SplitTest::mahalanobis) return (distance <= chi2_bound(d)).any();
+  const double log_threshold = std::log(options_.splitting_threshold);
+  const double half_log_2pi_d = 0.5 * static_cast<double>(d) * kLog2Pi;
+  if (initial) {  // log N(x; μ_k, v I) ≥ log threshold
+    const double log_norm = -0.5 * static_cast<double>(d) * std::log(v) - half_log_2pi_d;
+    return (log_norm - 0.5 * distance >= log_threshold).any();
+  }
+  return (experts.half_neg_log_det() - half_log_2pi_d - 0.5 * distance >= log_threshold).any();
+}
+
+void OnlineLearner::add_expert(OnlineExperts& experts, const double* x, const double* y, Rng& rng) const {
+  const int d = experts.input_dim();
+  const int m = experts.output_dim();
+  const Eigen::Map<const Vector> point(x, d);
   Expert expert;
-  expert.gate = Gaussian(x, options_.gate_variance * Matrix::Identity(d, d));
+  expert.gate = Gaussian(point, options_.gate_variance * Matrix::Identity(d, d));
   expert.variance = options_.expert_variance;
   expert.rls_p = options_.p_init * Matrix::Identity(d + 1, d + 1);
   expert.rls_denominator = 1.0;
@@ -38,19 +69,19 @@ void OnlineLearner::add_expert(Model& model, const Eigen::Ref<const Vector>& x, 
   expert.swa = 0.0;
   expert.beta = Matrix::Zero(d + 1, m);
   NewExpert start = options_.new_expert;
-  if (start == NewExpert::nearest && model.empty()) start = NewExpert::own_point;
+  if (start == NewExpert::nearest && experts.size() == 0) start = NewExpert::own_point;
   switch (start) {
     case NewExpert::own_point:
-      expert.beta.row(d) = y.transpose();
+      expert.beta.row(d) = Eigen::Map<const Vector>(y, m).transpose();
       break;
     case NewExpert::nearest: {
+      Eigen::ArrayXd distance;
+      experts.mahalanobis2(x, distance);
       int nearest = 0;
       double best = std::numeric_limits<double>::infinity();
-      for (int j = 0; j < model.size(); ++j) {
-        const double dist = model.expert(j).gate.mahalanobis2(x);
-        if (dist < best) best = dist, nearest = j;
-      }
-      expert.beta = model.expert(nearest).beta;
+      for (int j = 0; j < experts.size(); ++j)
+        if (distance(j) < best) best = distance(j), nearest = j;
+      expert.beta = experts.expert(nearest).beta;
       break;
     }
     case NewExpert::random:
@@ -58,67 +89,87 @@ void OnlineLearner::add_expert(Model& model, const Eigen::Ref<const Vector>& x, 
         expert.beta.data()[i] = rng.uniform(-options_.expert_init_range, options_.expert_init_range);
       break;
   }
-  const double k = model.size();
-  for (auto& e : model.experts()) e.alpha *= k / (k + 1.0);
+  const double k = experts.size();
+  experts.alpha() *= k / (k + 1.0);
   expert.alpha = 1.0 / (k + 1.0);
-  model.add_expert(std::move(expert));
+  experts.add(std::move(expert));
+}
+
+bool OnlineLearner::learn(OnlineExperts& experts, const double* x, const double* y, Rng& rng, bool force_new) {
+  const bool created = force_new || !covered(experts, x, distance_);
+  if (created) add_expert(experts, x, y, rng);
+  update(experts, x, y);
+  return created;
+}
+
+void OnlineLearner::update(OnlineExperts& experts, const double* x, const double* y) {
+  const int d = experts.input_dim();
+  const int m = experts.output_dim();
+  experts.responsibilities(x, y, h_);  // h_j (2.12)
+  const double rate = 1.0 / options_.window;
+  experts.alpha() += rate * (h_ - experts.alpha());                   // (4.1)
+  experts.denominator() = (1.0 - rate) * experts.denominator() + h_;  // (4.4)
+  experts.activity() += h_;                                           // step 5
+
+  const bool weighted = options_.forgetting == Forgetting::weighted;
+  x_aug_.resize(d + 1);
+  x_aug_.head(d) = Eigen::Map<const Vector>(x, d);
+  x_aug_(d) = 1.0;
+  const Eigen::Map<const Vector> target(y, m);
+  for (int j = 0; j < experts.size(); ++j) {
+    const double h = h_(j);
+    if (h < options_.active_threshold) continue;
+    Expert& e = experts.expert(j);
+    if (options_.gate_adaptation != GateAdaptation::fixed) {
+      const double step = h / experts.denominator()(j);  // λ_j
+      const Vector diff = x_aug_.head(d) - e.gate.mean();
+      if (options_.gate_adaptation == GateAdaptation::full)
+        e.gate.set_covariance(e.gate.covariance() + step * (diff * diff.transpose() - e.gate.covariance()));  // (4.3)
+      e.gate.set_mean(e.gate.mean() + step * diff);  // (4.2)
+      experts.refresh_gate(j);
+    }
+    rls_update(e.beta, e.rls_p, x_aug_, target, h, effective_forgetting(options_.forgetting_factor, h, weighted));
+    experts.refresh_beta(j);
+  }
+}
+
+int OnlineLearner::learn_pass(Model& model, const Data& data, std::span<const int> order, Rng& rng, int forced) {
+  if (data.input_dim() != model.input_dim() || data.output_dim() != model.output_dim())
+    throw std::invalid_argument("online learning: the data's dimensions do not match the model");
+  OnlineExperts experts(model);
+  x_.resize(data.input_dim());
+  y_.resize(data.output_dim());
+  int created = 0;
+  for (std::size_t s = 0; s < order.size(); ++s) {
+    const Eigen::Index row = order[s];
+    x_ = data.inputs.row(row).transpose();
+    y_ = data.targets.row(row).transpose();
+    if (learn(experts, x_.data(), y_.data(), rng, static_cast<long>(s) < forced)) ++created;
+  }
+  return created;
+}
+
+bool OnlineLearner::needs_new_expert(const Model& model, const Eigen::Ref<const Vector>& x) const {
+  OnlineExperts experts(model);
+  Eigen::ArrayXd distance;
+  return !covered(experts, x.data(), distance);
+}
+
+void OnlineLearner::add_expert(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y,
+                               Rng& rng) const {
+  OnlineExperts experts(model);
+  add_expert(experts, x.data(), y.data(), rng);
 }
 
 bool OnlineLearner::learn(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y,
                           Rng& rng, bool force_new) {
-  const bool created = force_new || needs_new_expert(model, x);
-  if (created) add_expert(model, x, y, rng);
-  update(model, x, y);
-  return created;
+  OnlineExperts experts(model);
+  return learn(experts, x.data(), y.data(), rng, force_new);
 }
 
 void OnlineLearner::update(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y) {
-  // (2.12) for every expert, as Model::log_responsibilities computes it, into reused arrays, with the
-  // K logs and exps vectorised.
-  constexpr double kLog2Pi = 1.8378770664093454835606594728112;
-  const int k = model.size();
-  const Eigen::Index d = x.size();
-  const Eigen::Index m = y.size();
-  alpha_.resize(k);
-  variance_.resize(k);
-  log_h_.resize(k);
-  for (int j = 0; j < k; ++j) {
-    const Expert& e = model.expert(j);
-    double squared_error = 0.0;
-    for (Eigen::Index o = 0; o < m; ++o) {
-      const double r = y(o) - (e.beta.col(o).head(d).dot(x) + e.beta(d, o));  // y − β_jᵀx̃
-      squared_error += r * r;
-    }
-    alpha_(j) = e.alpha;
-    variance_(j) = e.variance;
-    log_h_(j) = -0.5 * (e.gate.log_det() + e.gate.mahalanobis2(x) + squared_error / e.variance);
-  }
-  log_h_ += alpha_.max(std::numeric_limits<double>::min()).log() - (0.5 * static_cast<double>(m)) * variance_.log() -
-            0.5 * static_cast<double>(d + m) * kLog2Pi;
-  log_h_ -= log_sum_exp(log_h_.matrix());
-  alpha_ = log_h_.exp();  // now h_j
-
-  const double rate = 1.0 / options_.window;
-  const bool weighted = options_.forgetting == Forgetting::weighted;
-  x_aug_.resize(d + 1);
-  x_aug_.head(d) = x;
-  x_aug_(d) = 1.0;
-  for (int j = 0; j < k; ++j) {
-    Expert& e = model.expert(j);
-    const double h = alpha_(j);
-    e.alpha += rate * (h - e.alpha);                            // (4.1)
-    e.rls_denominator = (1.0 - rate) * e.rls_denominator + h;   // (4.4)
-    e.swa += h;                                                 // step 5
-    if (h < options_.active_threshold) continue;
-    const double step = h / e.rls_denominator;                  // λ_j
-    if (options_.gate_adaptation != GateAdaptation::fixed) {
-      const Vector diff = x - e.gate.mean();
-      if (options_.gate_adaptation == GateAdaptation::full)
-        e.gate.set_covariance(e.gate.covariance() + step * (diff * diff.transpose() - e.gate.covariance()));  // (4.3)
-      e.gate.set_mean(e.gate.mean() + step * diff);             // (4.2)
-    }
-    rls_update(e.beta, e.rls_p, x_aug_, y, h, effective_forgetting(options_.forgetting_factor, h, weighted));
-  }
+  OnlineExperts experts(model);
+  update(experts, x.data(), y.data());
 }
 
 }  // namespace wsmoe

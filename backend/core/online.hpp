@@ -15,7 +15,13 @@
 ///  4. RLS (3.7)–(3.8) with weight h_j for the active experts;
 ///  5. ζ_j += h_j.
 /// "Active" means h_j ≥ active_threshold.
+///
+/// The per-sample work runs on the experts packed by OnlineExperts (online_experts.hpp): step 1's
+/// test and step 2 are vectorised over the experts, steps 3–4 touch the active ones only.
+#include <span>
+
 #include "core/model.hpp"
+#include "core/online_experts.hpp"
 #include "core/options.hpp"
 #include "core/rng.hpp"
 
@@ -27,23 +33,41 @@ class OnlineLearner {
 
   [[nodiscard]] const OnlineOptions& options() const { return options_; }
 
+  /// Steps 1–5 for the samples order[0], order[1], … (rows of `data`), one after another, on
+  /// `model`; the first `forced` of them create an expert whatever the split test says (the first
+  /// init_experts samples of a fresh model). Returns how many experts were created.
+  int learn_pass(Model& model, const Data& data, std::span<const int> order, Rng& rng, int forced = 0);
+
+  // The same steps for a single sample. Each call packs the model (O(K D³)), so these are for
+  // callers that change the model between samples; a day's samples go through learn_pass.
+
   /// Whether the split test of step 1 asks for a new expert at x.
   [[nodiscard]] bool needs_new_expert(const Model& model, const Eigen::Ref<const Vector>& x) const;
   /// Adds the expert of step 1 for the sample (x, y).
   void add_expert(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y,
                   Rng& rng) const;
-  /// Steps 1–5 for one sample. `force_new` creates an expert whatever the split test says
-  /// (the first `init_experts` samples). Returns whether an expert was created.
+  /// Steps 1–5 for one sample; `force_new` creates an expert whatever the split test says.
+  /// Returns whether an expert was created.
   bool learn(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y, Rng& rng,
              bool force_new = false);
   /// Steps 2–5 only: updates the existing experts with (x, y).
   void update(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y);
 
  private:
+  /// Whether some gate covers x (step 1); `distance` is scratch.
+  bool covered(OnlineExperts& experts, const double* x, Eigen::ArrayXd& distance) const;
+  void add_expert(OnlineExperts& experts, const double* x, const double* y, Rng& rng) const;
+  bool learn(OnlineExperts& experts, const double* x, const double* y, Rng& rng, bool force_new);
+  void update(OnlineExperts& experts, const double* x, const double* y);
+  /// The largest d² with log P(χ²_dof > d²) ≥ log splitting_threshold: the χ² test's bound on d².
+  [[nodiscard]] double chi2_bound(int dof) const;
+
   OnlineOptions options_;
+  mutable int chi2_dof_ = -1;  // chi2_bound's last answer
+  mutable double chi2_bound_ = 0.0;
   // Scratch reused across samples (no allocation unless K or D changed).
-  Eigen::ArrayXd log_h_, alpha_, variance_;
-  Vector x_aug_;
+  Eigen::ArrayXd distance_, h_;
+  Vector x_, y_, x_aug_;
 };
 
 }  // namespace wsmoe

@@ -4,20 +4,33 @@ namespace wsmoe {
 
 void rls_update(Matrix& beta, Matrix& p, const Eigen::Ref<const Vector>& x_aug,
                 const Eigen::Ref<const Vector>& y, double weight, double forgetting) {
-  // Without temporaries: this runs for every active expert on every sample of the day.
-  thread_local Vector px, gain;
+  // Plain loops over the (D+1)² values, without temporaries: this runs for every active expert on
+  // every sample of the day, where Eigen's general kernels cost more in set-up than in arithmetic.
+  thread_local Vector p_x;
   const Eigen::Index n = x_aug.size();
-  px.resize(n);
-  gain.resize(n);
-  px.noalias() = p * x_aug;
-  const double denominator = forgetting / weight + x_aug.dot(px);
+  p_x.resize(n);
+  double* px = p_x.data();
+  const double* x = x_aug.data();
+  double* pm = p.data();  // column-major, symmetric
+  double quadratic = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double sum = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) sum += pm[i + j * n] * x[j];
+    px[i] = sum;
+    quadratic += x[i] * sum;
+  }
+  const double denominator = forgetting / weight + quadratic;
   // (3.8) on the lower triangle, mirrored: P stays exactly symmetric.
   for (Eigen::Index j = 0; j < n; ++j)
-    for (Eigen::Index i = j; i < n; ++i) p(j, i) = p(i, j) = (p(i, j) - px(i) * px(j) / denominator) / forgetting;
-  gain.noalias() = p * x_aug;
+    for (Eigen::Index i = j; i < n; ++i)
+      pm[i + j * n] = pm[j + i * n] = (pm[i + j * n] - px[i] * px[j] / denominator) / forgetting;
+  // (3.7): w P⁺x̃ = w (P x̃ − P x̃ (x̃ᵀP x̃) / den) / λ = P x̃ / den, since den − x̃ᵀP x̃ = λ / w.
   for (Eigen::Index m = 0; m < y.size(); ++m) {
-    const double error = y(m) - beta.col(m).dot(x_aug);  // e_cv of (3.8), with the old β
-    beta.col(m) += (weight * error) * gain;                // (3.7)
+    double* b = beta.col(m).data();
+    double predicted = 0.0;
+    for (Eigen::Index i = 0; i < n; ++i) predicted += b[i] * x[i];
+    const double error = (y(m) - predicted) / denominator;  // e_cv of (3.8), with the old β
+    for (Eigen::Index i = 0; i < n; ++i) b[i] += error * px[i];
   }
 }
 
