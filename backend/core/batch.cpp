@@ -251,18 +251,17 @@ namespace {
 template <bool kStore>
 double* log_sum_exp_columns(std::conditional_t<kStore, double*, const double*> terms, Eigen::Index padded, int k,
                             double* lse) {
-  double* scratch = thread_scratch(static_cast<std::size_t>(2 * padded));
+  double* scratch = thread_scratch(static_cast<std::size_t>(3 * padded));
   ArrayMap top(scratch, padded), total(scratch + padded, padded);
   column_max(terms, padded, k, top);
   total.setZero();
   for (int j = 0; j < k; ++j) {
-    if constexpr (kStore) {
-      ArrayMap t(terms + j * padded, padded);
-      t = flushed_exp(t - top);
-      total += t;
-    } else {
-      total += flushed_exp(ConstArrayMap(terms + j * padded, padded) - top);
-    }
+    double* shifted = scratch + 2 * padded;  // t_jn − max_j t_jn, then its exp: in place with kStore
+    if constexpr (kStore) shifted = terms + j * padded;
+    ArrayMap t(shifted, padded);
+    t = ConstArrayMap(terms + j * padded, padded) - top;
+    flushed_exp(shifted, shifted, padded);
+    total += t;
   }
   finish_lse(top, total, padded, lse);
   return total.data();

@@ -115,7 +115,8 @@ double OnlineExperts::responsibilities(const double* x, const double* y, Eigen::
     out.setConstant(std::numeric_limits<double>::quiet_NaN());
     return top;
   }
-  out = flushed_exp(out - top);
+  out -= top;
+  flushed_exp(out.data(), out.data(), out.size());
   const double total = out.sum();
   out /= total;
   return top + std::log(total);
