@@ -251,7 +251,9 @@ EmFigure measure_em(const EmCase& c, int repeat) {
 /// `wsmoe reproduce --table all` (10 trials each) without printing.
 Timing reproduce_timing(int threads) {
   const Stopwatch watch;
-  for (const Preset& preset : presets_for_table("all")) run_experiment(preset_config(preset, 10, threads), {});
+  std::vector<RunJob> jobs;
+  for (const Preset& preset : presets_for_table("all")) jobs.push_back({preset_config(preset, 10, threads), {}});
+  run_experiments(jobs, threads);
   return watch.elapsed();
 }
 

@@ -1,5 +1,6 @@
 #include "cli/commands.hpp"
 
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -36,7 +37,7 @@ std::string summary_table(const RunResult& run) {
 }
 
 RunResult run_with_progress(const RunConfig& config, RunOptions options, const std::string& label) {
-  ProgressLine progress(label, config.trials, effective_days(config));
+  ProgressLine progress(label, config.trials, config.trials * effective_days(config));
   options.listener = &progress;
   return run_experiment(config, options);
 }
@@ -94,16 +95,25 @@ int reproduce_command(const ReproduceArgs& args) {
   return guarded([&] {
     const std::vector<Preset> presets = presets_for_table(args.table);
     if (presets.empty()) throw InputError("--table must be one of 6.1, 6.2, 6.3, 6.4, 6.5, all (got '" + args.table + "')");
+    // Every preset's trials in one pool (run_experiments), so that no thread waits for a preset's last trial.
+    std::vector<RunJob> jobs;
+    int trials = 0, trial_days = 0;
+    for (const Preset& preset : presets) {
+      jobs.push_back({preset_config(preset, args.trials, args.threads), {}});
+      trials += jobs.back().config.trials;
+      trial_days += jobs.back().config.trials * effective_days(jobs.back().config);
+    }
+    ProgressLine progress("reproduce", trials, trial_days);
+    for (RunJob& job : jobs) job.options.listener = &progress;
+    const auto start = std::chrono::steady_clock::now();
+    const std::vector<RunResult> runs = run_experiments(jobs, args.threads);
+    const double total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::vector<ReproducedRow> rows;
     std::vector<Summary> summaries;
-    double total_seconds = 0.0;
-    for (const Preset& preset : presets) {
-      const RunConfig config = preset_config(preset, args.trials, args.threads);
-      const RunResult run = run_with_progress(config, {}, preset.name);
-      total_seconds += run.summary.seconds;
-      rows.push_back({preset, run.summary});
-      summaries.push_back(run.summary);
-      if (!args.out_dir.empty()) write_run_outputs(args.out_dir + "/" + preset.name, run);
+    for (std::size_t i = 0; i < presets.size(); ++i) {
+      rows.push_back({presets[i], runs[i].summary});
+      summaries.push_back(runs[i].summary);
+      if (!args.out_dir.empty()) write_run_outputs(args.out_dir + "/" + presets[i].name, runs[i]);
     }
     std::ostringstream report;
     report << "wsmoe reproduce --table " << args.table << " --trials " << args.trials << "\n";

@@ -279,40 +279,59 @@ Summary summarize(const RunConfig& config, const std::string& dataset_name, cons
   return s;
 }
 
-RunResult run_experiment(const RunConfig& config, const RunOptions& options) {
+std::vector<RunResult> run_experiments(const std::vector<RunJob>& jobs, int threads) {
   const auto start = std::chrono::steady_clock::now();
-  RunResult run;
-  run.config = config;
-  run.trials.resize(static_cast<std::size_t>(config.trials));
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(config.trials));
-  int threads = config.threads;
+  std::vector<RunResult> runs(jobs.size());
+  // The units of work: every (run, trial) pair, runs in order and each run's trials in order.
+  std::vector<std::pair<std::size_t, int>> units;
+  for (std::size_t r = 0; r < jobs.size(); ++r) {
+    runs[r].config = jobs[r].config;
+    runs[r].trials.resize(static_cast<std::size_t>(jobs[r].config.trials));
+    for (int t = 0; t < jobs[r].config.trials; ++t) units.emplace_back(r, t);
+  }
+  std::vector<std::exception_ptr> errors(units.size());
+  std::vector<double> finished(jobs.size(), 0.0);  // when each run's last trial ended
 #ifdef WSMOE_HAVE_OPENMP
   if (threads <= 0) threads = omp_get_max_threads();
 #endif
   threads = std::max(1, threads);
   // OpenMP across trials when there are several; inside the trial's EM passes (core/batch.hpp) when the
   // trials run one at a time; never both. Either way the results do not depend on the thread count.
-  const int trial_threads = std::min(threads, config.trials);
+  const auto count = static_cast<int>(units.size());
+  const int trial_threads = std::max(1, std::min(threads, count));
   [[maybe_unused]] const int inner_threads = trial_threads == 1 ? threads : 1;
-  // Trial 0 also records the dataset's names; every trial writes only its own slot.
+  // Trial 0 of each run also records the dataset's names; every unit writes only its own slots.
 #ifdef WSMOE_HAVE_OPENMP
 #pragma omp parallel for schedule(dynamic, 1) num_threads(trial_threads)
 #endif
-  for (int t = 0; t < config.trials; ++t) {
+  for (int u = 0; u < count; ++u) {
 #ifdef WSMOE_HAVE_OPENMP
     omp_set_num_threads(inner_threads);  // the nested regions this trial starts
 #endif
+    const auto [r, t] = units[static_cast<std::size_t>(u)];
+    RunResult& run = runs[r];
     try {
-      run.trials[static_cast<std::size_t>(t)] = run_trial(config, options, t, t == 0 ? &run : nullptr);
+      run.trials[static_cast<std::size_t>(t)] = run_trial(jobs[r].config, jobs[r].options, t, t == 0 ? &run : nullptr);
     } catch (...) {
-      errors[static_cast<std::size_t>(t)] = std::current_exception();
+      errors[static_cast<std::size_t>(u)] = std::current_exception();
     }
+    const double now = seconds_since(start);
+#ifdef WSMOE_HAVE_OPENMP
+#pragma omp critical(wsmoe_run_finished)
+#endif
+    finished[r] = std::max(finished[r], now);
   }
   for (const auto& error : errors)
     if (error) std::rethrow_exception(error);
-  run.best_trial = best_trial(run.trials);
-  run.summary = summarize(config, run.dataset_name, run.trials, seconds_since(start));
-  return run;
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    runs[r].best_trial = best_trial(runs[r].trials);
+    runs[r].summary = summarize(runs[r].config, runs[r].dataset_name, runs[r].trials, finished[r]);
+  }
+  return runs;
+}
+
+RunResult run_experiment(const RunConfig& config, const RunOptions& options) {
+  return std::move(run_experiments({RunJob{config, options}}, config.threads).front());
 }
 
 }  // namespace wsmoe

@@ -124,6 +124,20 @@ int effective_days(const RunConfig& config);
 /// listener or the result).
 RunResult run_experiment(const RunConfig& config, const RunOptions& options);
 
+/// One run of run_experiments.
+struct RunJob {
+  RunConfig config;
+  RunOptions options;
+};
+
+/// Runs several configurations' trials in one pool: every (run, trial) pair is a unit of work, handed
+/// out in order (runs in order, each run's trials in order) to `threads` threads (0: all cores;
+/// each job's config.threads is not used), so that many short runs keep every thread busy where one
+/// run at a time would wait for its slowest trial. Each result is run_experiment's for its job, bitwise
+/// (a trial does not depend on the thread that runs it), except `seconds`: the wall time from the
+/// start of the pool until the run's last trial ended. Throws the first error in that order.
+std::vector<RunResult> run_experiments(const std::vector<RunJob>& jobs, int threads);
+
 /// Aggregates trials as §6 defines (population std; best per column).
 Summary summarize(const RunConfig& config, const std::string& dataset_name, const std::vector<TrialResult>& trials,
                   double seconds);
