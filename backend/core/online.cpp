@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "core/rls.hpp"
 
@@ -12,30 +13,33 @@ namespace {
 
 constexpr double kLog2Pi = 1.8378770664093454835606594728112;  // log(2π)
 
-}  // namespace
-
-double OnlineLearner::chi2_bound(int dof) const {
-  if (dof == chi2_dof_) return chi2_bound_;
-  const double log_threshold = std::log(options_.splitting_threshold);
+/// The largest d² with log P(χ²_dof > d²) ≥ log threshold (the χ² tail falls with d²): −∞ for a threshold
+/// above 1, where nothing covers, +∞ for 0.
+double chi2_bound(double threshold, int dof) {
+  const double log_threshold = std::log(threshold);
   const auto covers = [&](double d2) { return log_chi2_survival(d2, dof) >= log_threshold; };
-  double bound = -std::numeric_limits<double>::infinity();  // a threshold above 1: nothing covers
-  if (covers(0.0)) {
-    double low = 0.0, high = 1.0;  // the survival falls with d²: bracket its crossing, then bisect
-    while (covers(high) && high < std::numeric_limits<double>::max() / 2) low = high, high *= 2.0;
-    if (covers(high)) {
-      bound = std::numeric_limits<double>::infinity();
-    } else {
-      for (double mid = low + 0.5 * (high - low); mid > low && mid < high; mid = low + 0.5 * (high - low))
-        (covers(mid) ? low : high) = mid;
-      bound = low;
-    }
-  }
-  chi2_dof_ = dof;
-  chi2_bound_ = bound;
-  return bound;
+  if (!covers(0.0)) return -std::numeric_limits<double>::infinity();
+  double low = 0.0, high = 1.0;  // bracket the crossing, then bisect to adjacent doubles
+  while (covers(high) && high < std::numeric_limits<double>::max() / 2) low = high, high *= 2.0;
+  if (covers(high)) return std::numeric_limits<double>::infinity();
+  for (double mid = low + 0.5 * (high - low); mid > low && mid < high; mid = low + 0.5 * (high - low))
+    (covers(mid) ? low : high) = mid;
+  return low;
 }
 
-bool OnlineLearner::covered(OnlineExperts& experts, const double* x, Eigen::ArrayXd& distance) const {
+}  // namespace
+
+double OnlineLearner::split_chi2_bound(int dof) {
+  if (options_.split_test != SplitTest::mahalanobis) return 0.0;  // not used
+  if (dof != chi2_dof_) {
+    chi2_bound_ = chi2_bound(options_.splitting_threshold, dof);
+    chi2_dof_ = dof;
+  }
+  return chi2_bound_;
+}
+
+bool OnlineLearner::covered(OnlineExperts& experts, const double* x, double chi2_limit,
+                            Eigen::ArrayXd& distance) const {
   if (experts.size() == 0) return false;
   const int d = experts.input_dim();
   const bool initial = options_.split_covariance == SplitCovariance::initial;
@@ -46,7 +50,7 @@ bool OnlineLearner::covered(OnlineExperts& experts, const double* x, Eigen::Arra
   } else {
     experts.mahalanobis2(x, distance);
   }
-  if (options_.split_test == SplitTest::mahalanobis) return (distance <= chi2_bound(d)).any();
+  if (options_.split_test == SplitTest::mahalanobis) return (distance <= chi2_limit).any();
   const double log_threshold = std::log(options_.splitting_threshold);
   const double half_log_2pi_d = 0.5 * static_cast<double>(d) * kLog2Pi;
   if (initial) {  // log N(x; μ_k, v I) ≥ log threshold
@@ -96,7 +100,7 @@ void OnlineLearner::add_expert(OnlineExperts& experts, const double* x, const do
 }
 
 bool OnlineLearner::learn(OnlineExperts& experts, const double* x, const double* y, Rng& rng, bool force_new) {
-  const bool created = force_new || !covered(experts, x, distance_);
+  const bool created = force_new || !covered(experts, x, split_chi2_bound(experts.input_dim()), distance_);
   if (created) add_expert(experts, x, y, rng);
   update(experts, x, y);
   return created;
@@ -142,6 +146,8 @@ int OnlineLearner::learn_pass(Model& model, const Data& data, std::span<const in
   int created = 0;
   for (std::size_t s = 0; s < order.size(); ++s) {
     const Eigen::Index row = order[s];
+    if (row < 0 || row >= data.size())
+      throw std::out_of_range("online learning: sample " + std::to_string(row) + " is not a row of the data");
     x_ = data.inputs.row(row).transpose();
     y_ = data.targets.row(row).transpose();
     if (learn(experts, x_.data(), y_.data(), rng, static_cast<long>(s) < forced)) ++created;
@@ -152,7 +158,9 @@ int OnlineLearner::learn_pass(Model& model, const Data& data, std::span<const in
 bool OnlineLearner::needs_new_expert(const Model& model, const Eigen::Ref<const Vector>& x) const {
   OnlineExperts experts(model);
   Eigen::ArrayXd distance;
-  return !covered(experts, x.data(), distance);
+  const double chi2_limit =
+      options_.split_test == SplitTest::mahalanobis ? chi2_bound(options_.splitting_threshold, model.input_dim()) : 0.0;
+  return !covered(experts, x.data(), chi2_limit, distance);
 }
 
 void OnlineLearner::add_expert(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y,

@@ -54,17 +54,17 @@ class OnlineLearner {
   void update(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y);
 
  private:
-  /// Whether some gate covers x (step 1); `distance` is scratch.
-  bool covered(OnlineExperts& experts, const double* x, Eigen::ArrayXd& distance) const;
+  /// Whether some gate covers x (step 1); the χ² test covers where d² ≤ chi2_limit; `distance` is scratch.
+  bool covered(OnlineExperts& experts, const double* x, double chi2_limit, Eigen::ArrayXd& distance) const;
   void add_expert(OnlineExperts& experts, const double* x, const double* y, Rng& rng) const;
   bool learn(OnlineExperts& experts, const double* x, const double* y, Rng& rng, bool force_new);
   void update(OnlineExperts& experts, const double* x, const double* y);
-  /// The largest d² with log P(χ²_dof > d²) ≥ log splitting_threshold: the χ² test's bound on d².
-  [[nodiscard]] double chi2_bound(int dof) const;
+  /// The χ² split test's bound on d² for `dof` inputs (found once per dof, by bisection).
+  double split_chi2_bound(int dof);
 
   OnlineOptions options_;
-  mutable int chi2_dof_ = -1;  // chi2_bound's last answer
-  mutable double chi2_bound_ = 0.0;
+  int chi2_dof_ = -1;  // split_chi2_bound's last answer
+  double chi2_bound_ = 0.0;
   // Scratch reused across samples (no allocation unless K or D changed).
   Eigen::ArrayXd distance_, h_;
   Vector x_, y_, x_aug_;

@@ -15,8 +15,13 @@ constexpr double kLog2Pi = 1.8378770664093454835606594728112;  // log(2π)
 OnlineExperts::OnlineExperts(Model& model)
     : owner_(&model), d_(model.input_dim()), m_(model.output_dim()), experts_(std::move(model.experts())) {
   model.experts().clear();
-  resize_packed(size());
-  for (int k = 0; k < size(); ++k) pack(k);
+  try {
+    resize_packed(size());
+    for (int k = 0; k < size(); ++k) pack(k);
+  } catch (...) {  // no destructor runs: give the experts back here
+    model.experts() = std::move(experts_);
+    throw;
+  }
 }
 
 OnlineExperts::OnlineExperts(const Model& model)
@@ -99,6 +104,10 @@ void OnlineExperts::mahalanobis2(const double* x, Eigen::ArrayXd& out) {
 }
 
 double OnlineExperts::responsibilities(const double* x, const double* y, Eigen::ArrayXd& out) {
+  if (size() == 0) {
+    out.resize(0);
+    return -std::numeric_limits<double>::infinity();
+  }
   mahalanobis2(x, out);
   squared_error_.setZero(size());
   for (int m = 0; m < m_; ++m) {  // ‖y − β_kᵀx̃‖²

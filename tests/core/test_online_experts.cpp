@@ -5,9 +5,11 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 
+#include "core/gaussian.hpp"
 #include "core/learner.hpp"
 #include "core/model.hpp"
 #include "core/online.hpp"
@@ -99,6 +101,68 @@ TEST_CASE("packed distances and responsibilities are the Model's (relative 1e-12
         for (int j = 0; j < model.size(); ++j)
           CHECK(h(j) == doctest::Approx(std::exp(log_h(j))).epsilon(1e-12).scale(1e-300));
         CHECK(h.sum() == doctest::Approx(1.0).epsilon(1e-14));
+      }
+    }
+  }
+}
+
+TEST_CASE("packed distances of a strongly correlated gate (condition number about 1e8), relative 1e-6") {
+  for (const int d : {2, 4}) {
+    Model model(d, 1);
+    Rng rng(21);
+    for (int j = 0; j < 3; ++j) {
+      Vector direction(d);
+      for (int i = 0; i < d; ++i) direction(i) = rng.uniform(-1.0, 1.0);
+      direction.normalize();
+      Expert e;
+      e.gate = Gaussian(Vector::Zero(d), direction * direction.transpose() + 1e-8 * Matrix::Identity(d, d));
+      e.beta = Matrix::Zero(d + 1, 1);
+      e.rls_p = Matrix::Identity(d + 1, d + 1);
+      model.add_expert(std::move(e));
+    }
+    OnlineExperts packed(model);
+    for (int trial = 0; trial < 20; ++trial) {
+      const Vector x = 0.01 * random_point(d, rng);
+      Eigen::ArrayXd maha;
+      packed.mahalanobis2(x.data(), maha);
+      for (int j = 0; j < model.size(); ++j)
+        CHECK(maha(j) == doctest::Approx(model.expert(j).gate.mahalanobis2(x)).epsilon(1e-6));
+    }
+  }
+}
+
+TEST_CASE("an update of a model without experts changes nothing") {
+  Model model(2, 1);
+  OnlineLearner learner(OnlineOptions{});
+  learner.update(model, Vector::Zero(2), Vector::Zero(1));
+  CHECK(model.size() == 0);
+  OnlineExperts packed(model);
+  Eigen::ArrayXd h;
+  const double x[2] = {0.0, 0.0}, y = 0.0;
+  CHECK(packed.responsibilities(x, &y, h) == -std::numeric_limits<double>::infinity());
+  CHECK(h.size() == 0);
+}
+
+TEST_CASE("the chi-squared split test is log P(chi2_D > d2) >= log threshold, for any threshold") {
+  for (const int d : {1, 2, 5}) {
+    for (const double threshold : {0.5, 1e-3, 1e-40, 1e-300, 1.0, 0.0, 2.0}) {
+      CAPTURE(d);
+      CAPTURE(threshold);
+      OnlineOptions options;
+      options.split_test = SplitTest::mahalanobis;
+      options.splitting_threshold = threshold;
+      options.gate_variance = 1.0;
+      OnlineLearner learner(options);
+      Model model(d, 1);
+      Rng rng(8);
+      learner.add_expert(model, Vector::Zero(d), Vector::Zero(1), rng);
+      for (int trial = 0; trial < 200; ++trial) {
+        const double d2 = trial == 0 ? 0.0 : rng.uniform(0.0, 3000.0) * rng.uniform(0.0, 1.0);
+        Vector x = Vector::Zero(d);
+        x(0) = std::sqrt(d2);
+        const double measured = x.squaredNorm();  // the d² the test sees, after the rounding of sqrt
+        const bool covered = log_chi2_survival(measured, d) >= std::log(threshold);
+        CHECK(learner.needs_new_expert(model, x) == !covered);
       }
     }
   }
@@ -202,7 +266,7 @@ TEST_CASE("a pass is bitwise the per-sample steps, for every option that changes
   }
 }
 
-TEST_CASE("learn_pass refuses data of other dimensions and leaves the model as it was") {
+TEST_CASE("learn_pass refuses data of other dimensions, or a row that is not there, and keeps the experts") {
   Model model = random_model(3, 2, 1, 3);
   const Model before = model;
   OnlineLearner learner(OnlineOptions{});
@@ -211,6 +275,9 @@ TEST_CASE("learn_pass refuses data of other dimensions and leaves the model as i
   const std::vector<int> order{0, 1, 2};
   CHECK_THROWS_AS(learner.learn_pass(model, wrong, order, rng), std::invalid_argument);
   check_same_experts(model, before);
+  const Data right = sample_data(2, 2, 1, 4);
+  CHECK_THROWS_AS(learner.learn_pass(model, right, order, rng), std::out_of_range);  // row 2 of 2
+  CHECK(model.size() >= before.size());  // the experts are back in the model, the first two samples learned
 }
 
 TEST_CASE("the first init_experts samples of a fresh model create experts, across epochs, and no later day's") {
