@@ -21,7 +21,6 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>
@@ -29,6 +28,8 @@
 #include <optional>
 #include <string_view>
 #include <vector>
+
+#include "experiment/number_text.hpp"
 
 namespace wsmoe {
 namespace {
@@ -46,13 +47,6 @@ std::string join_path(const std::string& parent, std::string_view key) {
 
 /// How messages call the object at `path` ("" is the document itself).
 std::string display(const std::string& path) { return path.empty() ? "the config" : path; }
-
-/// The shortest text that reads back as `value`: "1e-60", "0.95", "inf".
-std::string format_number(double value) {
-  std::array<char, 32> buffer{};
-  const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-  return {buffer.data(), result.ptr};
-}
 
 /// A given value as messages quote it: scalars as JSON text, containers by kind.
 std::string quote(const json& value) {

@@ -15,12 +15,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "experiment/number_text.hpp"
 #include "experiment/runner.hpp"
 
 namespace wsmoe {
-
-/// A number as the shortest text that reads back to the same double.
-std::string format_number(double value);
 
 /// The summary.csv columns, and one summary's cells as summary.csv writes them (sweep.csv reuses both).
 const std::vector<std::string>& summary_columns();
