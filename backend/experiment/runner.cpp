@@ -177,6 +177,7 @@ TrialResult run_trial(const RunConfig& config, const RunOptions& options, int tr
   }
   if (options.init_model && options.init_model->standardizer) result.standardizer = options.init_model->standardizer;
   else if (config.standardize) result.standardizer = Standardizer::fit(data.train);
+  if (options.listener != nullptr) options.listener->on_trial_standardizer(trial, result.standardizer);
   const Standardizer* standardizer = result.standardizer ? &*result.standardizer : nullptr;
   auto to_model_units = [&](const Data& d) { return standardizer != nullptr ? standardizer->apply(d) : d; };
   const Data test_units = to_model_units(data.test);

@@ -88,6 +88,9 @@ class RunListener {
  public:
   virtual ~RunListener() = default;
   virtual void on_trial_started(int /*trial*/) {}
+  /// The statistics trial `trial`'s model works in (none: the data's own units), once known and
+  /// before the trial's first curve point: what its models predict through.
+  virtual void on_trial_standardizer(int /*trial*/, const std::optional<Standardizer>& /*standardizer*/) {}
   virtual void on_phase(int /*trial*/, int /*day*/, Phase /*phase*/) {}
   virtual void on_curve(const CurveRow& /*row*/, const Model& /*model*/) {}
   virtual void on_day_done(int /*trial*/, int /*day*/, const Model& /*model*/) {}

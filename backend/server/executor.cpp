@@ -207,8 +207,7 @@ void Executor::work() {
       job = std::move(entry.front());
       entry.pop_front();
       if (!entry.empty()) queue_.push_back(std::move(entry));
-      live = std::make_shared<LiveRun>(job.id, job.request.config, job.request.init_model, lookup_, store_, hub_,
-                                       options_.live);
+      live = std::make_shared<LiveRun>(job.id, job.request.config, store_, hub_, options_.live);
       store_.mark_running(job.id);
       running_[job.id] = live;
     }

@@ -4,12 +4,9 @@
 
 namespace wsmoe::server {
 
-LiveRun::LiveRun(std::int64_t id, RunConfig config, std::optional<SavedModel> init_model, DatasetLookup lookup,
-                 Store& store, EventHub& hub, LiveRunOptions options)
+LiveRun::LiveRun(std::int64_t id, RunConfig config, Store& store, EventHub& hub, LiveRunOptions options)
     : id_(id),
       config_(std::move(config)),
-      init_model_(std::move(init_model)),
-      lookup_(std::move(lookup)),
       store_(store),
       hub_(hub),
       options_(options),
@@ -22,6 +19,11 @@ void LiveRun::on_trial_started(int trial) {
   TrialState& state = trials_.at(static_cast<std::size_t>(trial));
   state.running = true;
   ++progress_version_;
+}
+
+void LiveRun::on_trial_standardizer(int trial, const std::optional<Standardizer>& standardizer) {
+  const std::lock_guard lock(state_mutex_);
+  trials_.at(static_cast<std::size_t>(trial)).standardizer = standardizer;
 }
 
 void LiveRun::on_phase(int trial, int day, Phase phase) {
@@ -57,7 +59,6 @@ void LiveRun::on_trial_finished(const TrialResult& result) {
   TrialState& state = trials_.at(static_cast<std::size_t>(result.trial));
   state.running = false;
   state.model = result.model;
-  state.final_standardizer = result.standardizer;
   ++state.version;
   ++progress_version_;
 }
@@ -96,32 +97,12 @@ Progress LiveRun::progress() const {
   return progress;
 }
 
-std::optional<Standardizer> LiveRun::standardizer(int trial, const std::optional<Standardizer>& final_standardizer) {
-  if (final_standardizer) return final_standardizer;
-  // As the runner does: the initial model's statistics, else the trial's training data when `standardize`.
-  if (init_model_ && init_model_->standardizer) return init_model_->standardizer;
-  if (!config_.standardize) return std::nullopt;
-  const std::lock_guard lock(standardizer_mutex_);
-  auto found = standardizers_.find(trial);
-  if (found == standardizers_.end()) {
-    const TrialData data = load_trial_data(config_.dataset, config_.seed + static_cast<std::uint64_t>(trial), lookup_);
-    found = standardizers_.emplace(trial, Standardizer::fit(data.train)).first;
-  }
-  return found->second;
-}
-
 std::optional<SavedModel> LiveRun::model(int trial) {
-  std::optional<Model> copy;
-  std::optional<Standardizer> final_standardizer;
-  {
-    const std::lock_guard lock(state_mutex_);
-    if (trial < 0 || trial >= static_cast<int>(trials_.size())) return std::nullopt;
-    const TrialState& state = trials_[static_cast<std::size_t>(trial)];
-    copy = state.model;
-    final_standardizer = state.final_standardizer;
-  }
-  if (!copy) return std::nullopt;
-  return SavedModel{std::move(*copy), standardizer(trial, final_standardizer)};
+  const std::lock_guard lock(state_mutex_);
+  if (trial < 0 || trial >= static_cast<int>(trials_.size())) return std::nullopt;
+  const TrialState& state = trials_[static_cast<std::size_t>(trial)];
+  if (!state.model) return std::nullopt;
+  return SavedModel{*state.model, state.standardizer};
 }
 
 EventPtr LiveRun::model_event(int trial, const SavedModel& saved) const {

@@ -11,12 +11,10 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
-#include <map>
 #include <mutex>
 #include <optional>
 #include <vector>
 
-#include "experiment/dataset.hpp"
 #include "experiment/model_json.hpp"
 #include "experiment/runner.hpp"
 #include "server/api_json.hpp"
@@ -32,11 +30,11 @@ struct LiveRunOptions {
 
 class LiveRun final : public RunListener {
  public:
-  LiveRun(std::int64_t id, RunConfig config, std::optional<SavedModel> init_model, DatasetLookup lookup,
-          Store& store, EventHub& hub, LiveRunOptions options);
+  LiveRun(std::int64_t id, RunConfig config, Store& store, EventHub& hub, LiveRunOptions options);
 
   // ---- RunListener ----
   void on_trial_started(int trial) override;
+  void on_trial_standardizer(int trial, const std::optional<Standardizer>& standardizer) override;
   void on_phase(int trial, int day, Phase phase) override;
   void on_curve(const CurveRow& row, const Model& model) override;
   void on_day_done(int trial, int day, const Model& model) override;
@@ -65,21 +63,18 @@ class LiveRun final : public RunListener {
     int day = 1;
     std::string phase = "starting";
     std::optional<Model> model;
-    std::optional<Standardizer> final_standardizer;  ///< from the trial's result, once finished
+    std::optional<Standardizer> standardizer;  ///< what the trial's models predict through
     std::uint64_t version = 0;                       ///< bumped per model update
     std::uint64_t published = 0;                     ///< version of the last `model` event
   };
 
   void update_model(int trial, const Model& model);
-  std::optional<Standardizer> standardizer(int trial, const std::optional<Standardizer>& final_standardizer);
   EventPtr model_event(int trial, const SavedModel& saved) const;
   /// Publishes the trial's model when it changed since its last event; false when it had not.
   bool publish_model_if_changed(int trial);
 
   const std::int64_t id_;
   const RunConfig config_;
-  const std::optional<SavedModel> init_model_;
-  const DatasetLookup lookup_;
   Store& store_;
   EventHub& hub_;
   const LiveRunOptions options_;
@@ -100,8 +95,6 @@ class LiveRun final : public RunListener {
   std::chrono::steady_clock::time_point last_model_event_{};
   int model_cursor_ = 0;
 
-  std::mutex standardizer_mutex_;
-  std::map<int, std::optional<Standardizer>> standardizers_;  ///< computed on demand for `standardize` runs
 };
 
 }  // namespace wsmoe::server
