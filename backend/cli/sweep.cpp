@@ -141,6 +141,22 @@ class CliSweep final : public SweepJob {
       }
       models_.push_back(std::move(model));
     }
+    if (!args_.out_dir.empty()) check_out_folder(args_.out_dir);
+  }
+
+  /// Refuses an --out folder that holds an earlier sweep's files: its cell folders and rows would mix
+  /// with this sweep's (a cell that fails now would leave the earlier run's files in its folder).
+  static void check_out_folder(const std::string& dir) {
+    namespace fs = std::filesystem;
+    std::error_code error;
+    if (!fs::exists(dir, error)) return;
+    if (!fs::is_directory(dir, error)) throw InputError("--out " + dir + ": exists and is not a folder");
+    for (const auto& entry : fs::directory_iterator(dir, error)) {
+      const std::string name = entry.path().filename().string();
+      if (name == "sweep.csv" || name.starts_with("cell-"))
+        throw InputError("--out " + dir + ": already holds a sweep's files (" + name +
+                         "), which this sweep's would mix with; choose a new or empty folder, or remove them");
+    }
   }
 
   /// The best `args_.top` cells: rank, cell, each varied value, the metric and the main figures.

@@ -126,6 +126,21 @@ TEST_CASE("a cell that fails is a failed row; the others still run") {
   CHECK(result.out.find("cell-0002 failed: days (100000) exceeds") != std::string::npos);
 }
 
+TEST_CASE("a sweep refuses an --out folder that holds an earlier sweep's files, and leaves them as they were") {
+  const SweepFiles files("sweep-reuse", R"({"days": [1, 2]})");
+  REQUIRE(run_wsmoe(files.args("grid", "out")).status == 0);
+  const std::string before = slurp(files.dir.path() / "out/sweep.csv");
+  const Outcome again = run_wsmoe(files.args("grid", "out"));
+  CHECK(again.status == 2);
+  CHECK(again.err.find("already holds a sweep's files") != std::string::npos);
+  CHECK(slurp(files.dir.path() / "out/sweep.csv") == before);
+  CHECK(fs::exists(files.dir.path() / "out/cell-0001/model.json"));
+  fs::create_directories(files.dir.path() / "other");
+  write_text(files.dir / "other/notes.txt", "mine");  // a folder with other files is fine
+  CHECK(run_wsmoe(files.args("grid", "other")).status == 0);
+  CHECK(slurp(files.dir.path() / "other/notes.txt") == "mine");
+}
+
 TEST_CASE("bad input exits with status 2 and names the file and the field") {
   auto error_of = [](const std::string& spec, const std::string& kind, const std::string& base = kBase) {
     const SweepFiles files("sweep-bad", spec, base);
