@@ -10,6 +10,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -82,6 +83,21 @@ inline std::string without_column(const std::string& csv, const std::string& col
     out += "\n";
   }
   return out;
+}
+
+/// Every regular file under `root`, relative to it (none when it does not exist).
+inline std::set<std::string> files_under(const std::filesystem::path& root) {
+  std::set<std::string> names;
+  if (!std::filesystem::exists(root)) return names;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(root))
+    if (entry.is_regular_file()) names.insert(std::filesystem::relative(entry.path(), root).string());
+  return names;
+}
+
+/// A file with its timing column blanked (the CSVs that have one).
+inline std::string untimed(const std::filesystem::path& path) {
+  const std::string text = slurp(path);
+  return path.extension() == ".csv" && text.find("seconds") != std::string::npos ? without_column(text, "seconds") : text;
 }
 
 /// The files a `wsmoe` command's stdout and stderr go to (fresh names; removed at scope exit).

@@ -7,7 +7,6 @@
 #include <csignal>
 #include <filesystem>
 #include <random>
-#include <set>
 #include <string>
 #include <thread>
 
@@ -19,21 +18,6 @@ namespace fs = std::filesystem;
 namespace {
 
 const char* const kArgs = "run --set trials=3 --set days=3 --set threads=1 --snapshots --out ";
-
-/// Every regular file under `root`, relative to it.
-std::set<std::string> files_under(const fs::path& root) {
-  std::set<std::string> names;
-  if (!fs::exists(root)) return names;
-  for (const auto& entry : fs::recursive_directory_iterator(root))
-    if (entry.is_regular_file()) names.insert(fs::relative(entry.path(), root).string());
-  return names;
-}
-
-/// A file with its timing column blanked (the CSVs that have one).
-std::string untimed(const fs::path& path) {
-  const std::string text = slurp(path);
-  return path.extension() == ".csv" && text.find("seconds") != std::string::npos ? without_column(text, "seconds") : text;
-}
 
 }  // namespace
 

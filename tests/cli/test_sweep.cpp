@@ -12,12 +12,14 @@
 #include "cli/cli_harness.hpp"
 #include "experiment/sweep.hpp"
 
+using wsmoe_test::files_under;
 using wsmoe_test::lines;
 using wsmoe_test::Outcome;
 using wsmoe_test::run_wsmoe;
 using wsmoe_test::slurp;
 using wsmoe_test::split;
 using wsmoe_test::TempDir;
+using wsmoe_test::untimed;
 using wsmoe_test::without_column;
 using wsmoe_test::write_text;
 namespace fs = std::filesystem;
@@ -38,20 +40,6 @@ struct SweepFiles {
   }
   TempDir dir;
 };
-
-/// Every file under `root`, relative to it.
-std::set<std::string> files_under(const fs::path& root) {
-  std::set<std::string> names;
-  for (const auto& entry : fs::recursive_directory_iterator(root))
-    if (entry.is_regular_file()) names.insert(fs::relative(entry.path(), root).string());
-  return names;
-}
-
-/// A file with the timing column blanked (the CSVs that have one).
-std::string untimed(const fs::path& path) {
-  const std::string text = slurp(path);
-  return path.extension() == ".csv" && text.find("seconds") != std::string::npos ? without_column(text, "seconds") : text;
-}
 
 /// Checks that two output folders hold the same files with the same bytes apart from `seconds`.
 void check_same_outputs(const fs::path& a, const fs::path& b) {
