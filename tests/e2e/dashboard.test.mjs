@@ -66,12 +66,19 @@ test('a preset fills the form and the threshold slider follows the typed value',
   await page.keyboard.press('ArrowRight');
   assert.equal(await page.inputValue(tid('splitting-threshold')), '1e-50');
   await page.fill(tid('trials'), '2');
-  // Nights long enough (a few seconds in all) for the progress bar to be seen moving.
+  // Nights of 800 EM iterations: the run spans many progress events.
   await openGroup('optimization');
   await page.fill('#f-optimization-iterations', '800');
 });
 
 test('starting a run shows its progress and live charts, then the finished summary', async () => {
+  // Followed from before it starts however fast the engine: a run started first over the API holds the
+  // server's one run slot, so the dashboard's run waits queued behind it, its row already in the list.
+  const blocker = await api('/api/runs', {
+    method: 'POST', headers: { 'Content-Type': 'application/json' },
+    body: JSON.stringify({ days: 10, trials: 10, optimization: { iterations: 300 } }),
+  });
+  assert.equal(blocker.status, 202);
   await page.click(tid('start-run'));
   await page.waitForFunction(() => globalThis.wsmoe?.selectedRun !== null && globalThis.wsmoe?.selectedRun !== undefined);
   runId = await page.evaluate(() => globalThis.wsmoe.selectedRun);
@@ -91,7 +98,7 @@ test('starting a run shows its progress and live charts, then the finished summa
     fractions.push(Number(await row.locator(tid('run-progress')).getAttribute('data-fraction')));
     status = await row.getAttribute('data-status');
     if (status === 'finished' || status === 'failed') break;
-    await sleep(60);
+    await sleep(20);
   }
   assert.equal(status, 'finished', `run ended ${status}`);
   fractions.push(Number(await row.locator(tid('run-progress')).getAttribute('data-fraction')));
