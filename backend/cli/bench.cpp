@@ -301,19 +301,15 @@ struct Section {
 Section online_section(int repeat) {
   Section s;
   s.lines.push_back("online learning, one thread, one pass from an empty model:");
-  json rates = json::object(), cpu = json::object(), experts = json::object();
   for (const OnlineCase& c : online_cases()) {
     const OnlineFigure f = measure_online(c, repeat);
-    rates[c.key] = f.samples_per_s;
-    cpu[c.key] = f.cpu_samples_per_s;
-    experts[c.key] = f.experts;
+    s.keys["online_samples_per_s"][c.key] = f.samples_per_s;
+    s.keys["online_samples_per_cpu_s"][c.key] = f.cpu_samples_per_s;
+    s.keys["online_experts"][c.key] = f.experts;
     s.lines.push_back("  " + c.title + ": " + fixed(f.samples_per_s / 1e6, 3) + " M samples/s (per CPU second " +
                       fixed(f.cpu_samples_per_s / 1e6, 3) + " M; " + std::to_string(c.stream.size()) + " samples, " +
                       std::to_string(f.experts) + " experts)");
   }
-  s.keys["online_samples_per_s"] = rates;
-  s.keys["online_samples_per_cpu_s"] = cpu;
-  s.keys["online_experts"] = experts;
   return s;
 }
 
@@ -321,32 +317,24 @@ Section em_section(int repeat) {
   Section s;
   s.lines.push_back("one EM iteration (E- and M-step), " + std::to_string(available_threads()) + " thread(s):");
   const EmCase cases[] = {{"N100000_D8_K32", 100000, 8, 32}, {"N1000000_D8_K64", 1000000, 8, 64}};
-  json plain = json::object(), bounded = json::object(), gflops = json::object(), rss = json::object(),
-       cpu = json::object(), bounded_cpu = json::object();
   for (const EmCase& c : cases) {
     const EmFigure f = measure_em(c, repeat);
-    plain[c.key] = f.plain.wall;
-    cpu[c.key] = f.plain.cpu;
-    bounded[c.key] = f.bounded.wall;
-    bounded_cpu[c.key] = f.bounded.cpu;
-    gflops[c.key] = f.gflops;
+    s.keys["em_iter_s"][c.key] = f.plain.wall;
+    s.keys["em_iter_cpu_s"][c.key] = f.plain.cpu;
+    s.keys["em_bounded_iter_s"][c.key] = f.bounded.wall;
+    s.keys["em_bounded_iter_cpu_s"][c.key] = f.bounded.cpu;
+    s.keys["em_gflops"][c.key] = f.gflops;
     s.lines.push_back("  N = " + std::to_string(c.n) + ", D = " + std::to_string(c.d) + ", K = " + std::to_string(c.k) +
                       ": plain " + fixed(f.plain.wall, 3) + " s (" + fixed(f.gflops, 1) + " GFLOP/s; CPU " +
                       fixed(f.plain.cpu, 3) + " s), bounded " + fixed(f.bounded.wall, 3) + " s (CPU " +
                       fixed(f.bounded.cpu, 3) + " s)");
     if (c.n == 1000000) {
-      rss[c.key] = f.peak_rss_mb;
+      s.keys["peak_rss_mb"][c.key] = f.peak_rss_mb;
       const double budget = 2.0 * f.data_mb + 8.0 * static_cast<double>(c.n) * c.k / (1024.0 * 1024.0);
       s.lines.push_back("  peak resident memory of the process after it: " + fixed(f.peak_rss_mb, 0) + " MiB (data " +
                         fixed(f.data_mb, 0) + " MiB; 2 x data + 8NK bytes = " + fixed(budget, 0) + " MiB)");
     }
   }
-  s.keys["em_iter_s"] = plain;
-  s.keys["em_bounded_iter_s"] = bounded;
-  s.keys["em_gflops"] = gflops;
-  s.keys["peak_rss_mb"] = rss;
-  s.keys["em_iter_cpu_s"] = cpu;
-  s.keys["em_bounded_iter_cpu_s"] = bounded_cpu;
   return s;
 }
 
