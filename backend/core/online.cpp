@@ -51,13 +51,12 @@ bool OnlineLearner::covered(OnlineExperts& experts, const double* x, double chi2
     experts.mahalanobis2(x, distance);
   }
   if (options_.split_test == SplitTest::mahalanobis) return (distance <= chi2_limit).any();
-  const double log_threshold = std::log(options_.splitting_threshold);
   const double half_log_2pi_d = 0.5 * static_cast<double>(d) * kLog2Pi;
   if (initial) {  // log N(x; μ_k, v I) ≥ log threshold
-    const double log_norm = -0.5 * static_cast<double>(d) * std::log(v) - half_log_2pi_d;
-    return (log_norm - 0.5 * distance >= log_threshold).any();
+    const double log_norm = -0.5 * static_cast<double>(d) * log_gate_variance_ - half_log_2pi_d;
+    return (log_norm - 0.5 * distance >= log_threshold_).any();
   }
-  return (experts.half_neg_log_det() - half_log_2pi_d - 0.5 * distance >= log_threshold).any();
+  return (experts.half_neg_log_det() - half_log_2pi_d - 0.5 * distance >= log_threshold_).any();
 }
 
 void OnlineLearner::add_expert(OnlineExperts& experts, const double* x, const double* y, Rng& rng) const {

@@ -18,6 +18,7 @@
 ///
 /// The per-sample work runs on the experts packed by OnlineExperts (online_experts.hpp): step 1's
 /// test and step 2 are vectorised over the experts, steps 3–4 touch the active ones only.
+#include <cmath>
 #include <span>
 
 #include "core/model.hpp"
@@ -29,7 +30,10 @@ namespace wsmoe {
 
 class OnlineLearner {
  public:
-  explicit OnlineLearner(OnlineOptions options) : options_(options) {}
+  explicit OnlineLearner(OnlineOptions options)
+      : options_(options),
+        log_threshold_(std::log(options.splitting_threshold)),
+        log_gate_variance_(std::log(options.gate_variance)) {}
 
   [[nodiscard]] const OnlineOptions& options() const { return options_; }
 
@@ -63,6 +67,7 @@ class OnlineLearner {
   double split_chi2_bound(int dof);
 
   OnlineOptions options_;
+  double log_threshold_, log_gate_variance_;  // of splitting_threshold and gate_variance: once, not per sample
   int chi2_dof_ = -1;  // split_chi2_bound's last answer
   double chi2_bound_ = 0.0;
   // Scratch reused across samples (no allocation unless K or D changed).
