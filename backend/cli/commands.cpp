@@ -1,10 +1,13 @@
 #include "cli/commands.hpp"
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <limits>
+#include <stdexcept>
 
 #include "cli/input.hpp"
 #include "cli/progress.hpp"
@@ -17,6 +20,14 @@
 #include "experiment/runner.hpp"
 
 namespace wsmoe::cli {
+
+CLI::Validator schema_range(const std::string& key) {
+  const ConfigKey* config_key = find_config_key(key);
+  if (config_key == nullptr || !config_key->integer_range) throw std::logic_error("no integer config key " + key);
+  const IntRange& range = *config_key->integer_range;
+  return CLI::Range(range.low, range.high.value_or(std::numeric_limits<std::int64_t>::max()));
+}
+
 namespace {
 
 std::string summary_table(const RunResult& run) {
@@ -64,7 +75,8 @@ int run_command(const RunArgs& args) {
 
 int predict_command(const PredictArgs& args) {
   return guarded([&] {
-    const SavedModel saved = read_model_file(args.model_path, 200.0);
+    // P only matters for learning on; predicting takes the default profile's.
+    const SavedModel saved = read_model_file(args.model_path, profile_defaults(Profile::default_).online.p_init);
     const Table table = read_csv_file(args.input_path);
     const int d = saved.model.input_dim();
     if (table.values.cols() < d)
@@ -152,9 +164,9 @@ void register_commands(CLI::App& app, std::function<int()>& dispatch) {
   CLI::App* reproduce = app.add_subcommand("reproduce", "Run the thesis' Tables 6.1-6.5 and check its claims");
   reproduce->add_option("--table", reproduce_args.table, "6.1, 6.2, 6.3, 6.4, 6.5 or all")->default_val("all");
   reproduce->add_option("--trials", reproduce_args.trials, "trials per configuration")
-      ->default_val(10)->check(CLI::Range(1, 1000));
+      ->default_val(reproduce_args.trials)->check(schema_range("trials"));
   reproduce->add_option("--threads", reproduce_args.threads, "threads (0 = all cores)")
-      ->default_val(0)->check(CLI::Range(0, 1024));
+      ->default_val(reproduce_args.threads)->check(schema_range("threads"));
   reproduce->add_option("--out", reproduce_args.out_dir, "folder for each configuration's files and the report");
   reproduce->callback([&] { dispatch = [] { return reproduce_command(reproduce_args); }; });
 
@@ -162,6 +174,7 @@ void register_commands(CLI::App& app, std::function<int()>& dispatch) {
   register_healthcheck_command(app, dispatch);
   register_sweep_command(app, dispatch);
   register_bench_command(app, dispatch);
+  register_schema_command(app, dispatch);
 }
 
 }  // namespace wsmoe::cli

@@ -7,7 +7,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include "experiment/config_json.hpp"
+
 namespace wsmoe::cli {
+
+/// The check of an option that sets the integer config key `key`: the range the config schema gives it.
+CLI::Validator schema_range(const std::string& key);
 
 struct RunArgs {
   std::string config_path;
@@ -23,10 +28,11 @@ struct PredictArgs {
   std::string out_path;
 };
 
+/// The presets run with the thesis profile, so these start at its trials and threads.
 struct ReproduceArgs {
   std::string table = "all";
-  int trials = 10;
-  int threads = 0;
+  int trials = profile_defaults(Profile::thesis).trials;
+  int threads = profile_defaults(Profile::thesis).threads;
   std::string out_dir;
 };
 
@@ -44,5 +50,7 @@ void register_healthcheck_command(CLI::App& app, std::function<int()>& dispatch)
 void register_sweep_command(CLI::App& app, std::function<int()>& dispatch);
 /// Adds `bench` (bench.cpp).
 void register_bench_command(CLI::App& app, std::function<int()>& dispatch);
+/// Adds `schema` (schema.cpp).
+void register_schema_command(CLI::App& app, std::function<int()>& dispatch);
 
 }  // namespace wsmoe::cli

@@ -14,7 +14,7 @@ ProgressLine::~ProgressLine() {
 }
 
 void ProgressLine::on_phase(int trial, int day, Phase phase) {
-  draw("trial " + std::to_string(trial) + ": day " + std::to_string(day) + ", " + phase_name(phase));
+  draw("trial " + std::to_string(trial) + ": day " + std::to_string(day) + ", " + to_string(phase));
 }
 
 void ProgressLine::on_day_done(int trial, int day, const Model&) {

@@ -233,7 +233,7 @@ void register_sweep_command(CLI::App& app, std::function<int()>& dispatch) {
   sweep->add_option("--out", args.out_dir, "folder for sweep.csv and each cell's files (cell-0001/...)");
   sweep->add_option("--rank", args.rank, "metric to rank cells by (rmse_avg, ll_avg, ...)")->default_val("rmse_avg");
   sweep->add_option("--threads", args.threads, "threads per cell (sets the config's threads; 0 = all cores)")
-      ->check(CLI::Range(0, ConfigLimits::max_threads));
+      ->check(schema_range("threads"));
   sweep->add_option("--top", args.top, "how many of the best cells to print")->default_val(10)->check(CLI::Range(1, 100000));
   sweep->callback([&] { dispatch = [] { return sweep_command(args); }; });
 }

@@ -11,16 +11,6 @@
 
 namespace wsmoe {
 
-const char* phase_name(Phase phase) {
-  switch (phase) {
-    case Phase::wake: return "wake";
-    case Phase::prune: return "prune";
-    case Phase::optimize: return "optimize";
-    case Phase::validate: return "validate";
-  }
-  return "?";
-}
-
 namespace {
 
 constexpr double kMinExpertWeight = 1e-8;  // N_k below this: the expert keeps its parameters (em.hpp)

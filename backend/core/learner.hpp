@@ -26,7 +26,9 @@
 namespace wsmoe {
 
 enum class Phase { wake, prune, optimize, validate };
-const char* phase_name(Phase phase);
+inline constexpr EnumName<Phase> kPhaseNames[] = {
+    {Phase::wake, "wake"}, {Phase::prune, "prune"}, {Phase::optimize, "optimize"}, {Phase::validate, "validate"}};
+constexpr std::span<const EnumName<Phase>> enum_names(Phase) { return kPhaseNames; }
 
 /// One row of curves.csv, without the per-trial step counter.
 struct CurvePoint {

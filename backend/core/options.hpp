@@ -2,7 +2,10 @@
 /// Options of every phase, with the defaults of DESIGN.md §8 (the thesis'
 /// sine set-up). The experiment layer maps the JSON config keys of the same
 /// names onto these structs; the core never sees JSON.
+#include <span>
 #include <variant>
+
+#include "core/named_enum.hpp"
 
 namespace wsmoe {
 
@@ -11,12 +14,18 @@ enum class SplitTest {
   density,      ///< the thesis: no gate has p_j(x) ≥ splitting_threshold
   mahalanobis,  ///< scale-free: for every gate P(χ²_D > d_j²(x)) < splitting_threshold ∈ (0, 1)
 };
+inline constexpr EnumName<SplitTest> kSplitTestNames[] = {
+    {SplitTest::density, "density"}, {SplitTest::mahalanobis, "mahalanobis"}};
+constexpr std::span<const EnumName<SplitTest>> enum_names(SplitTest) { return kSplitTestNames; }
 
 /// Which covariance the split test measures a gate's coverage with.
 enum class SplitCovariance {
   initial,  ///< default: gate_variance·I around μ_j, the width every expert starts with
   gate,     ///< literal: the gate's current Σ_j, which the night's EM may have widened
 };
+inline constexpr EnumName<SplitCovariance> kSplitCovarianceNames[] = {
+    {SplitCovariance::initial, "initial"}, {SplitCovariance::gate, "gate"}};
+constexpr std::span<const EnumName<SplitCovariance>> enum_names(SplitCovariance) { return kSplitCovarianceNames; }
 
 /// Whether the gates' means and covariances follow (4.2)–(4.3) by day (pitfall "gate widening").
 enum class GateAdaptation {
@@ -24,6 +33,9 @@ enum class GateAdaptation {
   mean,   ///< μ_j follows (4.2); Σ_j stays at its initial width
   full,   ///< literal (4.2)–(4.3)
 };
+inline constexpr EnumName<GateAdaptation> kGateAdaptationNames[] = {
+    {GateAdaptation::fixed, "fixed"}, {GateAdaptation::mean, "mean"}, {GateAdaptation::full, "full"}};
+constexpr std::span<const EnumName<GateAdaptation>> enum_names(GateAdaptation) { return kGateAdaptationNames; }
 
 /// How a new expert's β starts (pitfall "dead experts").
 enum class NewExpert {
@@ -31,12 +43,18 @@ enum class NewExpert {
   nearest,    ///< copy β of the gate nearest to x (own_point when the model is empty)
   random,     ///< literal: every entry uniform in [−expert_init_range, expert_init_range]
 };
+inline constexpr EnumName<NewExpert> kNewExpertNames[] = {
+    {NewExpert::own_point, "own_point"}, {NewExpert::nearest, "nearest"}, {NewExpert::random, "random"}};
+constexpr std::span<const EnumName<NewExpert>> enum_names(NewExpert) { return kNewExpertNames; }
 
 /// The RLS forgetting (pitfall "RLS windup").
 enum class Forgetting {
   weighted,  ///< default: λ_eff = 1 − (1 − λ) w, so an expert that is barely active barely forgets
   literal,   ///< (3.8) with a constant λ
 };
+inline constexpr EnumName<Forgetting> kForgettingNames[] = {
+    {Forgetting::weighted, "weighted"}, {Forgetting::literal, "literal"}};
+constexpr std::span<const EnumName<Forgetting>> enum_names(Forgetting) { return kForgettingNames; }
 
 struct OnlineOptions {
   double splitting_threshold = 1e-60;
@@ -64,6 +82,9 @@ enum class PruneRule {
   protected_,  ///< default "protected": prune k if Σ_n g_k(x_n) ≥ 1 on today's data and ζ_k < threshold
   swa,         ///< the thesis' §6.1.3: prune k if ζ_k / t_k² < threshold
 };
+inline constexpr EnumName<PruneRule> kPruneRuleNames[] = {
+    {PruneRule::protected_, "protected"}, {PruneRule::swa, "swa"}};
+constexpr std::span<const EnumName<PruneRule>> enum_names(PruneRule) { return kPruneRuleNames; }
 
 struct PruningOptions {
   bool enabled = true;
@@ -88,10 +109,16 @@ enum class ValidationRule {
   relative,   ///< reject when LL_after < LL_before − tolerance·|LL_before|
   per_point,  ///< reject when the mean LL per point fell by more than tolerance
 };
+inline constexpr EnumName<ValidationRule> kValidationRuleNames[] = {
+    {ValidationRule::relative, "relative"}, {ValidationRule::per_point, "per_point"}};
+constexpr std::span<const EnumName<ValidationRule>> enum_names(ValidationRule) { return kValidationRuleNames; }
 enum class ValidationData {
   test,  ///< the test set, as the thesis did
   day,   ///< today's data only
 };
+inline constexpr EnumName<ValidationData> kValidationDataNames[] = {
+    {ValidationData::test, "test"}, {ValidationData::day, "day"}};
+constexpr std::span<const EnumName<ValidationData>> enum_names(ValidationData) { return kValidationDataNames; }
 
 struct ValidationOptions {
   bool enabled = true;
@@ -105,9 +132,15 @@ enum class EmInit {
   kmeanspp,  ///< "kmeans++": k-means++ seeding on the inputs
   random,    ///< K distinct training inputs drawn at random
 };
+inline constexpr EnumName<EmInit> kEmInitNames[] = {
+    {EmInit::even, "even"}, {EmInit::kmeanspp, "kmeans++"}, {EmInit::random, "random"}};
+constexpr std::span<const EnumName<EmInit>> enum_names(EmInit) { return kEmInitNames; }
 
 /// em.gate_variance: "auto" (each input's variance / K), "per_input" (each input's variance / D), or a number.
 enum class GateVarianceRule { auto_, per_input };
+inline constexpr EnumName<GateVarianceRule> kGateVarianceRuleNames[] = {
+    {GateVarianceRule::auto_, "auto"}, {GateVarianceRule::per_input, "per_input"}};
+constexpr std::span<const EnumName<GateVarianceRule>> enum_names(GateVarianceRule) { return kGateVarianceRuleNames; }
 using GateVarianceSetting = std::variant<GateVarianceRule, double>;
 
 /// The responsibilities of method em's first E-step.
@@ -115,6 +148,9 @@ enum class EmFirstStep {
   gating,  ///< default: h_nk = g_k(x_n) (2.6), so the random experts are first fitted to their gates' regions
   joint,   ///< literal (2.12) from the random experts: an expert that predicts its region badly never recovers
 };
+inline constexpr EnumName<EmFirstStep> kEmFirstStepNames[] = {
+    {EmFirstStep::gating, "gating"}, {EmFirstStep::joint, "joint"}};
+constexpr std::span<const EnumName<EmFirstStep>> enum_names(EmFirstStep) { return kEmFirstStepNames; }
 
 struct EmOptions {
   int experts = 20;
@@ -132,5 +168,7 @@ enum class Order {
   shuffled,  ///< a new random order every epoch, from the trial's seed
   sorted,    ///< sorted along the split column
 };
+inline constexpr EnumName<Order> kOrderNames[] = {{Order::shuffled, "shuffled"}, {Order::sorted, "sorted"}};
+constexpr std::span<const EnumName<Order>> enum_names(Order) { return kOrderNames; }
 
 }  // namespace wsmoe

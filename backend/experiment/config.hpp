@@ -1,6 +1,6 @@
 #pragma once
-/// The run configuration of DESIGN.md §8 as C++ values. Parsing and
-/// validation from JSON live in config_json.hpp; this header has no JSON.
+/// The run configuration of DESIGN.md §8 as C++ values. Its schema (ranges, meanings, profiles) is
+/// config_schema.hpp; parsing and validation from JSON live in config_json.hpp; this header has no JSON.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -10,7 +10,19 @@
 namespace wsmoe {
 
 enum class MethodKind { wake_sleep, online, em };
+inline constexpr EnumName<MethodKind> kMethodKindNames[] = {
+    {MethodKind::wake_sleep, "wake_sleep"}, {MethodKind::online, "online"}, {MethodKind::em, "em"}};
+constexpr std::span<const EnumName<MethodKind>> enum_names(MethodKind) { return kMethodKindNames; }
+
 enum class SplitMode { contiguous, random };
+inline constexpr EnumName<SplitMode> kSplitModeNames[] = {{SplitMode::contiguous, "contiguous"},
+                                                          {SplitMode::random, "random"}};
+constexpr std::span<const EnumName<SplitMode>> enum_names(SplitMode) { return kSplitModeNames; }
+
+/// The set of defaults a config starts from (config_schema.hpp): `thesis` is the option structs' defaults.
+enum class Profile { default_, thesis };
+inline constexpr EnumName<Profile> kProfileNames[] = {{Profile::default_, "default"}, {Profile::thesis, "thesis"}};
+constexpr std::span<const EnumName<Profile>> enum_names(Profile) { return kProfileNames; }
 
 /// `dataset`: a built-in ("sine", "nelson") or uploaded name, or (CLI only) CSV paths.
 struct DatasetSpec {
@@ -30,6 +42,7 @@ struct InitModelRef {
 };
 
 struct RunConfig {
+  Profile profile = Profile::thesis;  ///< the profile whose defaults the unset keys took
   DatasetSpec dataset;
   MethodKind method = MethodKind::wake_sleep;
   int trials = 10;
@@ -63,22 +76,6 @@ struct ConfigLimits {
   static constexpr int max_cycles = 1000;
   static constexpr int max_threads = 1024;
 };
-
-/// Names of enum values as they appear in the config.
-const char* to_string(MethodKind value);
-const char* to_string(SplitMode value);
-const char* to_string(Order value);
-const char* to_string(SplitTest value);
-const char* to_string(GateAdaptation value);
-const char* to_string(NewExpert value);
-const char* to_string(Forgetting value);
-const char* to_string(PruneRule value);
-const char* to_string(ValidationRule value);
-const char* to_string(ValidationData value);
-const char* to_string(EmInit value);
-const char* to_string(GateVarianceRule value);
-const char* to_string(SplitCovariance value);
-const char* to_string(EmFirstStep value);
 
 /// The LearnerOptions / EmOptions a config implies.
 struct LearnerOptions;

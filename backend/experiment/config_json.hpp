@@ -1,16 +1,14 @@
 #pragma once
-/// JSON ⇄ RunConfig (nlohmann/json). Every field is optional with the defaults
-/// of DESIGN.md §8; a key the schema does not know, a wrong type, a value out
-/// of range, NaN or ±∞ is a ConfigError naming the key path ("online.window").
-#include <stdexcept>
+/// JSON ⇄ RunConfig (nlohmann/json), by the schema table of config_schema.hpp. Every field is optional
+/// and takes its profile's default; a key the schema does not know, a wrong type, a value out of range,
+/// NaN or ±∞ is a ConfigError naming the key path ("online.window").
 #include <string>
-#include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "experiment/field_error.hpp"
-
 #include "experiment/config.hpp"
+#include "experiment/config_schema.hpp"
+#include "experiment/field_error.hpp"
 
 namespace wsmoe {
 
@@ -20,12 +18,12 @@ class ConfigError : public FieldError {
   using FieldError::FieldError;
 };
 
-/// Where the config comes from: the CLI accepts dataset paths; REST does not,
-/// and there init_model is {"run": id, "trial": T}.
-enum class ConfigSource { cli, rest };
-
-/// Parses and validates a config. Throws ConfigError.
+/// Parses and validates a config: its "profile" (default "default") gives the defaults of the keys it
+/// does not set. Throws ConfigError.
 RunConfig parse_config(const nlohmann::json& document, ConfigSource source);
+
+/// The config whose every key has `profile`'s default.
+const RunConfig& profile_defaults(Profile profile);
 
 /// The resolved config, every key present (what config.json records).
 nlohmann::json config_to_json(const RunConfig& config);

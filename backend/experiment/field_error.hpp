@@ -6,13 +6,24 @@
 
 namespace wsmoe {
 
+/// What is wrong with the field, for code that must tell cases apart (never by message text).
+enum class FieldErrorKind {
+  invalid,      ///< present, but of the wrong type or out of range
+  unknown_key,  ///< a key the schema does not know
+  missing,      ///< a required field is absent
+  conflict,     ///< fields that exclude each other, or disagree
+};
+
 class FieldError : public std::runtime_error {
  public:
-  FieldError(std::string field, const std::string& message) : std::runtime_error(message), field_(std::move(field)) {}
+  FieldError(std::string field, const std::string& message, FieldErrorKind kind = FieldErrorKind::invalid)
+      : std::runtime_error(message), field_(std::move(field)), kind_(kind) {}
   [[nodiscard]] const std::string& field() const { return field_; }
+  [[nodiscard]] FieldErrorKind kind() const { return kind_; }
 
  private:
   std::string field_;
+  FieldErrorKind kind_;
 };
 
 }  // namespace wsmoe

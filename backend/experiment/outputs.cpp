@@ -97,7 +97,7 @@ std::string curves_csv(const RunResult& run) {
   for (const TrialResult& t : run.trials)
     for (const CurveRow& row : t.curves) {
       const CurvePoint& p = row.point;
-      csv.cell(row.trial).cell(row.step).cell(p.day).cell(phase_name(p.phase)).cell(p.iteration).cell(p.model_size);
+      csv.cell(row.trial).cell(row.step).cell(p.day).cell(to_string(p.phase)).cell(p.iteration).cell(p.model_size);
       csv.cell(p.ll).cell(p.rmse).cell(p.accepted < 0 ? std::string() : std::to_string(p.accepted)).end_row();
     }
   return csv.text();

@@ -1,5 +1,7 @@
 #include "experiment/presets.hpp"
 
+#include "experiment/config.hpp"
+
 namespace wsmoe {
 namespace {
 
@@ -92,6 +94,8 @@ std::vector<Preset> build_presets() {
                 {"online", nelson_online()},
                 {"pruning", {{"threshold", 1e-6}}}},
                PublishedFigures{0, -10525.2, -4616.5, 2.850, 1.914}});
+  // The thesis' presets keep the thesis' defaults whatever the default profile becomes.
+  for (Preset& preset : p) preset.config["profile"] = to_string(Profile::thesis);
   return p;
 }
 

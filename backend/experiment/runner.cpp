@@ -45,7 +45,7 @@ class TrialObserver final : public Observer {
         ranges_(std::move(ranges)) {}
 
   void on_phase(int day, Phase phase) override {
-    position_ = "day " + std::to_string(day) + ", " + phase_name(phase);
+    position_ = "day " + std::to_string(day) + ", " + to_string(phase);
     if (listener_ != nullptr) listener_->on_phase(result_.trial, day, phase);
   }
 
@@ -53,7 +53,7 @@ class TrialObserver final : public Observer {
   [[nodiscard]] const std::string& position() const { return position_; }
 
   void on_curve(const CurvePoint& point, const Model& model) override {
-    const std::string where = "day " + std::to_string(point.day) + ", " + phase_name(point.phase) + " " +
+    const std::string where = "day " + std::to_string(point.day) + ", " + to_string(point.phase) + " " +
                               std::to_string(point.iteration);
     check_finite(model, where);
     if (!std::isfinite(point.ll) || !std::isfinite(point.rmse))

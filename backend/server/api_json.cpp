@@ -30,7 +30,7 @@ json curve_to_json(const CurveRecord& point) {
           {"trial", point.row.trial},
           {"step", point.row.step},
           {"day", p.day},
-          {"phase", phase_name(p.phase)},
+          {"phase", to_string(p.phase)},
           {"iteration", p.iteration},
           {"model_size", p.model_size},
           {"ll", number(p.ll)},

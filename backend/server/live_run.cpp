@@ -30,7 +30,7 @@ void LiveRun::on_phase(int trial, int day, Phase phase) {
   const std::lock_guard lock(state_mutex_);
   TrialState& state = trials_.at(static_cast<std::size_t>(trial));
   state.day = day;
-  state.phase = phase_name(phase);
+  state.phase = to_string(phase);
   ++progress_version_;
 }
 

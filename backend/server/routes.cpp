@@ -3,6 +3,7 @@
 #include <limits>
 #include <memory>
 
+#include "experiment/config_schema.hpp"
 #include "experiment/presets.hpp"
 #include "experiment/version.hpp"
 #include "server/http_util.hpp"
@@ -63,6 +64,11 @@ void add_general_routes(Router& router, ServerContext& context) {
     json presets = json::array();
     for (const Preset& preset : thesis_presets()) presets.push_back(preset_to_json(preset));
     send_json(res, 200, presets);
+  });
+
+  router.add("GET", "/api/config/schema", [](const httplib::Request&, httplib::Response& res, const Router::Captures&) {
+    static const json schema = schema_to_json();
+    send_json(res, 200, schema);
   });
 }
 

@@ -99,11 +99,12 @@ namespace {
 /// The model of a trial: live while the run runs, the stored final one once it finished.
 /// `trial` absent: trial 0 while running, the best trial once finished.
 SavedModel run_model(const ServerContext& context, const RunRecord& run, std::optional<std::int64_t> trial) {
-  const int trials = run.config.value("trials", 1);
+  // The stored config is the resolved one (config.json): every key present.
+  const RunConfig config = parse_config(run.config, ConfigSource::rest);
+  const int trials = config.trials;
   if (trial && *trial >= trials)
     throw ApiError(400, "trial must be below " + std::to_string(trials) + " (got " + std::to_string(*trial) + ")",
                    "trial");
-  const double p_init = run.config.contains("online") ? run.config["online"].value("p_init", 200.0) : 200.0;
   if (const auto live = context.executor.live(run.id)) {
     const int t = static_cast<int>(trial.value_or(0));
     if (auto model = live->model(t)) return std::move(*model);
@@ -115,7 +116,7 @@ SavedModel run_model(const ServerContext& context, const RunRecord& run, std::op
   const int t = static_cast<int>(trial.value_or(run.results.value("best_trial", 0)));
   const auto text = context.store.model(run.id, t);
   if (!text) throw ApiError(409, "trial " + std::to_string(t) + " has no stored model", "trial");
-  return model_from_json(json::parse(*text), p_init);
+  return model_from_json(json::parse(*text), config.online.p_init);
 }
 
 /// The rows of `x`, checked: an array of arrays of `dim` finite numbers.
@@ -178,10 +179,10 @@ void list_runs(ServerContext& context, const httplib::Request& req, httplib::Res
   const std::optional<std::int64_t> sweep = sweep_filter(req);
   std::optional<RunStatus> status;
   if (req.has_param("status")) {
-    status = parse_run_status(req.get_param_value("status"));
+    status = enum_from_name<RunStatus>(req.get_param_value("status"));
     if (!status)
       throw ApiError(400,
-                     "status must be one of queued, running, finished, failed, cancelled, interrupted (got '" +
+                     "status must be one of " + enum_names_joined<RunStatus>() + " (got '" +
                          req.get_param_value("status").substr(0, 40) + "')",
                      "status");
   }

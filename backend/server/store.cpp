@@ -15,8 +15,6 @@ namespace {
 
 using nlohmann::json;
 
-constexpr std::array kStatuses{RunStatus::queued,    RunStatus::running,   RunStatus::finished,
-                               RunStatus::failed,    RunStatus::cancelled, RunStatus::interrupted};
 
 constexpr int kSchemaVersion = 2;
 
@@ -95,7 +93,7 @@ RunRecord read_run(const Statement& row) {
   RunRecord run;
   run.id = row.integer(0);
   run.config = json::parse(row.text(1));
-  run.status = parse_run_status(row.text(2)).value_or(RunStatus::interrupted);
+  run.status = enum_from_name<RunStatus>(row.text(2)).value_or(RunStatus::interrupted);
   run.error = row.text(3);
   run.created = row.text(4);
   run.started = row.text(5);
@@ -126,8 +124,7 @@ std::optional<std::string> json_or_null(const json& document) {
 }
 
 Phase parse_phase(const std::string& name) {
-  for (const Phase phase : {Phase::wake, Phase::prune, Phase::optimize, Phase::validate})
-    if (name == phase_name(phase)) return phase;
+  if (const std::optional<Phase> phase = enum_from_name<Phase>(name)) return *phase;
   throw SqliteError("unknown phase '" + name + "' in the curves table");
 }
 
@@ -138,24 +135,6 @@ std::optional<double> finite_or_null(double value) {
 }
 
 }  // namespace
-
-const char* to_string(RunStatus status) {
-  switch (status) {
-    case RunStatus::queued: return "queued";
-    case RunStatus::running: return "running";
-    case RunStatus::finished: return "finished";
-    case RunStatus::failed: return "failed";
-    case RunStatus::cancelled: return "cancelled";
-    case RunStatus::interrupted: return "interrupted";
-  }
-  return "unknown";
-}
-
-std::optional<RunStatus> parse_run_status(const std::string& name) {
-  for (const RunStatus status : kStatuses)
-    if (name == to_string(status)) return status;
-  return std::nullopt;
-}
 
 bool is_terminal(RunStatus status) { return status != RunStatus::queued && status != RunStatus::running; }
 
@@ -383,7 +362,7 @@ void Store::add_curves(std::int64_t id, const std::vector<CurveRecord>& points) 
   for (const CurveRecord& point : points) {
     const CurvePoint& p = point.row.point;
     insert.bind(1, id).bind(2, point.seq).bind(3, point.row.trial).bind(4, point.row.step).bind(5, p.day);
-    insert.bind(6, phase_name(p.phase)).bind(7, p.iteration).bind(8, p.model_size);
+    insert.bind(6, to_string(p.phase)).bind(7, p.iteration).bind(8, p.model_size);
     insert.bind(9, finite_or_null(p.ll)).bind(10, finite_or_null(p.rmse));
     if (p.accepted < 0) insert.bind_null(11);
     else insert.bind(11, p.accepted);

@@ -27,10 +27,10 @@ namespace wsmoe::server {
 class Database;
 
 enum class RunStatus { queued, running, finished, failed, cancelled, interrupted };
-
-const char* to_string(RunStatus status);
-/// Parses a status name; nothing for an unknown one.
-std::optional<RunStatus> parse_run_status(const std::string& name);
+inline constexpr EnumName<RunStatus> kRunStatusNames[] = {
+    {RunStatus::queued, "queued"},       {RunStatus::running, "running"},     {RunStatus::finished, "finished"},
+    {RunStatus::failed, "failed"},       {RunStatus::cancelled, "cancelled"}, {RunStatus::interrupted, "interrupted"}};
+constexpr std::span<const EnumName<RunStatus>> enum_names(RunStatus) { return kRunStatusNames; }
 /// finished, failed, cancelled or interrupted: the run will not change any more.
 bool is_terminal(RunStatus status);
 

@@ -262,7 +262,7 @@ TEST_CASE("snapshots: before EM after pruning, after EM with the cycle's verdict
     int mismatches = 0;
     [[nodiscard]] bool wants_snapshots() const override { return true; }
     void on_curve(const CurvePoint& p, const Model& model) override {
-      events.push_back(std::string(phase_name(p.phase)) + (p.phase == Phase::validate ? std::to_string(p.accepted) : ""));
+      events.push_back(std::string(to_string(p.phase)) + (p.phase == Phase::validate ? std::to_string(p.accepted) : ""));
       if (p.phase == Phase::prune) size_at_prune = model.size();
       if (p.phase == Phase::optimize) last_optimised = model;
     }
