@@ -38,6 +38,12 @@ int reproduce_command(const ReproduceArgs& args);
 void register_commands(CLI::App& app, std::function<int()>& dispatch);
 /// Adds `serve` (serve.cpp).
 void register_serve_command(CLI::App& app, std::function<int()>& dispatch);
+/// For the --host and --port options of `serve`, or of `healthcheck` (which asks the server they configure),
+/// that were not given: $WSMOE_HOST and $WSMOE_PORT when set, so that one setting of the variables moves both
+/// (docker/Dockerfile sets them). Called from the command's callback; a port outside [lowest_port, 65535]
+/// throws CLI::ValidationError naming the variable.
+void address_from_environment(const CLI::Option& host_option, std::string& host, const CLI::Option& port_option,
+                              int& port, int lowest_port);
 /// Adds `healthcheck` (healthcheck.cpp).
 void register_healthcheck_command(CLI::App& app, std::function<int()>& dispatch);
 /// Adds `sweep` (sweep.cpp; sweep_mpi.cpp under mpirun).

@@ -6,16 +6,24 @@
 
 #include "cli/commands.hpp"
 #include "server/httplib_include.hpp"
+#include "server/server.hpp"
 
 namespace wsmoe::cli {
 namespace {
 
 struct HealthcheckArgs {
-  std::string host = "127.0.0.1";
-  int port = 8080;
+  std::string host = server::ServerOptions{}.host;
+  int port = server::ServerOptions{}.port;
   std::string token;
   int timeout_seconds = 5;
 };
+
+/// Where to connect to reach a server listening on `host`: loopback for the wildcard addresses.
+std::string reachable(const std::string& host) {
+  if (host == "0.0.0.0") return "127.0.0.1";
+  if (host == "::") return "::1";
+  return host;
+}
 
 /// Why the answer is not a healthy server's; empty when it is one.
 std::string unhealthy_reason(const httplib::Result& result, nlohmann::json& body) {
@@ -33,8 +41,9 @@ std::string unhealthy_reason(const httplib::Result& result, nlohmann::json& body
 int healthcheck_command(HealthcheckArgs args) {
   if (args.token.empty())
     if (const char* token = std::getenv("WSMOE_TOKEN"); token != nullptr) args.token = token;
-  const std::string where = args.host + ":" + std::to_string(args.port);
-  httplib::Client client(args.host, args.port);
+  const std::string host = reachable(args.host);
+  const std::string where = host + ":" + std::to_string(args.port);
+  httplib::Client client(host, args.port);
   client.set_connection_timeout(std::chrono::seconds(args.timeout_seconds));
   client.set_read_timeout(std::chrono::seconds(args.timeout_seconds));
   httplib::Headers headers;
@@ -57,13 +66,21 @@ void register_healthcheck_command(CLI::App& app, std::function<int()>& dispatch)
   static HealthcheckArgs args;
   CLI::App* command = app.add_subcommand(
       "healthcheck", "Ask a running wsmoe serve for /api/health: exit 0 when it answers ok, 1 otherwise");
-  command->add_option("--host", args.host, "the server's address")->default_val(args.host);
-  command->add_option("--port", args.port, "the server's port")->default_val(args.port)->check(CLI::Range(1, 65535));
+  CLI::Option* host = command->add_option(
+      "--host", args.host,
+      "the server's address (default: $WSMOE_HOST if set; 0.0.0.0, :: mean loopback)")
+      ->default_val(args.host);
+  CLI::Option* port = command->add_option("--port", args.port, "the server's port (default: $WSMOE_PORT if set)")
+                          ->default_val(args.port)
+                          ->check(CLI::Range(1, 65535));
   command->add_option("--token", args.token, "sent as 'Authorization: Bearer' (default: $WSMOE_TOKEN)");
   command->add_option("--timeout", args.timeout_seconds, "seconds to wait for the connection and the answer")
       ->default_val(args.timeout_seconds)
       ->check(CLI::Range(1, 600));
-  command->callback([&dispatch] { dispatch = [] { return healthcheck_command(args); }; });
+  command->callback([&dispatch, host, port] {
+    address_from_environment(*host, args.host, *port, args.port, 1);
+    dispatch = [] { return healthcheck_command(args); };
+  });
 }
 
 }  // namespace wsmoe::cli

@@ -2,8 +2,10 @@
 #include <pthread.h>
 #include <signal.h>
 
+#include <charconv>
 #include <cstdlib>
 #include <iostream>
+#include <string_view>
 #include <thread>
 
 #include "cli/commands.hpp"
@@ -67,12 +69,33 @@ int serve_command(ServeArgs args) {
 
 }  // namespace
 
+void address_from_environment(const CLI::Option& host_option, std::string& host, const CLI::Option& port_option,
+                              int& port, int lowest_port) {
+  constexpr int kHighestPort = 65535;
+  const char* host_variable = std::getenv("WSMOE_HOST");
+  if (host_option.count() == 0 && host_variable != nullptr && *host_variable != '\0') host = host_variable;
+  const char* port_variable = std::getenv("WSMOE_PORT");
+  if (port_option.count() > 0 || port_variable == nullptr || *port_variable == '\0') return;
+  const std::string_view text(port_variable);
+  int value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc{} || end != text.data() + text.size() || value < lowest_port || value > kHighestPort)
+    throw CLI::ValidationError("$WSMOE_PORT", "'" + std::string(text) + "' is not a port from " +
+                                                  std::to_string(lowest_port) + " to " + std::to_string(kHighestPort));
+  port = value;
+}
+
 void register_serve_command(CLI::App& app, std::function<int()>& dispatch) {
   static ServeArgs args;
   server::ServerOptions& o = args.options;
   CLI::App* serve = app.add_subcommand("serve", "Serve the dashboard and the REST API (runs are kept in --data-dir)");
-  serve->add_option("--host", o.host, "address to listen on (not loopback: needs a token)")->default_val(o.host);
-  serve->add_option("--port", o.port, "port (0: any free port)")->default_val(o.port)->check(CLI::Range(0, 65535));
+  CLI::Option* host = serve->add_option(
+      "--host", o.host,
+      "address to listen on (default: $WSMOE_HOST if set; not loopback: needs a token)")
+      ->default_val(o.host);
+  CLI::Option* port = serve->add_option("--port", o.port, "port (default: $WSMOE_PORT if set; 0: any free port)")
+                          ->default_val(o.port)
+                          ->check(CLI::Range(0, 65535));
   serve->add_option("--data-dir", o.data_dir, "folder of the SQLite store")->default_val(o.data_dir);
   serve->add_option("--token", o.token, "token every /api route but /api/health requires (default: $WSMOE_TOKEN)");
   serve->add_option("--static-dir", o.static_dir, "serve the dashboard from this folder instead of the embedded files");
@@ -85,7 +108,10 @@ void register_serve_command(CLI::App& app, std::function<int()>& dispatch) {
   serve->add_option("--max-streams", o.events.max_streams, "concurrent event streams (beyond: 503)")
       ->default_val(o.events.max_streams)
       ->check(CLI::Range(1, 4096));
-  serve->callback([&dispatch] { dispatch = [] { return serve_command(args); }; });
+  serve->callback([&dispatch, host, port] {
+    address_from_environment(*host, args.options.host, *port, args.options.port, 0);
+    dispatch = [] { return serve_command(args); };
+  });
 }
 
 }  // namespace wsmoe::cli

@@ -86,6 +86,52 @@ TEST_CASE("the token comes from --token or WSMOE_TOKEN and is sent as a bearer t
   ::unsetenv("WSMOE_TOKEN");
 }
 
+TEST_CASE("the address comes from --host and --port, else from WSMOE_HOST and WSMOE_PORT, as wsmoe serve's") {
+  FakeHealth fake(200, R"({"status":"ok","version":"9.9.9","runs":{"queued":0,"running":0}})");
+  const std::string port = std::to_string(fake.port());
+  const std::string healthy = "ok: wsmoe 9.9.9 at 127.0.0.1:" + port + ", 0 run(s) running, 0 queued\n";
+  ::setenv("WSMOE_PORT", port.c_str(), 1);
+  const auto from_port = run_wsmoe("healthcheck");
+  CHECK_MESSAGE(from_port.status == 0, from_port.err);
+  CHECK(from_port.out == healthy);
+  // docker/Dockerfile's setting: a server listening on every address is asked on loopback.
+  ::setenv("WSMOE_HOST", "0.0.0.0", 1);
+  const auto from_both = run_wsmoe("healthcheck");
+  CHECK_MESSAGE(from_both.status == 0, from_both.err);
+  CHECK(from_both.out == healthy);
+
+  // A given option wins over its variable (the fake listens on 127.0.0.1 only, not on ::1).
+  ::setenv("WSMOE_HOST", "::1", 1);
+  CHECK(run_wsmoe("healthcheck --timeout 2").status == 1);
+  CHECK(run_wsmoe("healthcheck --host 0.0.0.0").status == 0);
+  ::unsetenv("WSMOE_HOST");
+  int closed_port = 0;
+  {
+    wsmoe::test::TempDir dir;
+    wsmoe::test::TestServer server(wsmoe::test::test_options(dir.str()));
+    closed_port = server.port();
+  }
+  const auto given = run_wsmoe("healthcheck --timeout 2" + port_option(closed_port));
+  CHECK(given.status == 1);
+  CHECK(given.err.find("at 127.0.0.1:" + std::to_string(closed_port) + ": ") != std::string::npos);
+
+  // A variable that is not a port is bad input for both commands, and the message names it. (serve would
+  // refuse 0.0.0.0 without a token if it ignored the variable, rather than listen.)
+  ::setenv("WSMOE_PORT", "70000", 1);
+  ::unsetenv("WSMOE_TOKEN");
+  wsmoe::test::TempDir dir;
+  const std::vector<std::string> commands{"healthcheck", "serve --host 0.0.0.0 --data-dir " + dir.str()};
+  for (const std::string& command : commands) {
+    const auto outcome = run_wsmoe(command);
+    INFO(command);
+    CHECK(outcome.status == 2);
+    CHECK(outcome.err.find("$WSMOE_PORT") != std::string::npos);
+  }
+  // Given --port, the variable is read neither for this command nor for serve, whose check it would fail too.
+  CHECK(run_wsmoe("healthcheck" + port_option(fake.port())).status == 0);
+  ::unsetenv("WSMOE_PORT");
+}
+
 TEST_CASE("no server, an error status or an answer that is not ok: exit 1 with one line saying why") {
   int closed_port = 0;
   {
