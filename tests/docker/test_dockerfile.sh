@@ -1,19 +1,35 @@
 #!/usr/bin/env bash
-# Checks docker/Dockerfile and docker/compose.yaml without a Docker engine:
+# Checks docker/Dockerfile and docker/compose.yaml without a Docker engine (scripts/docker-smoke.sh builds and
+# runs the image where there is one):
 # - the build stage is Debian 12 and installs and builds through the README's scripts, portable and without
-#   MPI (the image has no mpirun);
+#   MPI (the image has no mpirun), with their --image-build option: no Open MPI, doctest or test packages
+#   (install-deps.sh --list says which), and npm's run-time packages only (build.sh run against stubs);
+# - the commit reaches CMake: the build refuses to go on without one (its RUN run against stubs), compose
+#   and the README's commands pass it;
+# - every RUN that installs Debian packages removes apt's lists and caches itself;
 # - the runtime stage is Debian 12 slim, installs exactly the Debian packages of the libraries the binary
 #   links — those `ldd` names for the binary CI tests, leaving out its MPI libraries and what only they
-#   need — copies that binary and the built-in datasets, runs as a non-root user with /data a volume,
-#   exposes the port, and its HEALTHCHECK and CMD are commands that binary accepts;
+#   need — copies that binary and the built-in datasets, runs as a non-root user of uid and gid 10001 with
+#   /data a volume, exposes the port, and its HEALTHCHECK and CMD are commands that binary accepts;
+# - CMD and HEALTHCHECK both take the address from WSMOE_HOST / WSMOE_PORT: the CMD run here with the image's
+#   ENV but another port is healthy by the HEALTHCHECK's command with that ENV;
 # - the build context leaves out build folders and node_modules (.dockerignore);
-# - compose builds that Dockerfile, takes the token from the environment and keeps /data in a named volume.
+# - compose builds that Dockerfile, takes the token from the environment, gives the container its port and
+#   keeps /data in the volume wsmoe-data, the one the README's `docker run` mounts.
 #   tests/docker/test_dockerfile.sh path/to/wsmoe        (ctest: docker_dockerfile)
 set -euo pipefail
 binary=$(realpath "${1:?usage: test_dockerfile.sh path/to/wsmoe}")
 cd "$(dirname "$0")/../.."
 dockerfile=docker/Dockerfile
 compose=docker/compose.yaml
+# Scratch space (stubs, a data folder) and the server the CMD check starts, removed however the test ends.
+scratch=$(mktemp -d)
+server=""
+cleanup() {
+  if [ -n "$server" ]; then kill "$server" 2>/dev/null || true; wait "$server" 2>/dev/null || true; fi
+  rm -rf "$scratch"
+}
+trap cleanup EXIT
 passes=0 failures=0
 fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
 pass() { echo "ok: $*"; passes=$((passes + 1)); }
@@ -39,6 +55,11 @@ has "$build" '^RUN bash scripts/build.sh .*-DWSMOE_NATIVE=OFF' && pass "build th
   || fail "build through scripts/build.sh with -DWSMOE_NATIVE=OFF"
 has "$build" '^RUN bash scripts/build.sh .*-DWSMOE_MPI=OFF' && pass "built without MPI" \
   || fail "build with -DWSMOE_MPI=OFF (the image has no mpirun)"
+has "$build" '^RUN bash scripts/install-deps.sh --image-build( |$)' \
+  && has "$build" '^RUN bash scripts/build.sh --image-build ' \
+  && pass "the build stage installs and builds with --image-build" || fail "install-deps.sh and build.sh need --image-build"
+[ "$(grep -E '^RUN ' <<<"$build" | grep -Ec 'apt-get install|install-deps.sh')" -eq 1 ] \
+  && pass "the build stage installs through install-deps.sh only" || fail "the build stage installs other packages"
 for ignored in 'build*' '**/node_modules' 'frontend/vendor'; do
   grep -qxF "$ignored" .dockerignore && pass ".dockerignore leaves out $ignored" || fail ".dockerignore must list $ignored"
 done
@@ -55,6 +76,22 @@ if [ -n "$user" ] && [ "$user" != root ] && [ "$user" != 0 ] && has "$runtime" "
 else
   fail "runtime needs a USER other than root, created with useradd"
 fi
+# uid and gid 10001, for volume permissions set by number: a regular account made with its group (useradd
+# --system warns above SYS_UID_MAX, and --user-group with it picks a system gid).
+option_value() { awk -v name="$2" '{ for (i = 1; i < NF; i++) if ($i == name) print $(i + 1) }' <<<"$1"; }
+groupadd=$(grep -E '^RUN groupadd ' <<<"$runtime" | sed -e 's/ && .*//' || true)
+useradd=$(grep -E '^RUN useradd ' <<<"$runtime" | sed -e 's/ && .*//' || true)
+[ "$(option_value "$groupadd" --gid)" = 10001 ] && [ "$(awk '{ print $NF }' <<<"$groupadd")" = "$user" ] \
+  && pass "the group $user has gid 10001" || fail "RUN groupadd --gid 10001 $user (got: $groupadd)"
+[ "$(option_value "$useradd" --uid)" = 10001 ] && [[ "$(option_value "$useradd" --gid)" =~ ^(10001|$user)$ ]] \
+  && pass "the user $user has uid 10001 and gid 10001" || fail "useradd --uid 10001 --gid 10001 (got: $useradd)"
+if grep -Eq -- ' (--system|-r|--user-group|-U)( |$)' <<<"$groupadd $useradd"; then
+  fail "no --system or --user-group: they pick system ids (got: $groupadd; $useradd)"
+else
+  pass "a regular account, ids chosen explicitly"
+fi
+has "$runtime" "chown (10001:10001|$user:$user) /data( |$)" && pass "/data belongs to 10001:10001" \
+  || fail "chown 10001:10001 /data"
 has "$runtime" '^VOLUME /data$' && pass "/data is a volume" || fail "VOLUME /data"
 has "$runtime" '^EXPOSE 8080$' && pass "exposes 8080" || fail "EXPOSE 8080"
 if grep -q 'WSMOE_TOKEN=' <<<"$(grep -E '^(ENV|ARG) ' <<<"$instructions")"; then
@@ -62,6 +99,90 @@ if grep -q 'WSMOE_TOKEN=' <<<"$(grep -E '^(ENV|ARG) ' <<<"$instructions")"; then
 else
   pass "no token baked into the image"
 fi
+
+# ---- no layer keeps apt's lists and caches --------------------------------------------
+# The RUN that installs cleans up after itself: a later RUN cannot shrink the layer, and the base image's
+# apt hook that does it (docker-clean) is not everywhere.
+while IFS= read -r run; do
+  has "$run" '(apt-get install|install-deps.sh).* && apt-get clean( |$)' \
+    && has "$run" '(apt-get install|install-deps.sh).* && rm -rf /var/lib/apt/lists/\*( |$)' \
+    && pass "cleans up apt in the RUN that installs: ${run:0:60}…" \
+    || fail "apt-get clean && rm -rf /var/lib/apt/lists/* in the same RUN: $run"
+done < <(grep -E '^RUN .*(apt-get install|install-deps.sh)' <<<"$instructions")
+
+# ---- the build stage installs what the image's build needs, nothing more ----------------
+image_build_packages=$(bash scripts/install-deps.sh --image-build --list)
+default_packages=$(bash scripts/install-deps.sh --list)
+unwanted=$(grep -E 'mpi|doctest|chromium|clang|llvm|^curl$|^git$' <<<"$image_build_packages" || true)
+[ -n "$image_build_packages" ] && [ -z "$unwanted" ] \
+  && pass "install-deps.sh --image-build: no Open MPI, doctest, git or test packages" \
+  || fail "install-deps.sh --image-build installs $(tr '\n' ' ' <<<"$unwanted")"
+extra=$(comm -23 <(sort <<<"$image_build_packages") <(sort <<<"$default_packages"))
+[ -z "$extra" ] && pass "install-deps.sh --image-build is a part of the default" \
+  || fail "install-deps.sh --image-build installs what the default does not: $extra"
+for package in libopenmpi-dev openmpi-bin doctest-dev git; do
+  grep -qxF "$package" <<<"$default_packages" && pass "install-deps.sh still installs $package by default" \
+    || fail "install-deps.sh without options lost $package"
+done
+# build.sh run against stubs of install-deps.sh, npm and cmake: what it asks of them.
+stubs=$scratch/stubs
+stub_run() {  # stub_run BUILD.SH-OPTIONS...: build.sh's calls, one a line
+  rm -rf "$stubs/tree" && mkdir -p "$stubs/tree/scripts" "$stubs/tree/frontend" "$stubs/tree/bin"
+  cp scripts/build.sh "$stubs/tree/scripts/"
+  printf '#!/bin/sh\necho "install-deps.sh $*" >>"%s/tree/calls"\n' "$stubs" >"$stubs/tree/scripts/install-deps.sh"
+  for tool in npm cmake; do
+    printf '#!/bin/sh\necho "%s $*" >>"%s/tree/calls"\n' "$tool" "$stubs" >"$stubs/tree/bin/$tool"
+    chmod +x "$stubs/tree/bin/$tool"
+  done
+  PATH="$stubs/tree/bin:$PATH" bash "$stubs/tree/scripts/build.sh" "$@" >/dev/null && cat "$stubs/tree/calls"
+}
+calls=$(stub_run --image-build -DWSMOE_STUB=1 || true)
+has "$calls" '^install-deps.sh --image-build$' && has "$calls" '^npm ci .*--omit=dev' \
+  && has "$calls" '^npm run --silent vendor$' && has "$calls" '^cmake -S \. -B build .*-DWSMOE_STUB=1$' \
+  && pass "build.sh --image-build: install-deps.sh --image-build, npm ci --omit=dev, the cmake options" \
+  || fail "build.sh --image-build called: $calls"
+calls=$(stub_run -DWSMOE_STUB=1 || true)
+has "$calls" '^install-deps.sh $' && has "$calls" '^npm ci ' && ! has "$calls" 'omit' \
+  && pass "build.sh without options: all dependencies, npm's dev packages too" || fail "build.sh called: $calls"
+# npm ci --omit=dev keeps what `npm run vendor` copies (Chart.js) and leaves out playwright-core.
+/usr/bin/python3 - frontend/package-lock.json <<'PY' \
+  && pass "the lock file: chart.js a run-time package, playwright-core a dev one" \
+  || fail "frontend/package-lock.json: chart.js must not be dev, playwright-core must be"
+import json, sys
+packages = json.load(open(sys.argv[1]))["packages"]
+run_time = not packages["node_modules/chart.js"].get("dev")
+sys.exit(0 if run_time and packages["node_modules/playwright-core"].get("dev") else 1)
+PY
+
+# ---- the commit config.json records reaches CMake ---------------------------------------
+# The build stage's RUNs after `ARG WSMOE_COMMIT` (Docker hands ARGs to RUN through the environment), run in
+# order against stubs of build.sh and the built binary.
+has "$build" '^ARG WSMOE_COMMIT$' && pass "WSMOE_COMMIT has no default (unknown was one)" \
+  || fail "ARG WSMOE_COMMIT without a default"
+mapfile -t commit_runs < <(sed -n -e '/^ARG WSMOE_COMMIT/,$ p' <<<"$build" | sed -n -e 's/^RUN //p')
+build_stage_with() {  # build_stage_with COMMIT: 0 when the RUNs pass; build.sh's options in $stubs/tree/calls
+  rm -rf "$stubs/tree" && mkdir -p "$stubs/tree/scripts" "$stubs/tree/build"
+  printf '#!/bin/sh\necho "$*" >"%s/tree/calls"\n' "$stubs" >"$stubs/tree/scripts/build.sh"
+  printf '#!/bin/sh\n' >"$stubs/tree/build/wsmoe" && chmod +x "$stubs/tree/build/wsmoe"
+  for run in "${commit_runs[@]}"; do
+    (cd "$stubs/tree" && WSMOE_COMMIT="$1" sh -c "$run") 2>"$stubs/err" || return 1
+  done
+}
+build_stage_with 0123abc \
+  && has "$(cat "$stubs/tree/calls")" '(^| )--image-build .*-DWSMOE_GIT_COMMIT=0123abc( |$)' \
+  && pass "the build passes WSMOE_COMMIT to CMake as WSMOE_GIT_COMMIT" || fail "WSMOE_COMMIT=0123abc did not reach CMake"
+if ! build_stage_with "" && [ ! -e "$stubs/tree/calls" ] && grep -q -- '--build-arg WSMOE_COMMIT=' "$stubs/err"
+then
+  pass "without WSMOE_COMMIT the build stops before building, saying how to pass it"
+else
+  fail "the build must refuse an empty WSMOE_COMMIT: $(cat "$stubs/err")"
+fi
+# Compose passes it without a default, and every documented command that builds the image gives it.
+expect "compose passes WSMOE_COMMIT without a default" \
+  grep -Eq '^ *WSMOE_COMMIT: "?\$\{WSMOE_COMMIT(:?-|:\?.*)?\}"?$' "$compose"
+while IFS= read -r line; do
+  [[ "$line" == *WSMOE_COMMIT=* ]] && pass "gives the commit: ${line:0:70}…" || fail "builds without WSMOE_COMMIT: $line"
+done < <(grep -hE 'docker build |docker compose .*--build' README.md docs/*.md docker/*)
 
 # ---- every library the binary needs, by the Debian package the runtime stage installs ----
 # The image's binary is built without MPI: it links what the binary CI tests links directly (readelf's
@@ -120,16 +241,61 @@ status=0
 "$binary" "${health[@]:1}" >/dev/null 2>&1 || status=$?
 [ "$status" -eq 1 ] || [ "$status" -eq 0 ] && pass "the HEALTHCHECK command's options parse (exit $status)" \
   || fail "the HEALTHCHECK command exits $status (2: options the binary refuses)"
-[ "${command[*]}" = "serve --host 0.0.0.0 --port 8080 --data-dir /data" ] \
-  && pass "CMD serves on 0.0.0.0:8080 with the data in /data" || fail "CMD: got '${command[*]}'"
-# Without a token the server must refuse 0.0.0.0 with a message saying so (the options themselves parse).
-data=$(mktemp -d)
-trap 'rm -rf "$data"' EXIT
+# The variables the image sets (ENV K=V …), as `env` arguments; its datasets where the COPY takes them from.
+image_env=()
+for assignment in $(grep -E '^ENV ' <<<"$runtime" | sed -e 's/^ENV //' || true); do
+  [[ "$assignment" == *=* ]] || fail "ENV needs the K=V form: $assignment"
+  image_env+=("$assignment")
+done
+image_env+=(WSMOE_DATASET_DIR="$PWD/datasets")
+image_value() { { grep -E '^ENV ' <<<"$runtime" || true; } | tr ' ' '\n' | sed -n -e "s/^$1=//p" | tail -1; }
+exposed=$(grep -E '^EXPOSE ' <<<"$runtime" | awk '{print $2}' || true)
+[ "${command[*]}" = "serve --data-dir /data" ] && [ "$(image_value WSMOE_HOST)" = 0.0.0.0 ] \
+  && [ "$(image_value WSMOE_PORT)" = 8080 ] && [ "$exposed" = 8080 ] \
+  && pass "CMD serves on 0.0.0.0:8080 (WSMOE_HOST and WSMOE_PORT) with the data in /data" \
+  || fail "CMD: got '${command[*]}', WSMOE_HOST=$(image_value WSMOE_HOST), WSMOE_PORT=$(image_value WSMOE_PORT)"
+# Neither names the address itself: both follow the variables, so the check asks where the server listens.
+if grep -Eq -- '--(host|port)' <<<"${command[*]} ${health[*]}"; then
+  fail "CMD and HEALTHCHECK must take the address from WSMOE_HOST / WSMOE_PORT, not --host / --port"
+else
+  pass "CMD and HEALTHCHECK take the address from WSMOE_HOST / WSMOE_PORT"
+fi
+data=$scratch/data
+mkdir -p "$data"
 args=("${command[@]}")
 for i in "${!args[@]}"; do [ "${args[$i]}" = /data ] && args[$i]=$data; done
-message=$(env -u WSMOE_TOKEN "$binary" "${args[@]}" 2>&1 >/dev/null) && status=0 || status=$?
+# Without a token the server must refuse 0.0.0.0 with a message saying so (the options themselves parse).
+message=$(env -u WSMOE_TOKEN "${image_env[@]}" timeout 20 "$binary" "${args[@]}" 2>&1 >/dev/null) && status=0 \
+  || status=$?
 [ "$status" -eq 2 ] && grep -q 'without a token' <<<"$message" \
   && pass "without WSMOE_TOKEN the CMD refuses to start, saying why" || fail "CMD without a token: exit $status: $message"
+# A container given another port (docker run -e WSMOE_PORT=…): the CMD listens there and the HEALTHCHECK
+# command asks there.
+free_port() {
+  /usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("0.0.0.0", 0)); print(s.getsockname()[1])'
+}
+port=$(free_port)
+container_env=("${image_env[@]}" WSMOE_PORT="$port" WSMOE_TOKEN=docker-test-token)
+env "${container_env[@]}" timeout 60 "$binary" "${args[@]}" >"$data/serve.out" 2>&1 &
+server=$!
+healthy=0
+for _ in $(seq 100); do
+  if env "${container_env[@]}" "$binary" "${health[@]:1}" >/dev/null 2>&1; then healthy=1; break; fi
+  kill -0 "$server" 2>/dev/null || break
+  sleep 0.1
+done
+[ "$healthy" -eq 1 ] && grep -q "listening on http://0.0.0.0:$port/" "$data/serve.out" \
+  && pass "with WSMOE_PORT=$port the CMD listens on 0.0.0.0:$port and the HEALTHCHECK finds it healthy" \
+  || fail "with WSMOE_PORT=$port: healthy=$healthy, serve said: $(cat "$data/serve.out")"
+status=0
+env "${container_env[@]}" WSMOE_PORT="$(free_port)" "$binary" "${health[@]:1}" >/dev/null 2>&1 || status=$?
+[ "$status" -eq 1 ] && pass "the HEALTHCHECK asks the port WSMOE_PORT names (another: unhealthy)" \
+  || fail "the HEALTHCHECK with another WSMOE_PORT exits $status"
+kill -TERM "$server" 2>/dev/null || true
+status=0
+wait "$server" || status=$?
+server=""
+[ "$status" -eq 0 ] && pass "the CMD stops on SIGTERM with status 0" || fail "the CMD exits $status on SIGTERM"
 
 # ---- compose ------------------------------------------------------------------------
 expect "compose builds docker/Dockerfile from the repository" grep -Eq '^ *dockerfile: docker/Dockerfile$' "$compose"
@@ -137,6 +303,19 @@ expect "compose's context is the repository" grep -Eq '^ *context: \.\.$' "$comp
 expect "compose takes WSMOE_TOKEN from the environment" grep -Eq '^ *WSMOE_TOKEN: \$\{WSMOE_TOKEN:\?' "$compose"
 expect "compose mounts the named volume wsmoe-data on /data" grep -Eq '^ *- wsmoe-data:/data$' "$compose"
 expect "compose declares the volume" grep -Eq '^  wsmoe-data:' "$compose"
+# Its name, else compose prefixes its project's (docker_wsmoe-data), which `docker run -v wsmoe-data` does not see.
+volume_name=$(awk '/^[^ #]/ { top = ($0 ~ /^volumes:/) } top && /^  [^ ]/ { ours = ($0 ~ /^  wsmoe-data:/) }
+                   top && ours && /^    name:/ { print $2 }' "$compose")
+[ "$volume_name" = wsmoe-data ] && pass "compose's volume is named wsmoe-data, whatever the project" \
+  || fail "compose's volume wsmoe-data needs 'name: wsmoe-data' (got '$volume_name')"
+expect "the README's docker run mounts that volume" grep -Eq 'docker run .*-v wsmoe-data:/data( |$)' README.md
+# One WSMOE_PORT for the host's port, the container's and its health check's.
+port_default=$(sed -n -e 's/^ *WSMOE_PORT: \${WSMOE_PORT:-\([0-9]*\)}$/\1/p' "$compose")
+[ -n "$port_default" ] && [ "$port_default" = "$(image_value WSMOE_PORT)" ] \
+  && pass "compose gives the container WSMOE_PORT (default as the image's)" \
+  || fail "compose's environment needs WSMOE_PORT: \${WSMOE_PORT:-$(image_value WSMOE_PORT)}"
+expect "compose publishes WSMOE_PORT on the same port" \
+  grep -Eq '^ *- "\$\{WSMOE_PORT:-([0-9]+)\}:\$\{WSMOE_PORT:-\1\}"$' "$compose"
 
 echo "$passes passed, $failures failed"
 [ "$failures" -eq 0 ]
