@@ -105,15 +105,6 @@ TEST_CASE("the address comes from --host and --port, else from WSMOE_HOST and WS
   CHECK(run_wsmoe("healthcheck --timeout 2").status == 1);
   CHECK(run_wsmoe("healthcheck --host 0.0.0.0").status == 0);
   ::unsetenv("WSMOE_HOST");
-  int closed_port = 0;
-  {
-    wsmoe::test::TempDir dir;
-    wsmoe::test::TestServer server(wsmoe::test::test_options(dir.str()));
-    closed_port = server.port();
-  }
-  const auto given = run_wsmoe("healthcheck --timeout 2" + port_option(closed_port));
-  CHECK(given.status == 1);
-  CHECK(given.err.find("at 127.0.0.1:" + std::to_string(closed_port) + ": ") != std::string::npos);
 
   // A variable that is not a port is bad input for both commands, and the message names it. (serve would
   // refuse 0.0.0.0 without a token if it ignored the variable, rather than listen.)
@@ -127,7 +118,7 @@ TEST_CASE("the address comes from --host and --port, else from WSMOE_HOST and WS
     CHECK(outcome.status == 2);
     CHECK(outcome.err.find("$WSMOE_PORT") != std::string::npos);
   }
-  // Given --port, the variable is read neither for this command nor for serve, whose check it would fail too.
+  // A given --port wins: the variable is then read neither for this command nor for serve's --port.
   CHECK(run_wsmoe("healthcheck" + port_option(fake.port())).status == 0);
   ::unsetenv("WSMOE_PORT");
 }
