@@ -145,14 +145,11 @@ calls=$(stub_run -DWSMOE_STUB=1 || true)
 has "$calls" '^install-deps.sh $' && has "$calls" '^npm ci ' && ! has "$calls" 'omit' \
   && pass "build.sh without options: all dependencies, npm's dev packages too" || fail "build.sh called: $calls"
 # npm ci --omit=dev keeps what `npm run vendor` copies (Chart.js) and leaves out playwright-core.
-/usr/bin/python3 - frontend/package-lock.json <<'PY' \
+node -e 'const p = require(process.argv[1]).packages;
+         process.exit(!p["node_modules/chart.js"].dev && p["node_modules/playwright-core"].dev ? 0 : 1)' \
+  "$PWD/frontend/package-lock.json" \
   && pass "the lock file: chart.js a run-time package, playwright-core a dev one" \
   || fail "frontend/package-lock.json: chart.js must not be dev, playwright-core must be"
-import json, sys
-packages = json.load(open(sys.argv[1]))["packages"]
-run_time = not packages["node_modules/chart.js"].get("dev")
-sys.exit(0 if run_time and packages["node_modules/playwright-core"].get("dev") else 1)
-PY
 
 # ---- the commit config.json records reaches CMake ---------------------------------------
 # The build stage's RUNs after `ARG WSMOE_COMMIT` (Docker hands ARGs to RUN through the environment), run in
@@ -271,8 +268,9 @@ message=$(env -u WSMOE_TOKEN "${image_env[@]}" timeout 20 "$binary" "${args[@]}"
   && pass "without WSMOE_TOKEN the CMD refuses to start, saying why" || fail "CMD without a token: exit $status: $message"
 # A container given another port (docker run -e WSMOE_PORT=…): the CMD listens there and the HEALTHCHECK
 # command asks there.
-free_port() {
-  /usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("0.0.0.0", 0)); print(s.getsockname()[1])'
+free_port() {  # with Node.js, which the build needs anyway
+  node -e 'const s = require("net").createServer();
+           s.listen(0, "0.0.0.0", () => { console.log(s.address().port); s.close(); })'
 }
 port=$(free_port)
 container_env=("${image_env[@]}" WSMOE_PORT="$port" WSMOE_TOKEN=docker-test-token)
