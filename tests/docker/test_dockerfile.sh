@@ -111,8 +111,8 @@ while IFS= read -r run; do
 done < <(grep -E '^RUN .*(apt-get install|install-deps.sh)' <<<"$instructions")
 
 # ---- the build stage installs what the image's build needs, nothing more ----------------
-image_build_packages=$(bash scripts/install-deps.sh --image-build --list)
-default_packages=$(bash scripts/install-deps.sh --list)
+image_build_packages=$(bash scripts/install-deps.sh --image-build --list || true)
+default_packages=$(bash scripts/install-deps.sh --list || true)
 unwanted=$(grep -E 'mpi|doctest|chromium|clang|llvm|^curl$|^git$' <<<"$image_build_packages" || true)
 [ -n "$image_build_packages" ] && [ -z "$unwanted" ] \
   && pass "install-deps.sh --image-build: no Open MPI, doctest, git or test packages" \
