@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """A straightforward numpy implementation of one plain EM iteration of the wsmoe mixture of experts
-(DESIGN.md §2, §4 with bounds off), timed on the same data and model sizes as `wsmoe bench`.
+(docs/design.md §2, §4 with bounds off), timed on the same data and model sizes as `wsmoe bench`.
 
 E-step (2.12): h_nk ∝ α_k N(x_n; μ_k, Σ_k) N(y_n; β_kᵀx̃_n, σ_k²), log-sum-exp over k.
 M-step (2.14)–(2.17): α_k = N_k/N, μ_k, Σ_k weighted, β_k by weighted least squares.

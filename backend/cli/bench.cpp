@@ -1,7 +1,7 @@
 // `wsmoe bench [--json] [--repeat N]`: the engine's speed on fixed seeds and sizes (docs/performance.md).
 //
 // Every figure is the median of `repeat` timed runs of the same work (wall clock); the set-up (data,
-// starting model) is built once, outside the timing. The JSON keys are DESIGN.md §8's.
+// starting model) is built once, outside the timing. The JSON keys are the ones docs/performance.md lists.
 #include <sys/resource.h>
 #include <time.h>
 
@@ -136,7 +136,7 @@ struct OnlineCase {
 
 std::vector<OnlineCase> online_cases() {
   std::vector<OnlineCase> cases;
-  const OnlineOptions sine;  // the thesis' sine settings (DESIGN.md §8 defaults, threshold 1e-60): ≈ 20 experts
+  const OnlineOptions sine;  // the thesis' sine settings (the defaults of docs/config.md, threshold 1e-60): ≈ 20 experts
   cases.push_back({"sine", "sine, D = 1, thesis settings", sine_stream(400000, 11), sine});
   OnlineOptions cross;  // threshold chosen for about 60 experts with the default gate variance 0.001
   cross.splitting_threshold = 1e-9;
@@ -388,7 +388,7 @@ int bench_command(const BenchArgs& args) {
 void register_bench_command(CLI::App& app, std::function<int()>& dispatch) {
   static BenchArgs args;
   CLI::App* bench = app.add_subcommand("bench", "Measure the engine's speed on fixed tasks (docs/performance.md)");
-  bench->add_flag("--json", args.json, "print one JSON object (the keys of DESIGN.md section 8)");
+  bench->add_flag("--json", args.json, "print one JSON object (its keys: docs/performance.md)");
   bench->add_option("--repeat", args.repeat, "timed runs per figure (the median is reported)")
       ->default_val(5)->check(CLI::Range(1, 100));
   bench->add_option("--only", args.only, "online, em, reproduce or all")

@@ -9,7 +9,7 @@
 ///   β_k = (X̃ᵀ H_k X̃)⁻¹ X̃ᵀ H_k Y   (weighted least squares)
 ///   σ_k² = Σ_n h_nk ‖y_n − β_kᵀx̃_n‖² / (M N_k)   (only when learned)
 /// An expert with N_k below `min_weight` keeps μ, Σ, β and α; the others
-/// share the remaining prior mass in proportion to N_k (DESIGN.md §4).
+/// share the remaining prior mass in proportion to N_k (docs/design.md §4).
 /// A gate whose new covariance does not factorise (collapsed onto fewer than
 /// D+1 points) keeps its Σ while μ moves: a generalised EM step, so the joint
 /// likelihood still never falls (a ridge there would let it fall).

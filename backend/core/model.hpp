@@ -1,5 +1,5 @@
 #pragma once
-/// The mixture of experts of DESIGN.md §2.
+/// The mixture of experts of docs/design.md §2.
 ///
 /// Input x ∈ R^D, output y ∈ R^M, K experts, x̃ = [x; 1]. Expert j has
 ///  - a gate: prior α_j, Gaussian N(x; μ_j, Σ_j) (2.5);

@@ -1,5 +1,5 @@
 #pragma once
-/// Day learning (§4.1.1, Algorithm 1; DESIGN.md §3): one sample at a time.
+/// Day learning (§4.1.1, Algorithm 1; docs/design.md §3): one sample at a time.
 ///
 /// For a sample (x, y):
 ///  1. split test: when no gate covers x (density ≥ threshold, or χ² tail probability ≥ threshold,

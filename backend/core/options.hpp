@@ -1,5 +1,5 @@
 #pragma once
-/// Options of every phase, with the defaults of DESIGN.md §8 (the thesis'
+/// Options of every phase, with the defaults of docs/config.md (the thesis'
 /// sine set-up). The experiment layer maps the JSON config keys of the same
 /// names onto these structs; the core never sees JSON.
 #include <variant>

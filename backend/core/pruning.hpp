@@ -1,5 +1,5 @@
 #pragma once
-/// NREM 1–2: pruning (§4.1.2, §6.1.3; DESIGN.md §4 step 1).
+/// NREM 1–2: pruning (§4.1.2, §6.1.3; docs/design.md §4 step 1).
 ///
 /// ζ_k is normalised to sum 1 over the experts. Rules:
 ///  - `swa` (the thesis, §6.1.3): prune k when ζ_k / t_k² < threshold. On a contiguous

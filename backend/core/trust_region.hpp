@@ -1,5 +1,5 @@
 #pragma once
-/// EM with KL trust regions (§4.1.3, DESIGN.md §4 step 2).
+/// EM with KL trust regions (§4.1.3, docs/design.md §4 step 2).
 ///
 /// Every bound is measured against the reference model, the model as the
 /// night's optimisation began (after pruning). Per expert k with bound ε_k:

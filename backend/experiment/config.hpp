@@ -1,5 +1,5 @@
 #pragma once
-/// The run configuration of DESIGN.md §8 as C++ values. Parsing and
+/// The run configuration of docs/config.md as C++ values. Parsing and
 /// validation from JSON live in config_json.hpp; this header has no JSON.
 #include <cstdint>
 #include <optional>

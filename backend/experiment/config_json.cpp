@@ -1,4 +1,4 @@
-/// JSON ⇄ RunConfig for the run config of DESIGN.md §8.
+/// JSON ⇄ RunConfig for the run config of docs/config.md.
 ///
 /// Parsing goes through a Reader per JSON object: it knows the object's key
 /// path ("online"), hands out typed and range-checked values, and remembers

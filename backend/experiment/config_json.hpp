@@ -1,6 +1,6 @@
 #pragma once
 /// JSON ⇄ RunConfig (nlohmann/json). Every field is optional with the defaults
-/// of DESIGN.md §8; a key the schema does not know, a wrong type, a value out
+/// of docs/config.md; a key the schema does not know, a wrong type, a value out
 /// of range, NaN or ±∞ is a ConfigError naming the key path ("online.window").
 #include <stdexcept>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-/// Datasets (DESIGN.md §6): the sine task, NIST Nelson, and any CSV with a
+/// Datasets (docs/design.md §6): the sine task, NIST Nelson, and any CSV with a
 /// header row and numeric columns, the last `outputs` columns being targets.
 #include <cstdint>
 #include <functional>

@@ -1,5 +1,5 @@
 #pragma once
-/// model.json ⇄ Model, the schema of DESIGN.md §8:
+/// model.json ⇄ Model, the schema of docs/experiments.md:
 ///   {"input_dim", "output_dim", "day",
 ///    "gates":   [{"alpha", "mean", "covariance", "age", "swa"}],
 ///    "experts": [{"beta", "variance"}],

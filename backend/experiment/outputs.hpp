@@ -1,5 +1,5 @@
 #pragma once
-/// The output files of DESIGN.md §8, as text, and writing them to a folder.
+/// The output files of docs/experiments.md, as text, and writing them to a folder.
 /// Identical for the same config and seed apart from the `seconds` columns.
 ///   summary.csv     dataset, method, days, bounds, splitting_threshold, trials, model_size_avg,
 ///                   ll_best, ll_avg, ll_std, rmse_best, rmse_avg, rmse_std, mse_best, mse_avg, mse_std, seconds

@@ -1,5 +1,5 @@
 #pragma once
-/// The thesis' configurations, Tables 6.1–6.5 (DESIGN.md §6), shared by
+/// The thesis' configurations, Tables 6.1–6.5 (docs/design.md §6), shared by
 /// `wsmoe reproduce` and GET /api/presets. Each preset is a config document
 /// (JSON, every unnamed key at its default) plus the published figures.
 #include <optional>
@@ -10,7 +10,7 @@
 
 namespace wsmoe {
 
-/// The thesis' printed figures for a configuration (DESIGN.md §7); absent for our extra baselines.
+/// The thesis' printed figures for a configuration (docs/design.md §7); absent for our extra baselines.
 struct PublishedFigures {
   double size = 0.0;  ///< 0 where the thesis gives none
   double ll_avg = 0.0, ll_best = 0.0;

@@ -155,7 +155,7 @@ std::string format_tables(const std::vector<ReproducedRow>& rows) {
 
 std::string format_claims(const std::vector<ClaimVerdict>& claims) {
   std::ostringstream out;
-  out << "\nClaims (DESIGN.md §7)\n";
+  out << "\nClaims (docs/design.md §7)\n";
   for (const auto& c : claims) {
     const char* mark = !c.evaluated ? "not run " : (c.held ? "held    " : "NOT held");
     out << "  " << c.number << ". [" << mark << "] " << c.statement << "\n       " << c.figures << "\n";

@@ -1,6 +1,6 @@
 #pragma once
 /// `wsmoe reproduce`: the thesis' tables with our figures beside the
-/// published ones, and the six claims of DESIGN.md §7, each decided by its
+/// published ones, and the six claims of docs/design.md §7, each decided by its
 /// stated rule from the figures printed with it.
 #include <string>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-/// The deterministic trial runner (DESIGN.md §6): `trials` independent trials
+/// The deterministic trial runner (docs/design.md §6): `trials` independent trials
 /// with seeds seed…seed+trials−1, in parallel with OpenMP across trials (a single trial, or a
 /// run with one thread per trial, runs its large EM passes on `threads` threads instead).
 /// Each trial owns its data and random generators and writes only its own

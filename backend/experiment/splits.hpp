@@ -1,5 +1,5 @@
 #pragma once
-/// Day splits (DESIGN.md §6): `contiguous` sorts along `split_column` and cuts
+/// Day splits (docs/design.md §6): `contiguous` sorts along `split_column` and cuts
 /// into `days` consecutive blocks, so each day is a different region;
 /// `random` cuts a random permutation (from the trial's seed). When N is not
 /// a multiple of days, the first N mod days days get one sample more.

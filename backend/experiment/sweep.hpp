@@ -7,7 +7,7 @@
 ///
 /// Spec (the REST body; the CLI reads `config`, `grid` and `random` from
 /// three files and sets `rank` from --rank):
-///   { "config": { base config, DESIGN.md §8; default {} },
+///   { "config": { base config, docs/config.md; default {} },
 ///     "grid":   { "<key.path>": [v1, v2, ...], ... }            — exactly one of grid and random
 ///     "random": { "samples": S,
 ///                 "ranges": { "<key.path>": {"log_uniform": [a, b]} | {"uniform": [a, b]}
@@ -75,7 +75,7 @@ struct SweepRange {
   std::vector<nlohmann::json> choices;       ///< choice
 };
 
-/// The metric cells are ranked by: one of the numeric summary columns (DESIGN.md §8).
+/// The metric cells are ranked by: one of the numeric summary columns (summary.csv, docs/experiments.md).
 /// ll_best and ll_avg rank descending (higher log likelihood is better); every other column —
 /// rmse_*, mse_*, ll_std, model_size_avg, seconds — ascending. Default rmse_avg.
 struct RankMetric {

@@ -1,5 +1,5 @@
 #pragma once
-/// The JSON shapes of the REST API and of the event stream (DESIGN.md §8):
+/// The JSON shapes of the REST API and of the event stream (docs/api.md):
 /// curve points, progress, run records, results and datasets. Numbers that are
 /// not finite are written as null.
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-/// Live events of runs for Server-Sent Event streams (DESIGN.md §8).
+/// Live events of runs for Server-Sent Event streams (docs/api.md).
 ///
 /// The executor opens a channel per run when it is queued, publishes `status`,
 /// `progress`, `curve` and `model` events to it and closes it with the final

@@ -1,6 +1,6 @@
 #pragma once
 /// HTTP plumbing shared by the routes: JSON responses, the error shape of
-/// DESIGN.md §8 ({"error": message, "field": path or null}) and checked reading
+/// docs/api.md ({"error": message, "field": path or null}) and checked reading
 /// of query parameters and JSON bodies.
 #include <cstdint>
 #include <optional>

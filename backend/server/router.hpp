@@ -1,6 +1,6 @@
 #pragma once
 /// Dispatches requests by method and path pattern and applies the rules every
-/// route shares (DESIGN.md §8):
+/// route shares (docs/api.md):
 /// - with a token set, every /api path but the open routes (/api/health) needs
 ///   `Authorization: Bearer <token>` (compared in constant time; never read from the URL): 401;
 /// - a path no route knows: 404; a known path with another method: 405 with `Allow`;

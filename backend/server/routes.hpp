@@ -1,5 +1,5 @@
 #pragma once
-/// The REST API of DESIGN.md §8 and the dashboard's static files, registered
+/// The REST API of docs/api.md and the dashboard's static files, registered
 /// on an httplib::Server by one function, so that `wsmoe serve` and the tests
 /// serve exactly the same routes:
 ///   GET  /api/health

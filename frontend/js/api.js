@@ -1,4 +1,4 @@
-// The REST client of DESIGN.md §8. Every request carries the token of this tab
+// The REST client of docs/api.md. Every request carries the token of this tab
 // (sessionStorage) as `Authorization: Bearer`; a 401 asks for the token once
 // (a small dialog), keeps it for the tab and repeats the request. Tokens never
 // go into a URL.

@@ -630,7 +630,7 @@ function renderSummaryFor(v) {
   const run = v.run;
   const row = run.summary ? summaryRow(run) : null;
   renderSummary($('summary-table'), row ? [row] : [], {
-    caption: row ? `Summary over ${plural(run.summary.trials ?? run.config?.trials, 'trial')} on the test set${row.published ? '; beneath, the thesis’ figures as printed (its “RMSE” behaves like an MSE, DESIGN.md §7)' : ''}` : '',
+    caption: row ? `Summary over ${plural(run.summary.trials ?? run.config?.trials, 'trial')} on the test set${row.published ? '; beneath, the thesis’ figures as printed (in Tables 6.1–6.4 its “RMSE” behaves like an MSE)' : ''}` : '',
   });
   $('summary-table').closest('.table-wrap').hidden = !row;
 }

@@ -24,7 +24,7 @@ const PUBLISHED = { model_size_avg: 'size', ll_avg: 'll_avg', ll_best: 'll_best'
  * Fills `table` (a <table data-testid="summary-table">).
  * rows: [{label, sublabel?, summary, trials?, published?, runId?}] — published are the
  * thesis' figures ({size, ll_avg, ll_best, rmse_avg, rmse_best}), shown in a row beneath,
- * the thesis' "RMSE" column beside our MSE (see DESIGN.md §7).
+ * the thesis' "RMSE" column beside our MSE (see docs/design.md §7).
  */
 export function renderSummary(table, rows, { caption } = {}) {
   clear(table);

@@ -1,5 +1,5 @@
 #pragma once
-/// The sine task of DESIGN.md §6, generated in the tests themselves so that
+/// The sine task of docs/design.md §6, generated in the tests themselves so that
 /// the core tests do not depend on the experiment layer:
 ///   training: x uniform in (0, 14) from wsmoe::Rng(seed), y = sin x + sqrt(0.1)·N(0, 1);
 ///   test:     x = linspace(0, 14, 200), y = sin x (noise free).

@@ -1,4 +1,4 @@
-// Batch EM (§2.1.2, DESIGN.md §4 with bounds off) and the start of method em (§5).
+// Batch EM (§2.1.2, docs/design.md §4 with bounds off) and the start of method em (§5).
 #include <doctest/doctest.h>
 
 #include <algorithm>

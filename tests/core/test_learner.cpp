@@ -1,4 +1,4 @@
-// The wake-sleep learner (DESIGN.md §4–§5): rollback, data held, carrying a model on,
+// The wake-sleep learner (docs/design.md §4–§5): rollback, data held, carrying a model on,
 // the curves, the validation rules.
 #include <doctest/doctest.h>
 

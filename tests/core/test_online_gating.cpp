@@ -1,4 +1,4 @@
-// Day learning (DESIGN.md §3): the gating updates (4.1)–(4.4), the split test
+// Day learning (docs/design.md §3): the gating updates (4.1)–(4.4), the split test
 // and the start of a new expert.
 #include <doctest/doctest.h>
 
@@ -179,7 +179,7 @@ TEST_CASE("density split test") {
   const double v = 0.001;
   const double log_pmax = -0.5 * std::log(2.0 * std::numbers::pi * v);
   const double r = std::sqrt(2.0 * v * (log_pmax - std::log(1e-60)));
-  CHECK(r == doctest::Approx(0.5305).epsilon(1e-3));  // DESIGN.md §3: ≈ 0.53 for 1e-60
+  CHECK(r == doctest::Approx(0.5305).epsilon(1e-3));  // docs/design.md §3: ≈ 0.53 for 1e-60
   CHECK_FALSE(learner.needs_new_expert(model, vec({5.0})));
   CHECK_FALSE(learner.needs_new_expert(model, vec({5.0 + 0.999 * r})));
   CHECK_FALSE(learner.needs_new_expert(model, vec({5.0 - 0.999 * r})));

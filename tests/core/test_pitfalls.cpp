@@ -1,4 +1,4 @@
-// The pitfalls of DESIGN.md §3: each default passes where the literal option fails.
+// The pitfalls of docs/design.md §3: each default passes where the literal option fails.
 // Figures measured with this code (seeds 1–10, one shuffled pass, threshold 1e-60):
 //   gate widening: mean experts fixed 19.7 (18–22), full + split_covariance gate 7.3 (3–12),
 //                  full + split_covariance initial 25.0;
@@ -62,7 +62,7 @@ TEST_CASE("pitfall gate widening: fixed gates give the thesis' model size, liter
   MESSAGE("experts at 1e-60: fixed ", fixed.mean_size, " [", fixed.min_size, ", ", fixed.max_size, "], full + gate ",
           full.mean_size, " [", full.min_size, ", ", full.max_size, "], full + initial ", full_initial.mean_size);
   CHECK(full_initial.mean_size > 0.9 * fixed.mean_size);
-  // DESIGN.md §3: shuffled fixed-width gates ≈ 20 at 1e-60; the thesis reports 25; literal 5–8.
+  // docs/design.md §3: shuffled fixed-width gates ≈ 20 at 1e-60; the thesis reports 25; literal 5–8.
   CHECK(fixed.mean_size >= 16.0);
   CHECK(fixed.mean_size <= 30.0);
   CHECK(fixed.min_size >= 14);

@@ -1,4 +1,4 @@
-// NREM 1–2, pruning (DESIGN.md §4 step 1): the thesis' `swa` rule and the default `protected`.
+// NREM 1–2, pruning (docs/design.md §4 step 1): the thesis' `swa` rule and the default `protected`.
 #include <doctest/doctest.h>
 
 #include <cmath>

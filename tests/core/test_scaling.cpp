@@ -1,4 +1,4 @@
-// How the model scales: size against the splitting threshold (claim 1 of DESIGN.md §7),
+// How the model scales: size against the splitting threshold (claim 1 of docs/design.md §7),
 // and a D = 3, M = 2 task end to end.
 // Measured (sine, one shuffled pass, seeds 1–10): mean size 15.6 / 19.7 / 22.4 / 26.8 / 45.4 at
 // density thresholds 1e-100 / 1e-60 / 1e-50 / 1e-30 / 1e-10; with the Mahalanobis test (gate
@@ -59,11 +59,11 @@ TEST_CASE("a higher density splitting threshold gives more experts") {
     MESSAGE("threshold ", threshold, ": mean size ", sizes.back());
   }
   for (std::size_t i = 1; i < sizes.size(); ++i) CHECK(sizes[i] >= sizes[i - 1]);
-  CHECK(sizes[0] < sizes[2]);  // 1e-100 < 1e-50 (DESIGN.md: ≈ 16 against ≈ 21 shuffled)
+  CHECK(sizes[0] < sizes[2]);  // 1e-100 < 1e-50 (docs/design.md §3: ≈ 16 against ≈ 21 shuffled)
   CHECK(sizes[4] > 1.5 * sizes[1]);
 }
 
-TEST_CASE("sorted presentation gives more experts than shuffled (DESIGN.md §3: ≈ 28/26/20 against 21/20/16)") {
+TEST_CASE("sorted presentation gives more experts than shuffled (docs/design.md §3: ≈ 28/26/20 against 21/20/16)") {
   const double thresholds[3] = {1e-50, 1e-60, 1e-100};
   const double design_sorted[3] = {28.0, 26.0, 20.0};  // measured here: 27.9 / 26.0 / 20.2 (shuffled 21.1 / 19.4 / 16.0)
   for (int t = 0; t < 3; ++t) {

@@ -1,4 +1,4 @@
-// EM with KL trust regions (DESIGN.md §4 step 2).
+// EM with KL trust regions (docs/design.md §4 step 2).
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -142,7 +142,7 @@ TEST_CASE("a huge ε is plain EM") {
   CHECK((plain.expert(0).beta - region.reference.expert(0).beta).norm() > 1e-3);
 }
 
-TEST_CASE("the gate and expert steps are the stationary points of DESIGN.md §4 at the η they return") {
+TEST_CASE("the gate and expert steps are the stationary points of docs/design.md §4 at the η they return") {
   const Data today = shifted_sine(7, 200, 0.0, 3.0, 0.3);
   Model model(1, 1);
   Expert e;

@@ -1,4 +1,4 @@
-// The run config of DESIGN.md §8: defaults, JSON round trip, accepted edges of the ranges, non-finite
+// The run config of docs/config.md: defaults, JSON round trip, accepted edges of the ranges, non-finite
 // numbers built in code, the CLI and REST forms, --set overrides and the mapping onto the core's options.
 // The rejected configs are the table tests/hostile/cases/config.json (tests/hostile/test_config.cpp).
 #include <cstdint>
@@ -48,7 +48,7 @@ wsmoe::RunConfig parse(const char* document, ConfigSource source = ConfigSource:
   return wsmoe::parse_config(json::parse(document), source);
 }
 
-/// The defaults of DESIGN.md §8 (the thesis' sine set-up) plus the extension keys.
+/// The defaults of docs/config.md (the thesis' sine set-up) plus the extension keys.
 const char* const kDefaults = R"({
   "dataset": "sine", "method": "wake_sleep", "trials": 10, "seed": 1, "threads": 0,
   "days": 1, "split": "contiguous", "split_column": 0, "epochs": 1, "order": "shuffled",

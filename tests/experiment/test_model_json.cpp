@@ -133,7 +133,7 @@ TEST_CASE("a round trip through text is bit-exact") {
   CHECK(model_to_json(back, saved.standardizer).dump() == model_to_json(model, s).dump());
 }
 
-TEST_CASE("the written document follows the schema of DESIGN.md §8") {
+TEST_CASE("the written document follows the schema of docs/experiments.md") {
   const json document = model_to_json(sample_model(), std::nullopt);
   CHECK(document.at("input_dim") == 2);
   CHECK(document.at("output_dim") == 2);

@@ -1,5 +1,5 @@
 // Every error answer is JSON {"error": message, "field": path or null} with the
-// status DESIGN.md §8 names: 409 and 413 (with small limits) here; 400, 401, 404 and 405 in the
+// status docs/api.md names: 409 and 413 (with small limits) here; 400, 401, 404 and 405 in the
 // hostile-input tables (tests/hostile), 429 in test_queue, 503 in test_events.
 #include "server_fixture.hpp"
 

@@ -1,4 +1,4 @@
-// The run config of DESIGN.md §8 / docs/config.md as a list of form fields,
+// The run config of docs/config.md as a list of form fields,
 // and the conversions between form values and a config document.
 // Pure (unit tested); form.js builds the DOM from FIELDS.
 
@@ -242,7 +242,7 @@ export function valuesToConfig(values) {
   return { config: orderKeys(config), errors };
 }
 
-/** The config's keys in the order of DESIGN.md §8 (dataset first), so what is sent reads like the docs. */
+/** The config's keys in the order of docs/config.md (dataset first), so what is sent reads like the docs. */
 function orderKeys(config) {
   const order = ['dataset', 'method', 'trials', 'seed', 'threads', 'days', 'split', 'split_column', 'epochs', 'order',
     'standardize', 'archiving', 'init_model', 'online', 'pruning', 'optimization', 'sleep', 'validation', 'em'];

@@ -32,7 +32,7 @@ export function normalizePoint(raw) {
 }
 
 /**
- * Parses a CSV with a header row (the files of DESIGN.md §8: no quoting is
+ * Parses a CSV with a header row (the files of docs/experiments.md: no quoting is
  * needed, but quoted cells are handled). Returns {header, rows} with each row
  * an object keyed by the header; cells are kept as strings.
  */

@@ -1,4 +1,4 @@
-// The mixture of DESIGN.md §2 evaluated in the browser: Gaussian densities in
+// The mixture of docs/design.md §2 evaluated in the browser: Gaussian densities in
 // log space, the gating, the mixture's prediction, each expert's local line and
 // the gating Gaussians of a 1-D model. Models are model.json documents:
 //   {input_dim, output_dim, day, gates: [{alpha, mean, covariance, age, swa}],
