@@ -1,5 +1,5 @@
 #pragma once
-/// The run configuration of DESIGN.md §8 as C++ values. Its schema (ranges, meanings, profiles) is
+/// The run configuration of docs/config.md as C++ values. Its schema (ranges, meanings, profiles) is
 /// config_schema.hpp; parsing and validation from JSON live in config_json.hpp; this header has no JSON.
 #include <cstdint>
 #include <optional>
