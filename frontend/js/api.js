@@ -3,6 +3,9 @@
 // (a small dialog), keeps it for the tab and repeats the request. Tokens never
 // go into a URL.
 
+import { expectObject, expectArray, expectString, expectBoolean, expectInteger, arrayAt } from './lib/contract.js';
+import { datasetPoints } from './lib/datasets.js';
+
 const TOKEN_KEY = 'wsmoe.token';
 
 export class ApiError extends Error {
@@ -126,52 +129,87 @@ export async function fetchText(path, { signal } = {}) {
   return response.text();
 }
 
-/** A list out of the shapes a list endpoint may answer with: [..] or {runs|datasets|presets|points|items: [..]}. */
-export function listOf(body, ...keys) {
-  if (Array.isArray(body)) return body;
-  if (body && typeof body === 'object') {
-    for (const key of [...keys, 'items', 'data']) if (Array.isArray(body[key])) return body[key];
-  }
-  return [];
-}
-
 const enc = encodeURIComponent;
 
+/** A run as GET /api/runs/{id} and the list of GET /api/runs send it: {id, status, config, …}. */
+function runBody(body, where) {
+  expectObject(body, where);
+  expectInteger(body.id, `${where} id`);
+  expectString(body.status, `${where} status`);
+  expectObject(body.config, `${where} config`);
+  return body;
+}
+
+/** The 202 of POST /api/runs, /retry and /api/sweeps: {id, status, …}. */
+function createdBody(body, where) {
+  expectInteger(expectObject(body, where).id, `${where} id`);
+  return body;
+}
+
+/**
+ * The routes of docs/api.md. Each checks that the body has the shape the server sends (throwing a
+ * ContractError that names the route otherwise) and returns it.
+ */
 export const api = {
-  health: () => request('/api/health'),
-  presets: async () => listOf(await request('/api/presets'), 'presets'),
-  datasets: async () => listOf(await request('/api/datasets'), 'datasets'),
-  dataset: (name, seed) => request(`/api/datasets/${enc(name)}${seed !== undefined ? `?seed=${enc(seed)}` : ''}`),
-  uploadDataset: (name, outputs, csv) =>
-    request(`/api/datasets?name=${enc(name)}&outputs=${enc(outputs)}`, {
+  health: async () => expectObject(await request('/api/health'), 'GET /api/health'),
+  /** The config schema the form is built from (lib/config.js fieldsFromSchema checks the rest). */
+  configSchema: async () => expectObject(await request('/api/config/schema'), 'GET /api/config/schema'),
+  presets: async () => expectArray(await request('/api/presets'), 'GET /api/presets'),
+  datasets: async () => expectArray(await request('/api/datasets'), 'GET /api/datasets'),
+  /** A dataset's points for `seed`, in the charts' shape (lib/datasets.js datasetPoints). */
+  datasetPoints: async (name, seed) => datasetPoints(await request(`/api/datasets/${enc(name)}?seed=${enc(seed)}`)),
+  uploadDataset: async (name, outputs, csv) => {
+    const body = await request(`/api/datasets?name=${enc(name)}&outputs=${enc(outputs)}`, {
       method: 'POST', body: csv, headers: { 'Content-Type': 'text/csv' },
-    }),
+    });
+    expectString(expectObject(body, 'POST /api/datasets').name, 'POST /api/datasets name');
+    return body;
+  },
   deleteDataset: (name) => request(`/api/datasets/${enc(name)}`, { method: 'DELETE' }),
   /** Runs, newest first; `sweep`: 'none' for the runs outside any sweep, an id for a sweep's cells. */
   runs: async ({ limit = 100, offset = 0, status, sweep } = {}) => {
     const query = new URLSearchParams({ limit: String(limit), offset: String(offset) });
     if (status) query.set('status', status);
     if (sweep !== undefined) query.set('sweep', String(sweep));
-    return listOf(await request(`/api/runs?${query}`), 'runs');
+    const runs = arrayAt(await request(`/api/runs?${query}`), 'runs', 'GET /api/runs');
+    runs.forEach((run, i) => runBody(run, `GET /api/runs runs[${i}]`));
+    return runs;
   },
-  run: (id, opts) => request(`/api/runs/${enc(id)}`, opts),
-  createRun: (config) => request('/api/runs', { method: 'POST', body: config }),
+  run: async (id, opts) => runBody(await request(`/api/runs/${enc(id)}`, opts), `GET /api/runs/${id}`),
+  createRun: async (config) => createdBody(await request('/api/runs', { method: 'POST', body: config }), 'POST /api/runs'),
   cancelRun: (id) => request(`/api/runs/${enc(id)}/cancel`, { method: 'POST' }),
-  retryRun: (id) => request(`/api/runs/${enc(id)}/retry`, { method: 'POST' }),
+  retryRun: async (id) => createdBody(await request(`/api/runs/${enc(id)}/retry`, { method: 'POST' }), `POST /api/runs/${id}/retry`),
   deleteRun: (id) => request(`/api/runs/${enc(id)}`, { method: 'DELETE' }),
   /** One page of curve points after seq `after`: {points, more} (more: another page is waiting). */
   curves: async (id, after = 0, opts) => {
+    const where = `GET /api/runs/${id}/curves`;
     const body = await request(`/api/runs/${enc(id)}/curves?after=${enc(after)}`, opts);
-    return { points: listOf(body, 'points', 'curves'), more: Boolean(body?.more) };
+    return { points: arrayAt(body, 'points', where), more: expectBoolean(body.more, `${where} more`) };
   },
-  model: (id, trial, opts) => request(`/api/runs/${enc(id)}/model?trial=${enc(trial)}`, opts),
-  predict: (id, trial, x, opts) => request(`/api/runs/${enc(id)}/predict`, { method: 'POST', body: { trial, x }, ...opts }),
+  /** A trial's model.json document ({gates, experts, …}). */
+  model: async (id, trial, opts) => {
+    const body = await request(`/api/runs/${enc(id)}/model?trial=${enc(trial)}`, opts);
+    arrayAt(body, 'gates', `GET /api/runs/${id}/model`);
+    return body;
+  },
+  /** The predictions for the input rows `x`: [[y…], …]. */
+  predict: async (id, trial, x, opts) =>
+    arrayAt(await request(`/api/runs/${enc(id)}/predict`, { method: 'POST', body: { trial, x }, ...opts }), 'y', `POST /api/runs/${id}/predict`),
   file: (id, name, opts) => fetchText(`/api/runs/${enc(id)}/${enc(name)}`, opts),
   sweeps: async ({ limit = 100, offset = 0 } = {}) =>
-    listOf(await request(`/api/sweeps?limit=${enc(limit)}&offset=${enc(offset)}`), 'sweeps'),
-  sweep: (id, opts) => request(`/api/sweeps/${enc(id)}`, opts),
+    arrayAt(await request(`/api/sweeps?limit=${enc(limit)}&offset=${enc(offset)}`), 'sweeps', 'GET /api/sweeps'),
+  /** A sweep with its `cells`. */
+  sweep: async (id, opts) => {
+    const body = await request(`/api/sweeps/${enc(id)}`, opts);
+    arrayAt(body, 'cells', `GET /api/sweeps/${id}`);
+    return body;
+  },
   /** {config, grid: {key: [values]} | random: {samples, ranges: {key: range}}, rank}: 202 {id, cells}. */
-  createSweep: (spec) => request('/api/sweeps', { method: 'POST', body: spec }),
+  createSweep: async (spec) => {
+    const body = createdBody(await request('/api/sweeps', { method: 'POST', body: spec }), 'POST /api/sweeps');
+    expectInteger(body.cells, 'POST /api/sweeps cells');
+    return body;
+  },
   cancelSweep: (id) => request(`/api/sweeps/${enc(id)}/cancel`, { method: 'POST' }),
   deleteSweep: (id) => request(`/api/sweeps/${enc(id)}`, { method: 'DELETE' }),
 };

@@ -19,6 +19,10 @@ function serve(handler) {
   });
 }
 
+// GET /api/runs/{id} as the server sends it (docs/api.md), with `status` and `progress` given.
+const runBody = (id, status, progress) => ({ id, status, config: { seed: 1, trials: 1 }, created: '2026-05-01T12:00:00.000Z',
+  started: null, finished: null, progress, error: null, retry_of: null, sweep: null });
+
 const point = (seq) => ({ seq, trial: 0, step: seq - 1, day: 1, phase: 'optimize', iteration: seq, model_size: 3, ll: -seq, rmse: 0.1, accepted: null });
 
 function until(predicate, ms = 5000) {
@@ -51,7 +55,7 @@ test('streams events, resumes with Last-Event-ID after a drop, ends on the final
       }
     } else if (req.url === '/api/runs/7') {
       res.writeHead(200, { 'Content-Type': 'application/json' });
-      res.end(JSON.stringify({ id: 7, status: 'running', progress: { fraction: 0.5, trials: [] } }));
+      res.end(JSON.stringify(runBody(7, 'running', { fraction: 0.5, trials: [] })));
     } else {
       res.writeHead(404).end();
     }
@@ -89,11 +93,12 @@ test('falls back to polling curves?after=SEQ and the run when the stream is refu
       const after = Number(url.searchParams.get('after'));
       afters.push(after);
       const points = [1, 2, 3, 4].slice(0, Math.min(4, polls * 2)).map(point).filter((p) => p.seq > after);
-      res.writeHead(200, { 'Content-Type': 'application/json' }).end(JSON.stringify({ points, last_seq: after }));
+      const last = points.at(-1)?.seq ?? after;
+      res.writeHead(200, { 'Content-Type': 'application/json' }).end(JSON.stringify({ id: 9, status: 'running', points, last_seq: last, more: false }));
     } else if (url.pathname === '/api/runs/9') {
       polls++;
       res.writeHead(200, { 'Content-Type': 'application/json' })
-        .end(JSON.stringify({ id: 9, status: polls >= 3 ? 'finished' : 'running', progress: { fraction: Math.min(1, polls / 3), trials: [] } }));
+        .end(JSON.stringify(runBody(9, polls >= 3 ? 'finished' : 'running', { fraction: Math.min(1, polls / 3), trials: [] })));
     } else {
       res.writeHead(404).end();
     }
