@@ -1,11 +1,12 @@
-// The run form: every config key of docs/config.md, the common ones up front
-// and the rest in folded groups, a preset menu, dataset upload, and the
+// The run form, built from the config schema's field list (lib/config.js fieldsFromSchema): every
+// key the schema shows, the common ones up front and the rest in folded groups, a preset menu, the
+// profile whose defaults the keys left alone take, dataset upload, and the browser's and the
 // server's field errors next to their fields.
 
-import { FIELDS, GROUPS, configToValues, valuesToConfig, fieldForError, describeConfig } from './lib/config.js';
-import { parseNumber, formatNumber, valueToSlider, sliderToValue } from './lib/sci.js';
+import { configToValues, valuesToConfig, givenKeys, fieldForError, describeConfig } from './lib/config.js';
 import { api, ApiError } from './api.js';
 import { el, clear } from './dom.js';
+import { buildField, idFor } from './form-fields.js';
 import { SweepFields } from './sweep-form.js';
 import { sweepErrorTarget } from './lib/sweep.js';
 
@@ -14,27 +15,28 @@ const BUILTINS = [
   { name: 'nelson', builtin: true, title: 'nelson — NIST Nelson (thesis Table 6.5)' },
 ];
 
-const METHOD_NAMES = { wake_sleep: 'wake-sleep', online: 'online', em: 'EM' };
-
-const idFor = (key) => `f-${key.replace(/[^a-z0-9]+/gi, '-')}`;
+const PRESET_HINT = 'The configurations of the thesis’ Tables 6.1–6.5';
 
 export class RunForm {
   /**
    * @param {HTMLFormElement} form
+   * @param {object} fields the field list of the served schema (lib/config.js fieldsFromSchema)
    * @param {{onSubmitted(id, config), onSweepSubmitted(id, cells), onDatasetChange(name), onUploaded(name),
    *          notify(text, kind)}} hooks
    */
-  constructor(form, hooks) {
+  constructor(form, fields, hooks) {
     this.form = form;
+    this.fields = fields;
     this.hooks = hooks;
     this.inputs = new Map(); // key → the element holding its value
     this.fieldRoots = new Map(); // key → the .field element (errors go there)
+    this.edited = new Set(); // the keys the user or the preset set: a change of profile leaves them alone
     this.presets = [];
     this.datasets = [...BUILTINS];
     this.finishedRuns = [];
     this.columnNames = ['x'];
     this.build();
-    this.setValues(configToValues({}));
+    this.setValues(configToValues(fields, {}));
   }
 
   // ---------------------------------------------------------------- building
@@ -50,27 +52,26 @@ export class RunForm {
     form.append(el('div', { class: 'field preset-field' },
       el('label', { for: 'f-preset' }, 'Preset'),
       this.presetSelect,
-      el('p', { class: 'hint', id: 'f-preset-hint' }, 'The configurations of the thesis’ Tables 6.1–6.5')));
+      el('p', { class: 'hint', id: 'f-preset-hint' }, PRESET_HINT)));
     this.presetSelect.addEventListener('change', () => this.applyPreset(this.presetSelect.value));
 
     this.formError = el('div', { class: 'form-error', role: 'alert', hidden: true });
     form.append(this.formError);
 
-    for (const group of GROUPS) {
-      const fields = FIELDS.filter((f) => f.group === group.id);
+    for (const group of this.fields.groups) {
       const body = el('div', { class: 'group-body' });
-      for (const field of fields) body.append(this.buildField(field));
-      if (group.id === 'common') {
+      for (const field of this.fields.fields) if (field.group === group.id) body.append(this.addField(field));
+      if (group.open) {
         form.append(el('fieldset', { class: 'group group-common' }, el('legend', {}, group.title), body));
       } else {
-        const note = group.methods ? el('span', { class: 'group-methods' }, group.methods.map((m) => METHOD_NAMES[m]).join(', ')) : null;
+        const note = group.methods ? el('span', { class: 'group-methods' }, group.methods.map((m) => this.methodName(m)).join(', ')) : null;
         const details = el('details', { class: 'group', 'data-group': group.id, 'data-methods': group.methods?.join(' ') },
           el('summary', {}, el('span', {}, group.title), note), body);
         form.append(details);
       }
     }
 
-    this.sweep = new SweepFields(() => this.labelSubmit());
+    this.sweep = new SweepFields(this.fields, () => this.labelSubmit());
     form.append(this.sweep.element);
 
     this.submitButton = el('button', { type: 'submit', class: 'primary', 'data-testid': 'start-run' }, 'Start run');
@@ -78,12 +79,21 @@ export class RunForm {
     form.append(el('div', { class: 'form-actions' }, this.submitButton, this.resetButton));
     this.resetButton.addEventListener('click', () => {
       this.presetSelect.value = '';
-      this.setValues(configToValues({}));
+      this.edited.clear();
+      this.setValues(configToValues(this.fields, {}));
       this.clearErrors();
       this.hooks.onDatasetChange?.(this.value('dataset'));
     });
+    // What the user changes is theirs: a change of profile leaves it alone.
+    const edit = (event) => {
+      const key = event.target?.dataset?.key ?? event.target?.dataset?.sliderFor;
+      if (key && this.inputs.has(key)) this.edited.add(key);
+      return key;
+    };
     form.addEventListener('change', (event) => {
-      if (event.target?.dataset?.key === 'method') this.markMethod();
+      const key = edit(event);
+      if (key === 'method') this.markMethod();
+      if (key === 'profile') this.applyProfile(this.value('profile'));
     });
     form.addEventListener('submit', (event) => {
       event.preventDefault();
@@ -91,110 +101,40 @@ export class RunForm {
     });
     // An edit clears that field's error.
     form.addEventListener('input', (event) => {
-      const key = event.target?.dataset?.key;
+      const key = edit(event);
       if (key) this.clearError(key);
     });
   }
 
-  buildField(field) {
-    const id = idFor(field.key);
-    const hintId = `${id}-hint`;
-    const root = el('div', { class: `field field-${field.type}`, 'data-field': field.key, 'data-methods': field.methods?.join(' ') });
-    const testid = field.testid ? { 'data-testid': field.testid } : {};
-    const described = field.help ? { 'aria-describedby': hintId } : {};
-    const common = { id, name: field.key, 'data-key': field.key, ...testid, ...described };
-    let control;
-    switch (field.type) {
-      case 'bool': {
-        control = el('input', { type: 'checkbox', ...common });
-        root.classList.add('field-check');
-        root.append(el('label', { class: 'check', for: id }, control, el('span', {}, field.label)));
-        break;
-      }
-      case 'enum': {
-        control = el('select', common, ...field.options.map(([value, label]) => el('option', { value }, label)));
-        root.append(el('label', { for: id }, field.label), control);
-        break;
-      }
-      case 'int':
-      case 'number': {
-        control = el('input', {
-          type: 'text', inputmode: field.type === 'int' ? 'numeric' : 'decimal', autocomplete: 'off', spellcheck: 'false', ...common,
-        });
-        root.append(el('label', { for: id }, field.label), control);
-        break;
-      }
-      case 'sci': {
-        control = el('input', { type: 'text', inputmode: 'decimal', autocomplete: 'off', spellcheck: 'false', ...common });
-        const slider = el('input', {
-          type: 'range', min: String(field.slider.min), max: String(field.slider.max), step: '1',
-          'aria-label': `${field.label}, log10 scale`, 'data-slider-for': field.key,
-          ...(field.testid ? { 'data-testid': `${field.testid}-slider` } : {}),
-        });
-        const exponent = el('output', { class: 'exponent', for: id });
-        const sync = () => {
-          const v = parseNumber(control.value);
-          if (!Number.isNaN(v)) slider.value = String(Math.round(valueToSlider(v, field.slider.min, field.slider.max)));
-          exponent.textContent = Number.isNaN(v) ? '' : v > 0 ? `10^${Math.log10(v).toFixed(1).replace(/\.0$/, '')}` : '0';
-        };
-        control.addEventListener('input', sync);
-        slider.addEventListener('input', () => {
-          control.value = formatNumber(sliderToValue(slider.value));
-          this.clearError(field.key);
-          sync();
-        });
-        control.syncSlider = sync;
-        root.append(el('label', { for: id }, field.label), el('div', { class: 'sci-row' }, control, exponent), slider);
-        break;
-      }
-      case 'dataset':
-        control = this.buildDataset(root, field, common);
-        break;
-      case 'dataset_test': {
-        control = el('select', common);
-        this.testSelect = control;
-        root.append(el('label', { for: id }, field.label), control);
-        break;
-      }
-      case 'column': {
-        control = el('select', common);
-        this.columnSelect = control;
-        root.append(el('label', { for: id }, field.label), control);
-        break;
-      }
-      case 'em_gate_variance': {
-        const mode = el('select', { id, 'data-key': field.key, 'aria-label': field.label, ...described },
-          el('option', { value: 'auto' }, 'auto (input variance / K)'),
-          el('option', { value: 'per_input' }, 'per_input (input variance / D)'),
-          el('option', { value: 'number' }, 'a number…'));
-        const number = el('input', { type: 'text', inputmode: 'decimal', 'data-key': field.key,
-          'aria-label': `${field.label} value`, hidden: true, autocomplete: 'off' });
-        mode.addEventListener('change', () => { number.hidden = mode.value !== 'number'; if (!number.hidden) number.focus(); });
-        control = { mode, number, focus: () => (mode.value === 'number' ? number : mode).focus() };
-        root.append(el('label', { for: id }, field.label), el('div', { class: 'inline-pair' }, mode, number));
-        break;
-      }
-      case 'init_model': {
-        const run = el('select', { id, 'data-key': 'init_model', 'data-testid': 'init-model', ...described },
-          el('option', { value: '' }, 'None: a fresh model'));
-        const trialId = `${id}-trial`;
-        const trial = el('input', { id: trialId, type: 'text', inputmode: 'numeric', 'data-key': 'init_model.trial',
-          'data-testid': 'init-model-trial', autocomplete: 'off' });
-        this.initRunSelect = run;
-        this.inputs.set('init_model.trial', trial);
-        this.fieldRoots.set('init_model.trial', root);
-        control = run;
-        root.append(el('label', { for: id }, 'Finished run'), run,
-          el('label', { for: trialId, class: 'sub-label' }, 'Its trial'), trial);
-        break;
-      }
-      default:
-        throw new Error(`unknown field type ${field.type}`);
+  /** Builds a field and registers its controls; returns its root element. */
+  addField(field) {
+    const { root, controls } = buildField(field, {
+      buildDataset: (r, f, attrs) => this.buildDataset(r, f, attrs),
+      onSlider: (key) => this.clearError(key),
+    });
+    for (const [key, control] of controls) {
+      this.inputs.set(key, control);
+      this.fieldRoots.set(key, root);
     }
-    if (field.help) root.append(el('p', { class: 'hint', id: hintId }, field.help));
-    this.inputs.set(field.key, control);
-    this.fieldRoots.set(field.key, root);
+    const control = controls[0][1];
+    if (field.type === 'dataset_test') this.testSelect = control;
+    if (field.type === 'column') this.columnSelect = control;
+    if (field.type === 'init_model') this.initRunSelect = control;
     return root;
+  }
+
+  /** A method as the form names it: its option's text in the method menu. */
+  methodName(method) {
+    return this.fields.byKey.get('method').options.find(([value]) => value === method)?.[1] ?? method;
+  }
+
+  /** The profile's defaults for every key the user (or the preset) has not set; a chosen dataset keeps its parts. */
+  applyProfile(profile) {
+    const datasetChosen = this.edited.has('dataset');
+    const keep = (key) => key === 'profile' || this.edited.has(key) || (datasetChosen && key.startsWith('dataset.'));
+    const defaults = Object.entries(configToValues(this.fields, { profile }));
+    this.setValues(Object.fromEntries(defaults.filter(([key]) => !keep(key))));
+    if (!this.edited.has('dataset')) this.hooks.onDatasetChange?.(this.value('dataset'));
   }
 
   buildDataset(root, field, common) {
@@ -244,10 +184,10 @@ export class RunForm {
     status.textContent = `Uploading ${f.name}…`;
     try {
       const text = await f.text();
-      const result = await api.uploadDataset(name.value.trim(), outputs.value.trim() || '1', text);
-      status.textContent = `Uploaded “${result?.name ?? name.value}”.`;
-      await this.hooks.onUploaded?.(result?.name ?? name.value.trim());
-      this.datasetSelect.value = result?.name ?? name.value.trim();
+      const { name: uploaded } = await api.uploadDataset(name.value.trim(), outputs.value.trim() || '1', text);
+      status.textContent = `Uploaded “${uploaded}”.`;
+      await this.hooks.onUploaded?.(uploaded);
+      this.datasetSelect.value = uploaded;
       this.syncDatasetDependents();
       this.hooks.onDatasetChange?.(this.datasetSelect.value);
       file.value = '';
@@ -266,7 +206,7 @@ export class RunForm {
     for (const node of this.form.querySelectorAll('[data-methods]')) {
       const unused = !node.dataset.methods.split(' ').includes(method);
       node.classList.toggle('unused', unused);
-      if (unused) node.title = `Not used by method ${METHOD_NAMES[method] ?? method}`;
+      if (unused) node.title = `Not used by method ${this.methodName(method)}`;
       else node.removeAttribute('title');
     }
   }
@@ -295,15 +235,19 @@ export class RunForm {
 
   applyPreset(name) {
     const preset = this.presets.find((p) => p.name === name);
-    const keep = { trials: this.value('trials'), seed: this.value('seed'), threads: this.value('threads') };
-    this.setValues(configToValues(preset ? preset.config : {}));
+    const config = preset ? preset.config : {};
+    const keep = ['trials', 'seed', 'threads'].filter((key) => config[key] === undefined);
+    const kept = keep.map((key) => [key, this.value(key)]);
+    const edited = new Set([...givenKeys(this.fields, config), ...keep.filter((key) => this.edited.has(key))]);
+    this.setValues(configToValues(this.fields, config));
     // A preset describes a configuration; how many trials to spend on it stays the user's choice
     // unless the preset names it.
-    for (const [key, value] of Object.entries(keep)) if (!preset || preset.config[key] === undefined) this.setValue(key, value);
+    for (const [key, value] of kept) this.setValue(key, value);
+    this.edited = edited;
     this.clearErrors();
     this.hooks.onDatasetChange?.(this.value('dataset'));
     const hint = this.form.querySelector('#f-preset-hint');
-    if (hint) hint.textContent = preset ? `${preset.title} — fills the form; edit anything before starting` : 'The configurations of the thesis’ Tables 6.1–6.5';
+    if (hint) hint.textContent = preset ? `${preset.title} — fills the form; edit anything before starting` : PRESET_HINT;
   }
 
   /** Datasets from GET /api/datasets: names or {name, builtin, outputs, ...}. */
@@ -401,7 +345,7 @@ export class RunForm {
     const control = this.inputs.get(key);
     if (!control) return;
     if (control.mode) {
-      if (value === 'auto' || value === 'per_input') {
+      if (control.alternatives.includes(value)) {
         control.mode.value = value;
         control.number.hidden = true;
       } else {
@@ -440,7 +384,7 @@ export class RunForm {
 
   /** The config the form describes: {config, errors}. */
   config() {
-    return valuesToConfig(this.values());
+    return valuesToConfig(this.fields, this.values());
   }
 
   // ---------------------------------------------------------------- errors
@@ -463,7 +407,7 @@ export class RunForm {
 
   /** Shows `message` next to the field of config path `field`; returns whether a field took it. */
   showError(field, message) {
-    const key = field === 'upload' ? 'upload' : fieldForError(field);
+    const key = field === 'upload' ? 'upload' : fieldForError(this.fields, field);
     const root = key && this.fieldRoots.get(key);
     if (!root) {
       this.formError.hidden = false;
@@ -522,10 +466,10 @@ export class RunForm {
     try {
       if (sweeping) {
         const result = await api.createSweep({ config, [sweep.kind]: sweep[sweep.kind], rank: sweep.rank });
-        this.hooks.onSweepSubmitted?.(result?.id, result?.cells ?? sweep.cells);
+        this.hooks.onSweepSubmitted?.(result.id, result.cells);
       } else {
         const result = await api.createRun(config);
-        this.hooks.onSubmitted?.(result?.id, config);
+        this.hooks.onSubmitted?.(result.id, config);
       }
     } catch (error) {
       if (error instanceof ApiError && (error.status === 400 || error.status === 404 || error.status === 409 || error.status === 413)) {

@@ -10,6 +10,7 @@ import { SweepPanel } from './sweeps.js';
 import { TokenDialog } from './token-dialog.js';
 import { loadChart } from './charts/base.js';
 import { inputColumns } from './lib/datasets.js';
+import { fieldsFromSchema } from './lib/config.js';
 
 const $ = (id) => document.getElementById(id);
 const NOTICE_MS = 3500;
@@ -35,6 +36,7 @@ function serverStatus(text, ok) {
 
 let presets = [];
 let datasets = [];
+let form = null; // built once the config schema has loaded (loadStartData)
 
 const runView = new RunView({
   notify,
@@ -76,20 +78,24 @@ const runsPanel = new RunsPanel({
   },
 });
 
-const form = new RunForm($('run-form'), {
-  onSubmitted: async (id) => {
-    notify(`Run #${id} started.`, 'info');
-    await runsPanel.refresh();
-    runView.open(id);
-  },
-  onSweepSubmitted: async (id, cells) => {
-    notify(`Sweep #${id} started: ${plural(cells, 'cell')}.`, 'info');
-    await runsPanel.refresh();
-    openSweep(id);
-  },
-  onDatasetChange: (name) => showColumns(name),
-  onUploaded: () => loadDatasets(),
-});
+/** The run form from the field list of the served config schema. */
+function buildForm(fields) {
+  sweepPanel.setFields(fields);
+  return new RunForm($('run-form'), fields, {
+    onSubmitted: async (id) => {
+      notify(`Run #${id} started.`, 'info');
+      await runsPanel.refresh();
+      runView.open(id);
+    },
+    onSweepSubmitted: async (id, cells) => {
+      notify(`Sweep #${id} started: ${plural(cells, 'cell')}.`, 'info');
+      await runsPanel.refresh();
+      openSweep(id);
+    },
+    onDatasetChange: (name) => showColumns(name),
+    onUploaded: () => loadDatasets(),
+  });
+}
 
 async function loadDatasets() {
   try {
@@ -113,16 +119,28 @@ function showColumns(name) {
 
 const tokenDialog = new TokenDialog(() => loadStartData());
 
-/** Presets, datasets and runs: at start-up, and again once a token is given. */
+/** Whether `error` is the server asking for a token (said in the top bar; its button starts again). */
+function needsToken(error) {
+  if (!(error instanceof ApiError && error.status === 401)) return false;
+  serverStatus('needs a token', false);
+  return true;
+}
+
+/** The config schema (and the form built from it), presets, datasets and runs: at start-up, and again once a token is given. */
 async function loadStartData() {
+  if (!form) {
+    try {
+      form = buildForm(fieldsFromSchema(await api.configSchema()));
+    } catch (error) {
+      if (!needsToken(error)) notify(`The run form needs the config schema: ${error.message}`);
+      return;
+    }
+  }
   try {
     presets = await api.presets();
     form.setPresets(presets);
   } catch (error) {
-    if (error instanceof ApiError && error.status === 401) {
-      serverStatus('needs a token', false);
-      return;
-    }
+    if (needsToken(error)) return;
     notify(`Presets: ${error.message}`);
   }
   await loadDatasets();

@@ -4,8 +4,7 @@
 // key drawn from its range with the base seed). The server's errors about a row show next to it.
 
 import { el } from './dom.js';
-import { SWEEPABLE, METRICS, RANGE_KINDS, gridFromRows, randomFromRows, rangeKindsFor } from './lib/sweep.js';
-import { GROUPS } from './lib/config.js';
+import { sweepable, METRICS, RANGE_KINDS, gridFromRows, randomFromRows, rangeKindsFor } from './lib/sweep.js';
 
 const EXAMPLES = { sci: '1e-50, 1e-60, 1e-100', int: '1, 4, 10', number: '0.5, 1, 2', bool: 'true, false' };
 const RANGE_EXAMPLES = { log_uniform: 'low, high: 1e-100, 1e-40', uniform: 'low, high: 0.1, 2', int_uniform: 'low, high: 1, 10' };
@@ -16,8 +15,12 @@ const HINTS = {
 };
 
 export class SweepFields {
-  /** @param {() => void} onChange called when the grid's size may have changed */
-  constructor(onChange) {
+  /**
+   * @param {object} fields the form's field list (lib/config.js fieldsFromSchema): the keys a sweep can vary
+   * @param {() => void} onChange called when the grid's size may have changed
+   */
+  constructor(fields, onChange) {
+    this.fields = fields;
     this.onChange = onChange;
     this.list = el('div', { class: 'sweep-rows' });
     this.add = el('button', { type: 'button', class: 'secondary small', 'data-testid': 'sweep-add' }, 'Add a key');
@@ -62,8 +65,9 @@ export class SweepFields {
 
   addRow(key = '', text = '') {
     const options = [el('option', { value: '' }, 'Choose a key…')];
-    for (const group of GROUPS) {
-      const fields = SWEEPABLE.filter((f) => f.group === group.id);
+    const keys = sweepable(this.fields);
+    for (const group of this.fields.groups) {
+      const fields = keys.filter((f) => f.group === group.id);
       if (fields.length) options.push(el('optgroup', { label: group.title }, ...fields.map((f) => el('option', { value: f.key }, `${f.label} (${f.key})`))));
     }
     const select = el('select', { 'aria-label': 'Key to vary', 'data-testid': 'sweep-key' }, ...options);
@@ -75,7 +79,7 @@ export class SweepFields {
     values.value = text;
     // The ranges the key can take (its default first), keeping the chosen one while it fits.
     const ranges = () => {
-      const kinds = rangeKindsFor(select.value);
+      const kinds = rangeKindsFor(this.fields, select.value);
       const current = range.value;
       range.replaceChildren(...kinds.map((kind) => el('option', { value: kind, title: RANGE_KIND.get(kind).title }, RANGE_KIND.get(kind).label)));
       if (kinds.includes(current)) range.value = current;
@@ -85,8 +89,8 @@ export class SweepFields {
       range.hidden = !random || range.options.length === 0;
       range.title = RANGE_KIND.get(range.value)?.title ?? '';
       values.setAttribute('aria-label', random ? 'Its range: low, high — or the values to choose from' : 'Its values');
-      const field = SWEEPABLE.find((f) => f.key === select.value);
-      const choices = field ? EXAMPLES[field.type] ?? field.options?.map(([o]) => o).join(', ') ?? '' : 'values, comma separated';
+      const field = keys.find((f) => f.key === select.value);
+      const choices = field ? EXAMPLES[field.type] ?? field.values?.join(', ') ?? '' : 'values, comma separated';
       values.placeholder = random && field ? RANGE_EXAMPLES[range.value] ?? choices : choices;
     };
     ranges();
@@ -120,7 +124,7 @@ export class SweepFields {
    */
   spec() {
     const kind = this.kind.value;
-    const part = kind === 'random' ? randomFromRows(this.rows(), this.samples.value) : gridFromRows(this.rows());
+    const part = kind === 'random' ? randomFromRows(this.fields, this.rows(), this.samples.value) : gridFromRows(this.fields, this.rows());
     return { kind, ...part, rank: this.rank.value };
   }
 

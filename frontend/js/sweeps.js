@@ -17,6 +17,7 @@ export class SweepPanel {
   /** @param {{onOpenRun(run), onEnded(id), notify(text, kind)}} hooks */
   constructor(hooks) {
     this.hooks = hooks;
+    this.fields = null; // the form's field list, once the config schema has loaded (setFields)
     this.section = $('sweep-view');
     this.metric = $('sweep-metric');
     this.charts = new Map(); // key → SweepChart
@@ -32,6 +33,11 @@ export class SweepPanel {
         this.hooks.notify(`Download sweep.csv: ${error.message}`);
       }
     });
+  }
+
+  /** The form's field list (lib/config.js fieldsFromSchema): the charts put thresholds on a log axis. */
+  setFields(fields) {
+    this.fields = fields;
   }
 
   async open(id) {
@@ -109,7 +115,7 @@ export class SweepPanel {
         container.append(el('figure', { class: 'chart-card' },
           el('figcaption', {}, key),
           el('div', { class: 'chart-box' }, canvas, el('p', { class: 'chart-empty', hidden: true }))));
-        this.charts.set(key, new SweepChart(canvas, Chart, key, (run) => this.hooks.onOpenRun(run)));
+        this.charts.set(key, new SweepChart(canvas, Chart, key, this.fields, (run) => this.hooks.onOpenRun(run)));
       }
       this.charts.get(key).update(sweep, metric);
     }

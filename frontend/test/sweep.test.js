@@ -1,30 +1,35 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { fieldsFromSchema } from '../js/lib/config.js';
 import {
-  SWEEPABLE, parseGridValues, gridFromRows, sweepErrorTarget, spansDecades, parameterAxis, sweepPoints,
+  sweepable, parseGridValues, gridFromRows, sweepErrorTarget, spansDecades, parameterAxis, sweepPoints,
   rankCells, describeSweep, describeCell, valueText, isDescending, cellMetric,
   rangeKindsFor, parseRange, parseSamples, randomFromRows, MAX_SWEEP_CELLS, logScaled,
 } from '../js/lib/sweep.js';
 
+// The form's field list from the served config schema (a copy kept equal to the binary's).
+const fields = fieldsFromSchema(JSON.parse(readFileSync(new URL('./fixtures/config-schema.json', import.meta.url), 'utf8')));
+
 test('grid values are read as the field reads them', () => {
-  assert.deepEqual(parseGridValues('online.splitting_threshold', '1e-50, 1e-60 1e-100'), { values: [1e-50, 1e-60, 1e-100] });
-  assert.deepEqual(parseGridValues('days', '1;4,10'), { values: [1, 4, 10] });
-  assert.deepEqual(parseGridValues('optimization.bounds', 'true, off'), { values: [true, false] });
-  assert.deepEqual(parseGridValues('method', 'online wake_sleep'), { values: ['online', 'wake_sleep'] });
-  assert.match(parseGridValues('days', '1, 2.5').error, /2\.5.*whole number/);
-  assert.match(parseGridValues('online.splitting_threshold', '1e-50, abc').error, /abc.*number/);
-  assert.match(parseGridValues('method', 'fast').error, /one of wake_sleep, online, em/);
-  assert.match(parseGridValues('optimization.bounds', 'maybe').error, /true or false/);
-  assert.match(parseGridValues('days', '  ').error, /at least one value/);
-  assert.match(parseGridValues('dataset', 'sine').error, /not a key the form can vary/);
+  assert.deepEqual(parseGridValues(fields, 'online.splitting_threshold', '1e-50, 1e-60 1e-100'), { values: [1e-50, 1e-60, 1e-100] });
+  assert.deepEqual(parseGridValues(fields, 'days', '1;4,10'), { values: [1, 4, 10] });
+  assert.deepEqual(parseGridValues(fields, 'optimization.bounds', 'true, off'), { values: [true, false] });
+  assert.deepEqual(parseGridValues(fields, 'method', 'online wake_sleep'), { values: ['online', 'wake_sleep'] });
+  assert.match(parseGridValues(fields, 'days', '1, 2.5').error, /2\.5.*whole number/);
+  assert.match(parseGridValues(fields, 'online.splitting_threshold', '1e-50, abc').error, /abc.*number/);
+  assert.match(parseGridValues(fields, 'method', 'fast').error, /one of wake_sleep, online, em/);
+  assert.match(parseGridValues(fields, 'optimization.bounds', 'maybe').error, /true or false/);
+  assert.match(parseGridValues(fields, 'days', '  ').error, /at least one value/);
+  assert.match(parseGridValues(fields, 'dataset', 'sine').error, /not a key the form can vary/);
   // Only plain values can be varied from the form: not the dataset, init_model or em.gate_variance.
-  const keys = SWEEPABLE.map((f) => f.key);
+  const keys = sweepable(fields).map((f) => f.key);
   assert.ok(keys.includes('online.splitting_threshold') && keys.includes('days') && keys.includes('method'));
   assert.ok(!keys.includes('dataset') && !keys.includes('init_model') && !keys.includes('em.gate_variance'));
 });
 
 test('the grid keeps the rows\u2019 order and counts the cells', () => {
-  const { grid, cells, errors } = gridFromRows([
+  const { grid, cells, errors } = gridFromRows(fields, [
     { key: 'online.splitting_threshold', text: '1e-50 1e-60 1e-100' },
     { key: '', text: 'ignored' },
     { key: 'days', text: '1 4' },
@@ -32,50 +37,50 @@ test('the grid keeps the rows\u2019 order and counts the cells', () => {
   assert.deepEqual(errors, []);
   assert.deepEqual(Object.keys(grid), ['online.splitting_threshold', 'days']);
   assert.equal(cells, 6);
-  assert.equal(gridFromRows([]).cells, 0);
-  const twice = gridFromRows([{ key: 'days', text: '1' }, { key: 'days', text: '2' }]);
+  assert.equal(gridFromRows(fields, []).cells, 0);
+  const twice = gridFromRows(fields, [{ key: 'days', text: '1' }, { key: 'days', text: '2' }]);
   assert.equal(twice.errors.length, 1);
   assert.equal(twice.errors[0].key, 'days');
   assert.match(twice.errors[0].message, /twice/);
-  const bad = gridFromRows([{ key: 'days', text: 'x' }]);
+  const bad = gridFromRows(fields, [{ key: 'days', text: 'x' }]);
   assert.equal(bad.cells, 0);
   assert.equal(bad.errors[0].key, 'days');
 });
 
 test('each key offers the ranges the sweep module accepts for it, its default first', () => {
-  assert.deepEqual(rangeKindsFor('online.splitting_threshold'), ['log_uniform', 'uniform', 'choice']);
-  assert.deepEqual(rangeKindsFor('optimization.max_bound'), ['uniform', 'log_uniform', 'choice']);
-  assert.deepEqual(rangeKindsFor('days'), ['int_uniform', 'choice']); // a real-valued draw is no day count
-  assert.deepEqual(rangeKindsFor('optimization.bounds'), ['choice']);
-  assert.deepEqual(rangeKindsFor('online.split_test'), ['choice']);
-  assert.deepEqual(rangeKindsFor('dataset'), []);
+  assert.deepEqual(rangeKindsFor(fields, 'online.splitting_threshold'), ['log_uniform', 'uniform', 'choice']);
+  assert.deepEqual(rangeKindsFor(fields, 'optimization.max_bound'), ['uniform', 'log_uniform', 'choice']);
+  assert.deepEqual(rangeKindsFor(fields, 'days'), ['int_uniform', 'choice']); // a real-valued draw is no day count
+  assert.deepEqual(rangeKindsFor(fields, 'optimization.bounds'), ['choice']);
+  assert.deepEqual(rangeKindsFor(fields, 'online.split_test'), ['choice']);
+  assert.deepEqual(rangeKindsFor(fields, 'dataset'), []);
 });
 
 test('a range is read from its text as the module takes it', () => {
-  assert.deepEqual(parseRange('online.splitting_threshold', 'log_uniform', '1e-100, 1e-40'), { range: { log_uniform: [1e-100, 1e-40] } });
-  assert.deepEqual(parseRange('optimization.max_bound', 'uniform', '0.1 2'), { range: { uniform: [0.1, 2] } });
-  assert.deepEqual(parseRange('days', 'int_uniform', '1;10'), { range: { int_uniform: [1, 10] } });
-  assert.deepEqual(parseRange('days', 'int_uniform', '3, 3'), { range: { int_uniform: [3, 3] } }); // a ≤ b
-  assert.deepEqual(parseRange('online.split_test', 'choice', 'density, mahalanobis'), { range: { choice: ['density', 'mahalanobis'] } });
-  assert.deepEqual(parseRange('optimization.bounds', 'choice', 'true false'), { range: { choice: [true, false] } });
-  assert.match(parseRange('online.splitting_threshold', 'log_uniform', '0, 1e-40').error, /0 < low/);
-  assert.match(parseRange('online.splitting_threshold', 'log_uniform', '-1, 1').error, /0 < low/);
-  assert.match(parseRange('optimization.max_bound', 'uniform', '2, 2').error, /low end must be below/);
-  assert.match(parseRange('days', 'int_uniform', '5, 2').error, /at most/);
-  assert.match(parseRange('days', 'int_uniform', '1, 2.5').error, /2\.5.*whole number/);
-  assert.match(parseRange('optimization.max_bound', 'uniform', '0.1').error, /low and the high end/);
-  assert.match(parseRange('optimization.max_bound', 'uniform', '0.1, 1, 2').error, /low and the high end/);
-  assert.match(parseRange('optimization.max_bound', 'uniform', '0.1, x').error, /“x” is not a number/);
-  assert.match(parseRange('days', 'uniform', '1, 3').error, /does not fit.*int_uniform or choice/);
-  assert.match(parseRange('online.split_test', 'choice', 'fast').error, /one of density, mahalanobis/);
-  assert.match(parseRange('dataset', 'choice', 'sine').error, /not a key the form can vary/);
+  assert.deepEqual(parseRange(fields, 'online.splitting_threshold', 'log_uniform', '1e-100, 1e-40'), { range: { log_uniform: [1e-100, 1e-40] } });
+  assert.deepEqual(parseRange(fields, 'optimization.max_bound', 'uniform', '0.1 2'), { range: { uniform: [0.1, 2] } });
+  assert.deepEqual(parseRange(fields, 'days', 'int_uniform', '1;10'), { range: { int_uniform: [1, 10] } });
+  assert.deepEqual(parseRange(fields, 'days', 'int_uniform', '3, 3'), { range: { int_uniform: [3, 3] } }); // a ≤ b
+  assert.deepEqual(parseRange(fields, 'online.split_test', 'choice', 'density, mahalanobis'), { range: { choice: ['density', 'mahalanobis'] } });
+  assert.deepEqual(parseRange(fields, 'optimization.bounds', 'choice', 'true false'), { range: { choice: [true, false] } });
+  assert.match(parseRange(fields, 'online.splitting_threshold', 'log_uniform', '0, 1e-40').error, /0 < low/);
+  assert.match(parseRange(fields, 'online.splitting_threshold', 'log_uniform', '-1, 1').error, /0 < low/);
+  assert.match(parseRange(fields, 'optimization.max_bound', 'uniform', '2, 2').error, /low end must be below/);
+  assert.match(parseRange(fields, 'days', 'int_uniform', '5, 2').error, /at most/);
+  assert.match(parseRange(fields, 'days', 'int_uniform', '1, 2.5').error, /2\.5.*whole number/);
+  assert.match(parseRange(fields, 'optimization.max_bound', 'uniform', '0.1').error, /low and the high end/);
+  assert.match(parseRange(fields, 'optimization.max_bound', 'uniform', '0.1, 1, 2').error, /low and the high end/);
+  assert.match(parseRange(fields, 'optimization.max_bound', 'uniform', '0.1, x').error, /“x” is not a number/);
+  assert.match(parseRange(fields, 'days', 'uniform', '1, 3').error, /does not fit.*int_uniform or choice/);
+  assert.match(parseRange(fields, 'online.split_test', 'choice', 'fast').error, /one of density, mahalanobis/);
+  assert.match(parseRange(fields, 'dataset', 'choice', 'sine').error, /not a key the form can vary/);
 });
 
 test('a random search keeps the rows\u2019 order; its cells are its samples', () => {
   assert.deepEqual(parseSamples('50'), { samples: 50 });
   assert.deepEqual(parseSamples(String(MAX_SWEEP_CELLS)), { samples: MAX_SWEEP_CELLS });
   for (const bad of ['0', '-3', '2.5', '', 'x', String(MAX_SWEEP_CELLS + 1)]) assert.match(parseSamples(bad).error, /Samples/, bad);
-  const { random, cells, errors } = randomFromRows([
+  const { random, cells, errors } = randomFromRows(fields, [
     { key: 'online.splitting_threshold', kind: 'log_uniform', text: '1e-100 1e-40' },
     { key: '', kind: '', text: 'ignored' },
     { key: 'days', kind: 'int_uniform', text: '1, 4' },
@@ -84,7 +89,7 @@ test('a random search keeps the rows\u2019 order; its cells are its samples', ()
   assert.equal(cells, 20);
   assert.deepEqual(random, { samples: 20, ranges: { 'online.splitting_threshold': { log_uniform: [1e-100, 1e-40] }, days: { int_uniform: [1, 4] } } });
   assert.deepEqual(Object.keys(random.ranges), ['online.splitting_threshold', 'days']);
-  const bad = randomFromRows([{ key: 'days', kind: 'int_uniform', text: '1' }, { key: 'days', kind: 'choice', text: '1' }], '0');
+  const bad = randomFromRows(fields, [{ key: 'days', kind: 'int_uniform', text: '1' }, { key: 'days', kind: 'choice', text: '1' }], '0');
   assert.deepEqual(bad.errors.map((e) => e.key), ['samples', 'days', 'days']);
   assert.match(bad.errors[2].message, /twice/);
   assert.equal(bad.cells, 0);
@@ -124,18 +129,18 @@ test('thresholds spanning more than two decades get a log axis', () => {
   assert.equal(parameterAxis([1e-6, 1e-5, 1e-4]).type, 'linear');
   assert.equal(parameterAxis([0, 1e-5], true).type, 'linear');
   // Thresholds and log-uniform draws are on a log scale; other keys and ranges go by their values.
-  assert.equal(logScaled({}, 'pruning.threshold'), true);
-  assert.equal(logScaled({}, 'online.splitting_threshold'), true);
-  assert.equal(logScaled({}, 'days'), false);
-  assert.equal(logScaled({ parameters: [{ key: 'optimization.max_bound', range: { log_uniform: [0.1, 2] } }] }, 'optimization.max_bound'), true);
-  assert.equal(logScaled({ parameters: [{ key: 'optimization.max_bound', range: { uniform: [0.1, 2] } }] }, 'optimization.max_bound'), false);
-  assert.equal(logScaled({ parameters: [{ key: 'optimization.max_bound', values: [0.1, 2] }] }, 'optimization.max_bound'), false);
+  assert.equal(logScaled(fields, {}, 'pruning.threshold'), true);
+  assert.equal(logScaled(fields, {}, 'online.splitting_threshold'), true);
+  assert.equal(logScaled(fields, {}, 'days'), false);
+  assert.equal(logScaled(fields, { parameters: [{ key: 'optimization.max_bound', range: { log_uniform: [0.1, 2] } }] }, 'optimization.max_bound'), true);
+  assert.equal(logScaled(fields, { parameters: [{ key: 'optimization.max_bound', range: { uniform: [0.1, 2] } }] }, 'optimization.max_bound'), false);
+  assert.equal(logScaled(fields, { parameters: [{ key: 'optimization.max_bound', values: [0.1, 2] }] }, 'optimization.max_bound'), false);
 });
 
 test('a pruning threshold grid within two decades still charts on a log axis', () => {
   const grid = { kind: 'grid', keys: ['pruning.threshold'], cells: [1e-6, 1e-5, 1e-4].map((v, i) => (
     { cell: i + 1, run: i + 1, values: { 'pruning.threshold': v }, summary: { rmse_avg: 0.1 } })) };
-  assert.equal(sweepPoints(grid, 'pruning.threshold', 'rmse_avg').axis.type, 'logarithmic');
+  assert.equal(sweepPoints(fields, grid, 'pruning.threshold', 'rmse_avg').axis.type, 'logarithmic');
 });
 
 test('a random search\u2019s chart takes its axis from the key\u2019s range', () => {
@@ -147,11 +152,11 @@ test('a random search\u2019s chart takes its axis from the key\u2019s range', ()
       { cell: 2, run: 5, values: { 'optimization.max_bound': 1.5 }, summary: { rmse_avg: 0.2 } },
     ],
   };
-  const { axis, points } = sweepPoints(random, 'optimization.max_bound', 'rmse_avg');
+  const { axis, points } = sweepPoints(fields, random, 'optimization.max_bound', 'rmse_avg');
   assert.equal(axis.type, 'logarithmic');
   assert.deepEqual(points.map((p) => [p.x, p.y]), [[0.2, 0.1], [1.5, 0.2]]);
   random.parameters[0].range = { uniform: [0.1, 2] };
-  assert.equal(sweepPoints(random, 'optimization.max_bound', 'rmse_avg').axis.type, 'linear');
+  assert.equal(sweepPoints(fields, random, 'optimization.max_bound', 'rmse_avg').axis.type, 'linear');
 });
 
 const sweep = {
@@ -168,16 +173,16 @@ const sweep = {
 };
 
 test('a parameter\u2019s chart has one point per finished cell with a finite metric', () => {
-  const threshold = sweepPoints(sweep, 'online.splitting_threshold', 'rmse_avg');
+  const threshold = sweepPoints(fields, sweep, 'online.splitting_threshold', 'rmse_avg');
   assert.equal(threshold.axis.type, 'logarithmic');
   assert.deepEqual(threshold.points, [
     { x: 1e-50, y: 0.08, cell: 1, run: 10 },
     { x: 1e-100, y: 0.06, cell: 3, run: 12 },
   ]);
-  const days = sweepPoints(sweep, 'days', 'll_avg');
+  const days = sweepPoints(fields, sweep, 'days', 'll_avg');
   assert.equal(days.axis.type, 'linear');
   assert.deepEqual(days.points.map((p) => [p.x, p.y]), [[1, 40], [1, 42], [4, 38]]);
-  assert.deepEqual(sweepPoints({ cells: [] }, 'days', 'rmse_avg').points, []);
+  assert.deepEqual(sweepPoints(fields, { cells: [] }, 'days', 'rmse_avg').points, []);
 });
 
 test('cells rank best first by the metric, ascending for errors and descending for log likelihoods', () => {

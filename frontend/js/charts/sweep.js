@@ -7,9 +7,13 @@ import { sweepPoints, metricLabel, rankCells, cellMetric } from '../lib/sweep.js
 import { formatNumber, formatMetric } from '../lib/sci.js';
 
 export class SweepChart {
-  /** @param {(run: number) => void} onOpen */
-  constructor(canvas, Chart, key, onOpen) {
+  /**
+   * @param {object} fields the form's field list (lib/config.js fieldsFromSchema): which keys are thresholds
+   * @param {(run: number) => void} onOpen
+   */
+  constructor(canvas, Chart, key, fields, onOpen) {
     this.key = key;
+    this.fields = fields;
     this.labels = [];
     this.chart = new Chart(canvas, {
       type: 'scatter',
@@ -43,7 +47,7 @@ export class SweepChart {
   /** @param {object} sweep GET /api/sweeps/{id} @param {string} metric a summary column */
   update(sweep, metric) {
     this.metric = metric;
-    const { axis: kind, points } = sweepPoints(sweep, this.key, metric);
+    const { axis: kind, points } = sweepPoints(this.fields, sweep, this.key, metric);
     const x = this.chart.options.scales.x;
     this.labels = kind.labels;
     if (kind.type === 'category') {

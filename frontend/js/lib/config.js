@@ -1,115 +1,111 @@
-// The run config of DESIGN.md §8 / docs/config.md as a list of form fields,
-// and the conversions between form values and a config document.
-// Pure (unit tested); form.js builds the DOM from FIELDS.
+// The run form's fields from the config schema the server serves (GET /api/config/schema, the
+// table of the experiment layer), the browser's checks of the values typed (a number, in range, one
+// of the allowed names, as the server would say it), and the conversions between form values and a
+// config document. No default, range, label or option is written here: they all come from the
+// schema. Pure (unit tested); form.js builds the DOM from the field list.
 
 import { parseNumber, parseInteger, formatNumber } from './sci.js';
+import { expectObject, expectArray, expectString, expectBoolean, expectNumber, mismatch } from './contract.js';
 
-const bool = (key, label, def, extra = {}) => ({ key, label, type: 'bool', default: def, ...extra });
-const int = (key, label, def, min, max, extra = {}) => ({ key, label, type: 'int', default: def, min, max, ...extra });
-const num = (key, label, def, extra = {}) => ({ key, label, type: 'number', default: def, ...extra });
-const sci = (key, label, def, slider, extra = {}) => ({ key, label, type: 'sci', default: def, slider, ...extra });
-const choice = (key, label, def, options, extra = {}) => ({ key, label, type: 'enum', default: def, options, ...extra });
+const WHERE = 'GET /api/config/schema';
 
-/** The groups of the form, in order; `open` groups are shown unfolded. */
-export const GROUPS = [
-  { id: 'common', title: 'Run', open: true },
-  { id: 'data', title: 'Dataset & schedule' },
-  { id: 'online', title: 'Online learning (day)' }, // expert_variance is EM's too
-  { id: 'pruning', title: 'Pruning (night)', methods: ['wake_sleep'] },
-  { id: 'optimization', title: 'Optimization (night)', methods: ['wake_sleep'] },
-  { id: 'sleep', title: 'Sleep & validation (night)', methods: ['wake_sleep'] },
-  { id: 'em', title: 'EM method', methods: ['em'] },
-  { id: 'init', title: 'Start from a model' },
-];
+/** The schema types each form control shows. */
+const CONTROL_TYPES = {
+  bool: 'boolean', int: 'integer', column: 'integer', number: 'number', sci: 'number', em_gate_variance: 'number',
+  enum: 'enum', dataset: 'dataset', dataset_test: 'string', init_model: 'init_model',
+};
+const TYPES = new Set(['boolean', 'integer', 'number', 'enum', 'string', 'dataset', 'init_model']);
+
+/** The keys whose value the form spreads over several controls (see configToValues). */
+const DATASET_PARTS = new Set(['dataset', 'dataset.test', 'dataset.test_fraction', 'dataset.outputs']);
+const isPart = (key) => DATASET_PARTS.has(key) || key === 'init_model';
+
+const optional = (value, check, where) => (value === undefined ? undefined : check(value, where));
+const strings = (value, where) => expectArray(value, where).map((s, i) => expectString(s, `${where}[${i}]`));
 
 /**
- * Every config key. `key` is the dotted config path (also the server's error
- * `field`); `testid` the stable data-testid; `help` a one-line hint; `methods`
- * the methods that use it (absent: all), so the form can dim the others.
- * Types: bool, int, number, sci (number with a log10 slider), enum,
- * plus the special dataset, dataset_test, em_gate_variance and init_model.
+ * The form's field list from the served schema (format: the schema's own documentation):
+ * {profiles: [{name, title}], profile (the one a config without "profile" uses), groups: [{id,
+ * title, open, methods}], fields, byKey}. Each field: {key, type (the control), valueType, label,
+ * group, testid, help, methods, slider, values, options: [[value, label]], alternatives, defaults:
+ * {profile: value} | undefined, initial, min, minOpen, max, maxOpen}; only keys the form shows
+ * (with `ui`), in the schema's order. Throws a ContractError naming the entry that is malformed.
  */
-export const FIELDS = [
-  // Up front.
-  { key: 'dataset', label: 'Dataset', type: 'dataset', default: 'sine', group: 'common', testid: 'dataset',
-    help: 'Built-in sine and Nelson, or an uploaded CSV' },
-  choice('method', 'Method', 'wake_sleep', [
-    ['wake_sleep', 'Wake-sleep'], ['online', 'Online only'], ['em', 'EM (batch)'],
-  ], { group: 'common', testid: 'method' }),
-  int('days', 'Days', 1, 1, 100000, { group: 'common', testid: 'days', help: 'Day-night cycles', methods: ['online', 'wake_sleep'] }),
-  sci('online.splitting_threshold', 'Splitting threshold', 1e-60, { min: -200, max: 2 },
-    { group: 'common', testid: 'splitting-threshold', positive: true, methods: ['online', 'wake_sleep'],
-      help: 'A new expert where no gate’s density reaches it' }),
-  sci('pruning.threshold', 'Pruning threshold', 1e-6, { min: -30, max: 0 },
-    { group: 'common', testid: 'pruning-threshold', nonNegative: true, methods: ['wake_sleep'], help: 'Prune experts whose slow wave activity is below it' }),
-  bool('optimization.bounds', 'KL bounds', true, { group: 'common', testid: 'bounds', methods: ['wake_sleep'],
-    help: 'Trust regions; off: plain EM' }),
-  num('optimization.max_bound', 'Max bound', 1.0, { group: 'common', testid: 'max-bound', min: 0, methods: ['wake_sleep'], help: 'ε_k = max_bound·ζ_k' }),
-  choice('split', 'Split into days', 'contiguous', [['contiguous', 'Contiguous'], ['random', 'Random']],
-    { group: 'common', testid: 'split', methods: ['online', 'wake_sleep'] }),
-  { key: 'split_column', label: 'Split column', type: 'column', default: 0, group: 'common', testid: 'split-column',
-    help: 'For contiguous days' },
-  int('trials', 'Trials', 10, 1, 1000, { group: 'common', testid: 'trials', help: 'Seeds seed, seed+1, …' }),
-  int('seed', 'Seed', 1, 0, Number.MAX_SAFE_INTEGER, { group: 'common', testid: 'seed', help: 'Of the first trial' }),
+export function fieldsFromSchema(schema) {
+  expectObject(schema, WHERE);
+  const profiles = expectArray(schema.profiles, `${WHERE} profiles`).map((p, i) => ({
+    name: expectString(expectObject(p, `${WHERE} profiles[${i}]`).name, `${WHERE} profiles[${i}].name`),
+    title: expectString(p.title, `${WHERE} profiles[${i}].title`),
+  }));
+  const names = profiles.map((p) => p.name);
+  const profile = expectString(schema.profile, `${WHERE} profile`);
+  if (!names.includes(profile)) mismatch(`${WHERE} profile`, `one of ${names.join(', ')}`, profile);
+  const groups = expectArray(schema.groups, `${WHERE} groups`).map((g, i) => {
+    const where = `${WHERE} groups[${i}]`;
+    return {
+      id: expectString(expectObject(g, where).id, `${where}.id`),
+      title: expectString(g.title, `${where}.title`),
+      open: optional(g.open, expectBoolean, `${where}.open`) ?? false,
+      methods: optional(g.methods, strings, `${where}.methods`),
+    };
+  });
+  const groupIds = new Set(groups.map((g) => g.id));
+  const fields = [];
+  expectArray(schema.keys, `${WHERE} keys`).forEach((entry, i) => {
+    const field = fieldOf(entry, `${WHERE} keys[${i}]`, names, groupIds, profiles);
+    if (field) fields.push(field);
+  });
+  return { profiles, profile, groups, fields, byKey: new Map(fields.map((f) => [f.key, f])) };
+}
 
-  // Dataset & schedule.
-  { key: 'dataset.test', label: 'Test set', type: 'dataset_test', default: 'default', group: 'data',
-    help: 'The dataset’s own test set (sine), its training points, a fraction held out, or an uploaded CSV' },
-  num('dataset.test_fraction', 'Test fraction', 0.25, { group: 'data', min: 0, max: 1, help: 'In (0, 1), held out when chosen above' }),
-  int('dataset.outputs', 'Outputs', 1, 1, 1000, { group: 'data', help: 'Target columns: the last ones of the CSV' }),
-  int('epochs', 'Epochs', 1, 1, 10000, { group: 'data', help: 'Passes over each day’s data' }),
-  choice('order', 'Order', 'shuffled', [['shuffled', 'Shuffled each epoch'], ['sorted', 'Sorted along the split column']], { group: 'data' }),
-  bool('standardize', 'Standardize (z-scores)', false, { group: 'data', help: 'Inputs and outputs from training statistics; metrics in original units' }),
-  bool('archiving', 'Archiving', false, { group: 'data', help: 'Keep all days’ data and sleep on all of it' }),
-  int('threads', 'Threads', 0, 0, 1024, { group: 'data', help: '0 = all cores; results do not depend on it' }),
-
-  // online
-  bool('online.enabled', 'Wake phase enabled', true, { group: 'online' }),
-  choice('online.split_test', 'Split test', 'density', [['density', 'Density (thesis)'], ['mahalanobis', 'Mahalanobis (χ² tail)']], { group: 'online' }),
-  choice('online.split_covariance', 'Split covariance', 'initial', [['initial', 'Initial (gate_variance·I)'], ['gate', 'Gate’s current Σ (literal)']], { group: 'online' }),
-  num('online.forgetting_factor', 'Forgetting factor λ', 0.95, { group: 'online', help: 'In (0, 1]' }),
-  num('online.window', 'Window L', 25, { group: 'online', help: 'At least 1' }),
-  num('online.p_init', 'P init', 200, { group: 'online', help: 'P = p_init·I for a new expert' }),
-  sci('online.gate_variance', 'Gate variance', 0.001, { min: -8, max: 4 }, { group: 'online', positive: true, help: 'Σ = gate_variance·I for a new expert' }),
-  num('online.expert_variance', 'Expert variance σ²', 0.1, { group: 'online', help: 'Every expert’s (also EM’s)' }),
-  int('online.init_experts', 'Initial experts', 1, 0, 10000, { group: 'online', help: 'The first n samples each create an expert' }),
-  choice('online.gate_adaptation', 'Gate adaptation', 'fixed', [['fixed', 'Fixed'], ['mean', 'Mean only'], ['full', 'Full (literal 4.2–4.3)']], { group: 'online' }),
-  choice('online.new_expert', 'New expert β', 'own_point', [['own_point', 'Own point'], ['nearest', 'Copy nearest'], ['random', 'Random (literal)']], { group: 'online' }),
-  choice('online.forgetting', 'RLS forgetting', 'weighted', [['weighted', 'Weighted by h_j'], ['literal', 'Literal λ']], { group: 'online' }),
-  sci('online.active_threshold', 'Active threshold', 1e-10, { min: -30, max: 0 }, { group: 'online', nonNegative: true, help: 'Experts with h_j below it skip the μ, Σ and RLS updates' }),
-
-  // pruning
-  bool('pruning.enabled', 'Pruning enabled', true, { group: 'pruning' }),
-  choice('pruning.rule', 'Rule', 'protected', [['protected', 'Protected'], ['swa', 'ζ/t² (thesis)']], { group: 'pruning' }),
-
-  // optimization
-  bool('optimization.enabled', 'Optimization enabled', true, { group: 'optimization' }),
-  int('optimization.iterations', 'EM iterations per cycle', 40, 0, 100000, { group: 'optimization' }),
-  bool('optimization.time_consolidation', 'Time consolidation (ε/t²)', true, { group: 'optimization' }),
-  bool('optimization.learn_expert_variance', 'Learn expert variance', false, { group: 'optimization', help: 'Unbounded EM and method em only' }),
-
-  // sleep & validation
-  int('sleep.max_cycles', 'Max sleep cycles', 3, 1, 1000, { group: 'sleep', help: 'Prune → optimise → validate cycles per night' }),
-  bool('validation.enabled', 'Validation enabled', true, { group: 'sleep' }),
-  num('validation.tolerance', 'Tolerance', 0.05, { group: 'sleep', help: 'At least 0' }),
-  choice('validation.rule', 'Rule', 'relative', [['relative', 'Relative'], ['per_point', 'Per point']], { group: 'sleep' }),
-  choice('validation.data', 'Validate on', 'test', [['test', 'Test set (thesis)'], ['day', 'Today’s data']], { group: 'sleep' }),
-
-  // em
-  int('em.experts', 'Experts K', 20, 1, 10000, { group: 'em' }),
-  int('em.iterations', 'Iterations', 40, 0, 100000, { group: 'em' }),
-  choice('em.init', 'Initialisation', 'even', [['even', 'Even'], ['kmeans++', 'k-means++'], ['random', 'Random inputs']], { group: 'em' }),
-  { key: 'em.gate_variance', label: 'Gate variance', type: 'em_gate_variance', default: 'auto', group: 'em',
-    help: 'auto: variance/K, per_input: variance/D, or a number' },
-  num('em.expert_init_range', 'Expert init range', 1.0, { group: 'em', help: 'β uniform in [−r, r]' }),
-  choice('em.first_step', 'First E-step', 'gating', [['gating', 'Gating'], ['joint', 'Joint (literal 2.12)']], { group: 'em' }),
-
-  // init_model
-  { key: 'init_model', label: 'Initial model', type: 'init_model', default: null, group: 'init',
-    help: 'A finished run’s model; its days, ages and slow wave state carry on' },
-];
-
-export const FIELD_BY_KEY = new Map(FIELDS.map((f) => [f.key, f]));
+/** One entry of the schema's keys as a form field; null for a key the form does not show. */
+function fieldOf(entry, at, profileNames, groupIds, profiles) {
+  expectObject(entry, at);
+  const key = expectString(entry.key, `${at}.key`);
+  const where = `${at} (${key})`;
+  const valueType = expectString(entry.type, `${where}.type`);
+  if (!TYPES.has(valueType)) mismatch(`${where}.type`, [...TYPES].join(' | '), valueType);
+  expectString(entry.meaning, `${where}.meaning`);
+  if (entry.ui === undefined) return null;
+  const ui = expectObject(entry.ui, `${where}.ui`);
+  const type = expectString(ui.control, `${where}.ui.control`);
+  if (CONTROL_TYPES[type] === undefined) mismatch(`${where}.ui.control`, Object.keys(CONTROL_TYPES).join(' | '), type);
+  if (CONTROL_TYPES[type] !== valueType) mismatch(`${where}.ui.control`, `a control for a ${valueType}`, type);
+  const group = expectString(ui.group, `${where}.ui.group`);
+  if (!groupIds.has(group)) mismatch(`${where}.ui.group`, `one of the groups ${[...groupIds].join(', ')}`, group);
+  const values = valueType === 'enum' ? strings(entry.values, `${where}.values`) : undefined;
+  const alternatives = optional(entry.alternatives, strings, `${where}.alternatives`);
+  const labels = optional(ui.value_labels, expectObject, `${where}.ui.value_labels`) ?? {};
+  // The profile key's options are the profiles, titled as the schema titles them.
+  const titles = key === 'profile' ? Object.fromEntries(profiles.map((p) => [p.name, p.title])) : {};
+  const label = (v) => labels[v] ?? titles[v] ?? v;
+  let defaults;
+  if (entry.defaults !== undefined) {
+    defaults = expectObject(entry.defaults, `${where}.defaults`);
+    for (const name of profileNames) {
+      if (!(name in defaults)) mismatch(`${where}.defaults.${name}`, 'a default for every profile', undefined);
+      if (values && !values.includes(defaults[name])) mismatch(`${where}.defaults.${name}`, `one of ${values.join(', ')}`, defaults[name]);
+    }
+  }
+  let slider;
+  if (type === 'sci') {
+    const s = expectObject(ui.slider, `${where}.ui.slider`);
+    slider = { min: expectNumber(s.min, `${where}.ui.slider.min`), max: expectNumber(s.max, `${where}.ui.slider.max`) };
+  }
+  return {
+    key, type, valueType, group, slider, values, alternatives, defaults,
+    label: expectString(ui.label, `${where}.ui.label`),
+    testid: optional(ui.testid, expectString, `${where}.ui.testid`),
+    help: optional(ui.help, expectString, `${where}.ui.help`),
+    methods: optional(ui.methods, strings, `${where}.ui.methods`),
+    options: (values ?? alternatives)?.map((v) => [v, label(v)]),
+    initial: ui.initial,
+    min: optional(entry.min, expectNumber, `${where}.min`),
+    minOpen: optional(entry.min_open, expectBoolean, `${where}.min_open`) ?? false,
+    max: optional(entry.max, expectNumber, `${where}.max`),
+    maxOpen: optional(entry.max_open, expectBoolean, `${where}.max_open`) ?? false,
+  };
+}
 
 /** The value at a dotted path of a config document (undefined when absent). */
 export function getPath(object, path) {
@@ -132,26 +128,38 @@ export function setPath(object, path, value) {
   node[parts[parts.length - 1]] = value;
 }
 
+/** The profile whose defaults a config takes: its "profile" when the schema knows it, else the schema's. */
+function profileOf(fields, config) {
+  return fields.profiles.some((p) => p.name === config.profile) ? config.profile : fields.profile;
+}
+
+/** What the form shows for a key the config leaves out: the profile's default, else the schema's initial value. */
+function defaultOf(field, profile) {
+  return field.defaults ? field.defaults[profile] : field.initial;
+}
+
+const asText = (field, value) => (field.type === 'bool' ? Boolean(value)
+  : typeof value === 'number' ? formatNumber(value) : value === null || value === undefined ? '' : String(value));
+
 /**
- * Form values for every field from a config document (absent keys take their
- * defaults): {key: text | boolean}. Numbers become text in the shortest form;
- * the dataset spec is spread over dataset, dataset.test, dataset.test_fraction
- * and dataset.outputs; init_model over init_model (run id text) and init_model.trial.
+ * Form values for every field from a config document, absent keys taking the defaults of its
+ * profile: {key: text | boolean}. Numbers become text in the shortest form; the dataset spec is
+ * spread over dataset, dataset.test ("default", "fraction" or "named:<name>"), dataset.test_fraction
+ * and dataset.outputs; init_model over init_model (the run id) and init_model.trial.
  */
-export function configToValues(config = {}) {
+export function configToValues(fields, config = {}) {
+  const profile = profileOf(fields, config);
   const values = {};
-  for (const field of FIELDS) {
-    const given = field.key === 'dataset' || field.key.startsWith('dataset.') || field.key === 'init_model'
-      ? undefined : getPath(config, field.key);
-    const value = given === undefined ? field.default : given;
-    values[field.key] = field.type === 'bool' ? Boolean(value)
-      : typeof value === 'number' ? formatNumber(value) : value === null ? '' : String(value);
+  for (const field of fields.fields) {
+    const given = isPart(field.key) ? undefined : getPath(config, field.key);
+    values[field.key] = asText(field, given === undefined ? defaultOf(field, profile) : given);
   }
-  const dataset = config.dataset ?? 'sine';
+  const dataset = config.dataset;
+  values['dataset.test'] = 'default';
   if (typeof dataset === 'string') {
     values.dataset = dataset;
-  } else {
-    values.dataset = dataset.name ?? 'sine';
+  } else if (dataset !== null && typeof dataset === 'object') {
+    if (dataset.name !== undefined) values.dataset = dataset.name;
     if (dataset.test !== undefined) values['dataset.test'] = `named:${dataset.test}`;
     if (dataset.test_fraction !== undefined) {
       values['dataset.test'] = 'fraction';
@@ -160,96 +168,144 @@ export function configToValues(config = {}) {
     if (dataset.outputs !== undefined) values['dataset.outputs'] = String(dataset.outputs);
   }
   const init = config.init_model;
-  values.init_model = init && typeof init === 'object' && init.run !== undefined ? String(init.run) : '';
-  values['init_model.trial'] = init && typeof init === 'object' && init.trial !== undefined ? String(init.trial) : '0';
+  const ref = init !== null && typeof init === 'object' ? init : {};
+  values.init_model = ref.run === undefined ? '' : String(ref.run);
+  values['init_model.trial'] = ref.trial === undefined ? '' : String(ref.trial);
   return values;
 }
 
-/**
- * A config document from form values, with every key spelled out, plus the
- * fields the browser can already tell are not numbers: {config, errors:
- * [{field, message}]}. Ranges are left to the server, which names the field.
- */
-export function valuesToConfig(values) {
-  const config = {};
-  const errors = [];
-  for (const field of FIELDS) {
-    const raw = values[field.key];
-    switch (field.type) {
-      case 'bool':
-        setPath(config, field.key, Boolean(raw));
-        break;
-      case 'enum':
-        setPath(config, field.key, raw ?? field.default);
-        break;
-      case 'int':
-      case 'column': {
-        const n = parseInteger(String(raw ?? ''));
-        if (Number.isNaN(n)) errors.push({ field: field.key, message: `${field.label} must be a whole number (got “${raw}”)` });
-        else setPath(config, field.key, n);
-        break;
-      }
-      case 'number':
-      case 'sci': {
-        const n = parseNumber(String(raw ?? ''));
-        if (Number.isNaN(n)) {
-          errors.push({ field: field.key, message: `${field.label} must be a number such as 1e-60 or 0.5 (got “${raw}”)` });
-        } else {
-          setPath(config, field.key, n);
-        }
-        break;
-      }
-      case 'em_gate_variance': {
-        const text = String(raw ?? 'auto').trim();
-        if (text === 'auto' || text === 'per_input') setPath(config, field.key, text);
-        else {
-          const n = parseNumber(text);
-          if (Number.isNaN(n)) errors.push({ field: field.key, message: `${field.label} must be auto, per_input or a number (got “${raw}”)` });
-          else setPath(config, field.key, n);
-        }
-        break;
-      }
-      default:
-        break; // dataset, dataset_test, init_model: below
+/** The field keys whose value configToValues takes from `config` rather than from the defaults. */
+export function givenKeys(fields, config) {
+  const given = new Set();
+  const dataset = config.dataset;
+  for (const field of fields.fields) {
+    const { key } = field;
+    if (key === 'dataset') {
+      if (dataset !== undefined) given.add(key);
+    } else if (DATASET_PARTS.has(key)) {
+      const part = key.slice('dataset.'.length);
+      if (dataset !== null && typeof dataset === 'object' && dataset[part] !== undefined) given.add(key);
+    } else if (key === 'init_model') {
+      if (config.init_model !== undefined) given.add(key).add('init_model.trial');
+    } else if (getPath(config, key) !== undefined) {
+      given.add(key);
     }
   }
-  // The dataset: a bare name unless a test set or several outputs are asked for.
-  const name = values.dataset || 'sine';
-  const test = values['dataset.test'] || 'default';
-  const outputs = config.dataset?.outputs ?? 1;
-  delete config.dataset;
+  if (dataset?.test_fraction !== undefined) given.add('dataset.test');
+  return given;
+}
+
+const numberText = (x) => (Number.isSafeInteger(x) ? String(x) : formatNumber(x));
+const quoteNames = (names) => names.map((n) => `"${n}"`).join(', ').replace(/, ([^,]*)$/, ' or $1');
+
+/** How the server words a key's range: "at least 1", "greater than 0", "in (0, 1]", "between 1 and 1000". */
+export function rangeText(field) {
+  const { min, max, minOpen, maxOpen } = field;
+  if (min === undefined && max === undefined) return '';
+  if (field.valueType === 'integer' && !minOpen && !maxOpen) {
+    if (max === undefined) return `at least ${numberText(min)}`;
+    if (min === undefined) return `at most ${numberText(max)}`;
+    return `between ${numberText(min)} and ${numberText(max)}`;
+  }
+  if (max === undefined) return `${minOpen ? 'greater than' : 'at least'} ${numberText(min)}`;
+  if (min === undefined) return `${maxOpen ? 'less than' : 'at most'} ${numberText(max)}`;
+  return `in ${minOpen ? '(' : '['}${numberText(min)}, ${numberText(max)}${maxOpen ? ')' : ']'}`;
+}
+
+function inRange(field, n) {
+  const { min, max, minOpen, maxOpen } = field;
+  return (min === undefined || (minOpen ? n > min : n >= min)) && (max === undefined || (maxOpen ? n < max : n <= max));
+}
+
+/** A number read for `field`: {value} when in its range, else {error} worded as the server words it. */
+function ranged(field, n) {
+  return inRange(field, n) ? { value: n } : { error: `${field.label} must be ${rangeText(field)} (got ${numberText(n)})` };
+}
+
+/** One control's value as the config holds it: {value} or {error} (a message naming the field by its label). */
+function readField(field, raw) {
+  switch (field.type) {
+    case 'bool':
+      return { value: Boolean(raw) };
+    case 'enum':
+      return field.values.includes(raw) ? { value: raw } : { error: `${field.label} must be ${quoteNames(field.values)} (got "${raw}")` };
+    case 'int':
+    case 'column': {
+      const n = parseInteger(String(raw ?? ''));
+      return Number.isNaN(n) ? { error: `${field.label} must be a whole number (got “${raw}”)` } : ranged(field, n);
+    }
+    case 'number':
+    case 'sci': {
+      const n = parseNumber(String(raw ?? ''));
+      return Number.isNaN(n) ? { error: `${field.label} must be a number such as 1e-60 or 0.5 (got “${raw}”)` } : ranged(field, n);
+    }
+    case 'em_gate_variance': {
+      const text = String(raw ?? '').trim();
+      if (field.alternatives.includes(text)) return { value: text };
+      const n = parseNumber(text);
+      return Number.isNaN(n) ? { error: `${field.label} must be ${field.alternatives.join(', ')} or a number (got “${raw}”)` } : ranged(field, n);
+    }
+    default:
+      throw new Error(`readField: ${field.key} is read with its dataset or init_model`);
+  }
+}
+
+/**
+ * A config document from form values, with every key the form shows spelled out in the schema's
+ * order, plus what the browser can tell is wrong — not a number, out of the key's range, not one of
+ * its names: {config, errors: [{field, message}]}. What only the data can tell (days beyond the
+ * samples, …) is left to the server, which names the field.
+ */
+export function valuesToConfig(fields, values) {
+  const errors = [];
+  const read = (key) => {
+    const field = fields.byKey.get(key);
+    const { value, error } = readField(field, values[key]);
+    if (error) errors.push({ field: key, message: error });
+    return value;
+  };
+  const profile = fields.byKey.has('profile') ? values.profile : fields.profile;
+  const parts = { dataset: datasetSpec(fields, values, read, errors, profile), init_model: initModel(values, errors) };
+  const config = {};
+  for (const field of fields.fields) {
+    if (field.key === 'dataset' || field.key === 'init_model') config[field.key] = parts[field.key];
+    else if (!isPart(field.key)) {
+      const value = read(field.key);
+      if (value !== undefined) setPath(config, field.key, value);
+    }
+  }
+  return { config, errors };
+}
+
+/** The dataset: a bare name unless a test set or other outputs than the default are asked for. */
+function datasetSpec(fields, values, read, errors, profile) {
+  const name = values.dataset;
+  if (!name) errors.push({ field: 'dataset', message: `${fields.byKey.get('dataset').label}: choose a dataset` });
   const spec = { name };
+  const test = values['dataset.test'];
   if (test === 'fraction') {
-    const f = parseNumber(String(values['dataset.test_fraction'] ?? ''));
-    if (Number.isNaN(f)) errors.push({ field: 'dataset.test_fraction', message: `Test fraction must be a number in (0, 1) (got “${values['dataset.test_fraction']}”)` });
-    else spec.test_fraction = f;
+    const fraction = read('dataset.test_fraction');
+    if (fraction !== undefined) spec.test_fraction = fraction;
   } else if (test.startsWith('named:')) {
     spec.test = test.slice('named:'.length);
   }
-  if (outputs !== 1) spec.outputs = outputs;
-  config.dataset = Object.keys(spec).length === 1 ? name : spec;
-  // init_model: {run, trial} or null.
-  const run = String(values.init_model ?? '').trim();
-  if (run === '') {
-    config.init_model = null;
-  } else {
-    const id = parseInteger(run);
-    const trial = parseInteger(String(values['init_model.trial'] ?? '0'));
-    if (Number.isNaN(id)) errors.push({ field: 'init_model.run', message: `Run must be a run id (got “${run}”)` });
-    if (Number.isNaN(trial)) errors.push({ field: 'init_model.trial', message: `Trial must be a whole number (got “${values['init_model.trial']}”)` });
-    config.init_model = { run: id, trial };
-  }
-  return { config: orderKeys(config), errors };
+  const outputs = read('dataset.outputs');
+  if (outputs !== undefined && outputs !== defaultOf(fields.byKey.get('dataset.outputs'), profile)) spec.outputs = outputs;
+  return Object.keys(spec).length === 1 ? name : spec;
 }
 
-/** The config's keys in the order of DESIGN.md §8 (dataset first), so what is sent reads like the docs. */
-function orderKeys(config) {
-  const order = ['dataset', 'method', 'trials', 'seed', 'threads', 'days', 'split', 'split_column', 'epochs', 'order',
-    'standardize', 'archiving', 'init_model', 'online', 'pruning', 'optimization', 'sleep', 'validation', 'em'];
-  const out = {};
-  for (const key of order) if (key in config) out[key] = config[key];
-  for (const key of Object.keys(config)) if (!(key in out)) out[key] = config[key];
-  return out;
+/** init_model: {run, trial} (trial left to the server when empty), or null. */
+function initModel(values, errors) {
+  const run = String(values.init_model ?? '').trim();
+  if (run === '') return null;
+  const ref = { run: parseInteger(run) };
+  if (Number.isNaN(ref.run)) errors.push({ field: 'init_model.run', message: `Run must be a run id (got “${run}”)` });
+  const trial = String(values['init_model.trial'] ?? '').trim();
+  if (trial !== '') {
+    ref.trial = parseInteger(trial);
+    if (Number.isNaN(ref.trial)) errors.push({ field: 'init_model.trial', message: `Trial must be a whole number (got “${trial}”)` });
+  }
+  return ref;
 }
 
 /**
@@ -257,30 +313,26 @@ function orderKeys(config) {
  * possibly with an index: "dataset.name", "init_model.run", "online.window"):
  * the field itself, else its nearest parent that is a field, else null.
  */
-export function fieldForError(field) {
+export function fieldForError(fields, field) {
   if (!field) return null;
-  const aliases = { 'dataset.name': 'dataset', 'dataset.test_fraction': 'dataset.test_fraction', 'init_model.run': 'init_model' };
+  const aliases = { 'dataset.name': 'dataset', 'init_model.run': 'init_model', 'init_model.trial': 'init_model.trial' };
   if (aliases[field]) return aliases[field];
-  if (FIELD_BY_KEY.has(field)) return field;
-  if (field === 'init_model.trial') return 'init_model.trial';
   const parts = field.replace(/\[\d+\]/g, '').split('.');
   while (parts.length > 0) {
     const key = parts.join('.');
-    if (FIELD_BY_KEY.has(key)) return key;
+    if (fields.byKey.has(key)) return key;
     parts.pop();
   }
   return null;
 }
 
-/** A one-line description of a config for the runs list: "wake_sleep · sine · 4 days · 1e-60". */
+/** A one-line description of a run's resolved config for the runs list: "wake-sleep · sine · 4 days · 1e-60". */
 export function describeConfig(config) {
   if (!config) return '';
-  const dataset = typeof config.dataset === 'string' ? config.dataset : config.dataset?.name ?? config.dataset?.path ?? '?';
-  const method = config.method ?? 'wake_sleep';
-  const parts = [method.replace('_', '-'), dataset];
+  const { method, dataset, days } = config;
+  const parts = [String(method).replace('_', '-'), typeof dataset === 'string' ? dataset : dataset?.name ?? dataset?.path ?? '?'];
   if (method !== 'em') {
-    const days = config.days ?? 1;
-    parts.push(`${days} ${days === 1 ? 'day' : 'days'}`);
+    if (days !== undefined) parts.push(`${days} ${days === 1 ? 'day' : 'days'}`);
     const threshold = getPath(config, 'online.splitting_threshold');
     if (threshold !== undefined) parts.push(formatNumber(threshold));
   } else {

@@ -2,12 +2,20 @@
 // describes, where the server's errors about a sweep belong, and what a sweep's charts and table show.
 // Pure (unit tested).
 
-import { FIELDS } from './config.js';
 import { parseNumber, parseInteger, formatNumber } from './sci.js';
 
-/** The keys the form can vary in a grid: every field holding a plain value. */
-export const SWEEPABLE = FIELDS.filter((f) => ['bool', 'int', 'number', 'sci', 'enum'].includes(f.type));
-const SWEEPABLE_BY_KEY = new Map(SWEEPABLE.map((f) => [f.key, f]));
+const PLAIN = new Set(['bool', 'int', 'number', 'sci', 'enum']);
+
+/** The fields the form can vary in a sweep (of the field list of config.js fieldsFromSchema): every one holding a plain value. */
+export function sweepable(fields) {
+  return fields.fields.filter((f) => PLAIN.has(f.type));
+}
+
+/** The sweepable field of `key`, or undefined. */
+function sweepField(fields, key) {
+  const field = fields.byKey.get(key);
+  return field && PLAIN.has(field.type) ? field : undefined;
+}
 
 /** The summary columns a sweep is ranked and charted by; log likelihoods are better higher. */
 export const METRICS = [
@@ -39,8 +47,8 @@ export function metricLabel(metric) {
  * "1e-50, 1e-60 1e-100" → {values: [1e-50, 1e-60, 1e-100]}. Each is read as the field's
  * type reads it (numbers, whole numbers, true/false, the menu's values); {error} otherwise.
  */
-export function parseGridValues(key, text) {
-  const field = SWEEPABLE_BY_KEY.get(key);
+export function parseGridValues(fields, key, text) {
+  const field = sweepField(fields, key);
   if (!field) return { error: `${key} is not a key the form can vary` };
   const words = String(text ?? '').split(/[\s,;]+/).filter(Boolean);
   if (words.length === 0) return { error: `Give ${field.label} at least one value` };
@@ -55,14 +63,14 @@ export function parseGridValues(key, text) {
         value = parseInteger(word);
         break;
       case 'enum':
-        value = field.options.some(([option]) => option === word) ? word : undefined;
+        value = field.values.includes(word) ? word : undefined;
         break;
       default:
         value = parseNumber(word);
     }
     if (value === undefined || Number.isNaN(value)) {
       const expected = field.type === 'bool' ? 'true or false' : field.type === 'int' ? 'a whole number'
-        : field.type === 'enum' ? `one of ${field.options.map(([o]) => o).join(', ')}` : 'a number such as 1e-60';
+        : field.type === 'enum' ? `one of ${field.values.join(', ')}` : 'a number such as 1e-60';
       return { error: `${field.label}: “${word}” is not ${expected}` };
     }
     values.push(value);
@@ -91,8 +99,8 @@ const RANGE_KIND_NAMES = RANGE_KINDS.map((r) => r.kind);
  * uniform, whole numbers int_uniform (a real-valued draw would not be a valid value), and
  * true/false and menus a choice of values.
  */
-export function rangeKindsFor(key) {
-  switch (SWEEPABLE_BY_KEY.get(key)?.type) {
+export function rangeKindsFor(fields, key) {
+  switch (sweepField(fields, key)?.type) {
     case 'sci': return ['log_uniform', 'uniform', 'choice'];
     case 'number': return ['uniform', 'log_uniform', 'choice'];
     case 'int': return ['int_uniform', 'choice'];
@@ -106,14 +114,13 @@ export function rangeKindsFor(key) {
  * A random-search range from its text: ('online.splitting_threshold', 'log_uniform', '1e-100, 1e-40')
  * → {range: {log_uniform: [1e-100, 1e-40]}}; {error} when the text does not fit the kind or the key.
  */
-export function parseRange(key, kind, text) {
-  const field = SWEEPABLE_BY_KEY.get(key);
+export function parseRange(fields, key, kind, text) {
+  const field = sweepField(fields, key);
   if (!field) return { error: `${key} is not a key the form can vary` };
-  if (!rangeKindsFor(key).includes(kind)) {
-    return { error: `${field.label}: a ${kind} range does not fit it; use ${rangeKindsFor(key).join(' or ')}` };
-  }
+  const kinds = rangeKindsFor(fields, key);
+  if (!kinds.includes(kind)) return { error: `${field.label}: a ${kind} range does not fit it; use ${kinds.join(' or ')}` };
   if (kind === 'choice') {
-    const { values, error } = parseGridValues(key, text);
+    const { values, error } = parseGridValues(fields, key, text);
     return error ? { error } : { range: { choice: values } };
   }
   const words = String(text ?? '').split(/[\s,;]+/).filter(Boolean);
@@ -142,10 +149,10 @@ export function parseSamples(text) {
  * a key are skipped): {random: {samples, ranges: {key: range}} in row order, cells: the samples,
  * errors: [{key, message}]} — an error about the samples has the key 'samples'.
  */
-export function randomFromRows(rows, samplesText) {
+export function randomFromRows(fields, rows, samplesText) {
   const { samples, error } = parseSamples(samplesText);
-  const { parts: ranges, errors } = readRows(rows, ({ key, kind, text }) => {
-    const parsed = parseRange(key, kind, text);
+  const { parts: ranges, errors } = readRows(fields, rows, ({ key, kind, text }) => {
+    const parsed = parseRange(fields, key, kind, text);
     return parsed.error ? parsed : { value: parsed.range };
   });
   if (error) errors.unshift({ key: 'samples', message: error });
@@ -156,7 +163,7 @@ export function randomFromRows(rows, samplesText) {
  * The rows that have a key, each read by `read(row)` → {value} or {error}: {parts: {key: value} in row
  * order, errors: [{key, message}]}; a key in two rows is an error at the second.
  */
-function readRows(rows, read) {
+function readRows(fields, rows, read) {
   const parts = {};
   const errors = [];
   const seen = new Set();
@@ -164,7 +171,7 @@ function readRows(rows, read) {
     const { key } = row;
     if (!key) continue;
     if (seen.has(key)) {
-      errors.push({ key, message: `${SWEEPABLE_BY_KEY.get(key)?.label ?? key} is in the sweep twice` });
+      errors.push({ key, message: `${sweepField(fields, key)?.label ?? key} is in the sweep twice` });
       continue;
     }
     seen.add(key);
@@ -179,9 +186,9 @@ function readRows(rows, read) {
  * The grid of the form's sweep rows [{key, text}] (rows without a key are skipped):
  * {grid: {key: values} in row order, cells: the number of configurations, errors: [{key, message}]}.
  */
-export function gridFromRows(rows) {
-  const { parts: grid, errors } = readRows(rows, ({ key, text }) => {
-    const { values, error } = parseGridValues(key, text);
+export function gridFromRows(fields, rows) {
+  const { parts: grid, errors } = readRows(fields, rows, ({ key, text }) => {
+    const { values, error } = parseGridValues(fields, key, text);
     return error ? { error } : { value: values };
   });
   const keys = Object.keys(grid);
@@ -233,9 +240,9 @@ export function cellMetric(cell, metric) {
  * with a log10 slider: the splitting, pruning and active thresholds, the gate variance) or a key of a
  * random search drawn log-uniformly.
  */
-export function logScaled(sweep, key) {
+export function logScaled(fields, sweep, key) {
   const range = sweep?.parameters?.find((p) => p.key === key)?.range;
-  return SWEEPABLE_BY_KEY.get(key)?.type === 'sci' || range?.log_uniform !== undefined;
+  return sweepField(fields, key)?.type === 'sci' || range?.log_uniform !== undefined;
 }
 
 /**
@@ -257,9 +264,9 @@ export function parameterAxis(values, log = false) {
  * The points of a parameter's chart: one per finished cell with a finite metric,
  * {x (the value, or its text on a category axis), y, cell, run}.
  */
-export function sweepPoints(sweep, key, metric) {
+export function sweepPoints(fields, sweep, key, metric) {
   const cells = sweep?.cells ?? [];
-  const axis = parameterAxis(cells.map((c) => c.values?.[key]).filter((v) => v !== undefined), logScaled(sweep, key));
+  const axis = parameterAxis(cells.map((c) => c.values?.[key]).filter((v) => v !== undefined), logScaled(fields, sweep, key));
   const points = [];
   for (const cell of cells) {
     const y = cellMetric(cell, metric);
