@@ -43,7 +43,7 @@ test('the dashboard loads with presets and built-in datasets', async () => {
   const datasets = await page.locator(`${tid('dataset')} option`).evaluateAll((options) => options.map((o) => o.value));
   assert.ok(datasets.includes('sine') && datasets.includes('nelson'));
   // Every stable test id of the issue is on the page.
-  for (const id of ['preset', 'dataset', 'dataset-upload', 'method', 'splitting-threshold', 'pruning-threshold', 'bounds',
+  for (const id of ['preset', 'profile', 'dataset', 'dataset-upload', 'method', 'splitting-threshold', 'pruning-threshold', 'bounds',
     'max-bound', 'days', 'split', 'trials', 'seed', 'start-run', 'run-list', 'compare', 'chart-model', 'chart-gates',
     'chart-ll', 'chart-rmse', 'chart-size', 'chart-retention', 'summary-table', 'download-summary', 'download-trials',
     'download-curves', 'download-model']) {
@@ -53,6 +53,8 @@ test('the dashboard loads with presets and built-in datasets', async () => {
 
 test('a preset fills the form and the threshold slider follows the typed value', async () => {
   await page.selectOption(tid('preset'), 'table-6.4-10days');
+  const preset = (await api('/api/presets')).body.find((p) => p.name === 'table-6.4-10days');
+  assert.equal(await page.inputValue(tid('profile')), preset.config.profile ?? 'default', 'the preset\u2019s profile');
   assert.equal(await page.inputValue(tid('days')), '10');
   assert.equal(await page.inputValue(tid('method')), 'wake_sleep');
   assert.equal(await page.isChecked(tid('bounds')), true);
@@ -236,22 +238,32 @@ test('bad values show field errors next to their fields', async () => {
   await page.fill(tid('splitting-threshold'), '1e-50');
   assert.equal(await thresholdError.count(), 0, 'editing the field clears its error');
 
-  // Out of range: the server's 400 {"error", "field"} lands next to the field.
+  // Out of the schema's range: caught in the browser too, worded as the server words it.
   const before = (await api('/api/runs?limit=1000')).body.total;
-  watch.allow((text) => /status of 400/.test(text));
   await openGroup('online');
   await page.fill('#f-online-window', '0');
   await page.click(tid('start-run'));
   const windowError = page.locator(`[data-field="online.window"] ${tid('field-error')}`);
   await windowError.waitFor();
-  assert.match(await windowError.textContent(), /online\.window/);
+  assert.equal(await windowError.textContent(), 'Window L must be at least 1 (got 0)');
   assert.ok(await windowError.isVisible());
+  await page.fill('#f-online-window', '25');
+  assert.equal(await windowError.count(), 0);
+
+  // What only the data can tell: the server's 400 {"error", "field"} lands next to the field.
+  watch.allow((text) => /status of 400/.test(text));
+  await page.fill(tid('days'), '100000');
+  await page.click(tid('start-run'));
+  const daysError = page.locator(`[data-field="days"] ${tid('field-error')}`);
+  await daysError.waitFor();
+  assert.match(await daysError.textContent(), /days \(100000\) exceeds the number of training samples/);
+  assert.ok(await daysError.isVisible());
   watch.allow(null);
   assert.equal((await api('/api/runs?limit=1000')).body.total, before, 'no run was created');
   await sleep(200); // the form scrolls the error into view itself
   await page.screenshot({ path: join(ensureArtifacts(), 'field-error.png') });
-  await page.fill('#f-online-window', '25');
-  assert.equal(await windowError.count(), 0);
+  await page.fill(tid('days'), '1');
+  assert.equal(await daysError.count(), 0);
 });
 
 test('no console errors and no request left the server', () => {
