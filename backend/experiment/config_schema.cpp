@@ -201,7 +201,9 @@ ConfigKey em_gate_variance() {
                 .meaning = "each input's variance / K, each input's variance / D, or that number",
                 .range = positive(),
                 .alternatives = enum_name_list<GateVarianceRule>(),
-                .ui = ui("Gate variance", "em", "em_gate_variance", "auto: variance/K, per_input: variance/D, or a number")};
+                .ui = labelled(ui("Gate variance", "em", "em_gate_variance",
+                                  "auto: variance/K, per_input: variance/D, or a number"),
+                               {{"auto", "auto (input variance / K)"}, {"per_input", "per_input (input variance / D)"}})};
   key.read = [](JsonReader& parent, RunConfig& config, ConfigSource) {
     const json* value = parent.find("gate_variance");
     if (value == nullptr) return;
@@ -593,12 +595,13 @@ json ui_to_json(const KeyUi& ui) {
   return out;
 }
 
-/// Each profile's default of `key`; empty when no profile gives it one.
+/// Each profile's default of `key`; empty for a parent's optional part (dataset.test_fraction), which
+/// has none. Every other key has one, null included (init_model).
 json defaults_of(const ConfigKey& key) {
   json defaults = json::object();
   for (const EnumName<Profile>& profile : enum_names(Profile{})) {
     json value = key.value(profile_defaults(profile.value));
-    if (!value.is_null()) defaults[profile.name] = std::move(value);
+    if (!value.is_null() || !key.written_by_parent) defaults[profile.name] = std::move(value);
   }
   return defaults;
 }

@@ -26,8 +26,8 @@ test('the field list is the schema\u2019s keys that the form shows, in its order
   });
   assert.deepEqual(fields.byKey.get('method').options, [['wake_sleep', 'Wake-sleep'], ['online', 'Online only'], ['em', 'EM (batch)']]);
   assert.deepEqual(fields.byKey.get('online.splitting_threshold').slider, { min: -200, max: 2 });
-  // The profile menu offers the profiles by their titles.
-  assert.deepEqual(fields.byKey.get('profile').options, [['default', 'Default'], ['thesis', 'Thesis (Rother 2017, frozen)']]);
+  // The profile menu offers the profiles by their served labels.
+  assert.deepEqual(fields.byKey.get('profile').options, [['default', 'Default'], ['thesis', 'Thesis (frozen)']]);
   assert.equal(fields.byKey.get('profile').group, 'common');
   assert.deepEqual(fields.byKey.get('em.gate_variance').options,
     [['auto', 'auto (input variance / K)'], ['per_input', 'per_input (input variance / D)']]);
@@ -35,16 +35,20 @@ test('the field list is the schema\u2019s keys that the form shows, in its order
 
 test('a malformed schema is refused, naming the entry', () => {
   const broken = (change) => { const s = copy(); change(s); return () => fieldsFromSchema(s); };
+  const at = (key) => schema.keys.findIndex((k) => k.key === key);
+  const [dataset, method, threshold, days] = ['dataset', 'method', 'online.splitting_threshold', 'days'].map(at);
   assert.throws(broken((s) => { delete s.keys; }), /GET \/api\/config\/schema keys: expected an array, got nothing/);
   assert.throws(broken((s) => { s.profile = 'fast'; }), /profile: expected one of default, thesis, got "fast"/);
-  assert.throws(broken((s) => { s.keys[1].ui.control = 'slider'; }), ContractError);
-  assert.throws(broken((s) => { s.keys[1].ui.control = 'int'; }), /keys\[1\] \(dataset\)\.ui\.control: expected a control for a dataset, got "int"/);
-  assert.throws(broken((s) => { s.keys[2].ui.group = 'nowhere'; }), /keys\[2\] \(method\)\.ui\.group: expected one of the groups/);
-  assert.throws(broken((s) => { delete s.keys[2].defaults.thesis; }), /\(method\)\.defaults\.thesis: expected a default for every profile/);
-  assert.throws(broken((s) => { s.keys[2].defaults.thesis = 'fast'; }), /\(method\)\.defaults\.thesis: expected one of wake_sleep, online, em/);
-  assert.throws(broken((s) => { delete s.keys[4].ui.slider; }), /\(online\.splitting_threshold\)\.ui\.slider: expected an object/);
-  assert.throws(broken((s) => { s.keys[3].min = '1'; }), /\(days\)\.min: expected a finite number, got "1"/);
-  assert.throws(broken((s) => { delete s.keys[3].meaning; }), /\(days\)\.meaning: expected a string/);
+  assert.throws(broken((s) => { s.keys[dataset].ui.control = 'slider'; }), ContractError);
+  assert.throws(broken((s) => { s.keys[dataset].ui.control = 'int'; }),
+    new RegExp(`keys\\[${dataset}\\] \\(dataset\\)\\.ui\\.control: expected a control for a dataset, got "int"`));
+  assert.throws(broken((s) => { s.keys[method].ui.group = 'nowhere'; }),
+    new RegExp(`keys\\[${method}\\] \\(method\\)\\.ui\\.group: expected one of the groups`));
+  assert.throws(broken((s) => { delete s.keys[method].defaults.thesis; }), /\(method\)\.defaults\.thesis: expected a default for every profile/);
+  assert.throws(broken((s) => { s.keys[method].defaults.thesis = 'fast'; }), /\(method\)\.defaults\.thesis: expected one of wake_sleep, online, em/);
+  assert.throws(broken((s) => { delete s.keys[threshold].ui.slider; }), /\(online\.splitting_threshold\)\.ui\.slider: expected an object/);
+  assert.throws(broken((s) => { s.keys[days].min = '1'; }), /\(days\)\.min: expected a finite number, got "1"/);
+  assert.throws(broken((s) => { delete s.keys[days].meaning; }), /\(days\)\.meaning: expected a string/);
 });
 
 test('defaults become the profile\u2019s config with every key spelled out, in the schema\u2019s order', () => {
@@ -136,7 +140,8 @@ test('unparsable numbers are field errors, and so are values out of the schema\u
   values['online.window'] = '0';
   values['em.gate_variance'] = '0.5';
   const { config, errors } = valuesToConfig(fields, values);
-  assert.deepEqual(errors.map((e) => e.field), ['online.splitting_threshold', 'trials', 'online.window']);
+  // In the schema's (config.json's) key order.
+  assert.deepEqual(errors.map((e) => e.field), ['trials', 'online.splitting_threshold', 'online.window']);
   assert.equal(errors[2].message, 'Window L must be at least 1 (got 0)');
   assert.equal(config.online.window, undefined);
   assert.equal(config.em.gate_variance, 0.5);

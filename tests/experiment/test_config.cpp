@@ -48,9 +48,9 @@ wsmoe::RunConfig parse(const char* document, ConfigSource source = ConfigSource:
   return wsmoe::parse_config(json::parse(document), source);
 }
 
-/// The defaults of docs/config.md (the thesis' sine set-up) plus the extension keys.
+/// The thesis profile's defaults (docs/config.md: the thesis' sine set-up) plus the extension keys.
 const char* const kDefaults = R"({
-  "dataset": "sine", "method": "wake_sleep", "trials": 10, "seed": 1, "threads": 0,
+  "profile": "thesis", "dataset": "sine", "method": "wake_sleep", "trials": 10, "seed": 1, "threads": 0,
   "days": 1, "split": "contiguous", "split_column": 0, "epochs": 1, "order": "shuffled",
   "standardize": false, "archiving": false, "init_model": null,
   "online": { "enabled": true, "splitting_threshold": 1e-60, "split_test": "density",
@@ -68,6 +68,7 @@ const char* const kDefaults = R"({
 
 /// Every key away from its default.
 const char* const kEverythingChanged = R"({
+  "profile": "thesis",
   "dataset": { "name": "nelson", "test_fraction": 0.25, "outputs": 2 },
   "method": "online", "trials": 3, "seed": 9223372036854775807, "threads": 2,
   "days": 4, "split": "random", "split_column": 1, "epochs": 5, "order": "sorted",
@@ -87,14 +88,15 @@ const char* const kEverythingChanged = R"({
 
 }  // namespace
 
-TEST_CASE("an empty config resolves to the thesis defaults") {
+TEST_CASE("a config naming the thesis profile and nothing else resolves to the thesis defaults") {
   const json expected = json::parse(kDefaults);
+  const json thesis = {{"profile", "thesis"}};
   for (const ConfigSource source : {ConfigSource::cli, ConfigSource::rest}) {
-    CHECK(wsmoe::config_to_json(wsmoe::parse_config(json::object(), source)) == expected);
+    CHECK(wsmoe::config_to_json(wsmoe::parse_config(thesis, source)) == expected);
   }
   CHECK(wsmoe::config_to_json(wsmoe::RunConfig{}) == expected);
 
-  const wsmoe::RunConfig config = wsmoe::parse_config(json::object(), ConfigSource::cli);
+  const wsmoe::RunConfig config = wsmoe::parse_config(thesis, ConfigSource::cli);
   CHECK(config.dataset.name == "sine");
   CHECK(config.dataset.outputs == 1);
   CHECK_FALSE(config.dataset.test_fraction.has_value());

@@ -30,9 +30,11 @@ std::string read_text(const std::string& path) {
 json document_with(const ConfigKey& key, const json& value) {
   json document = json::object();
   if (key.section() == "dataset" && key.path != "dataset") {
-    document["dataset"] = {{"name", "sine"}, {key.leaf(), value}};
+    document["dataset"] = {{"name", "sine"}};
+    document["dataset"][key.leaf()] = value;
   } else if (key.section() == "init_model" && key.path != "init_model") {
-    document["init_model"] = {{"run", 1}, {key.leaf(), value}};
+    document["init_model"] = {{"run", 1}};
+    document["init_model"][key.leaf()] = value;
   } else if (key.path.find('.') == std::string::npos) {
     document[key.path] = value;
   } else {
@@ -183,6 +185,10 @@ TEST_CASE("the served schema lists every key with its profiles' defaults and the
     const bool shown = !dataset_path_key(key) && key.path != "dataset.name" && key.section() != "init_model";
     CHECK(key.ui.has_value() == (shown || key.path == "init_model"));
   }
+}
+
+TEST_CASE("the dashboard's test fixture is the served schema (regenerate with wsmoe schema)") {
+  CHECK(json::parse(read_text("frontend/test/fixtures/config-schema.json")) == schema_to_json());
 }
 
 TEST_CASE("docs/config.md's key tables are the schema's (regenerate with wsmoe schema --doc docs/config.md)") {
