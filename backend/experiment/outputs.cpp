@@ -11,89 +11,25 @@
 #include <system_error>
 
 #include "experiment/config_json.hpp"
+#include "experiment/csv_writer.hpp"
 #include "experiment/model_json.hpp"
 #include "experiment/version.hpp"
 
 namespace wsmoe {
-namespace {
-
-/// Builds a CSV one row at a time.
-class CsvBuilder {
- public:
-  explicit CsvBuilder(const std::vector<std::string>& header) {
-    for (std::size_t i = 0; i < header.size(); ++i) cell(header[i]);
-    end_row();
-  }
-  CsvBuilder& cell(const std::string& text) {
-    if (!first_) out_ += ',';
-    first_ = false;
-    out_ += text;
-    return *this;
-  }
-  CsvBuilder& cell(double value) { return cell(format_number(value)); }
-  CsvBuilder& cell(int value) { return cell(std::to_string(value)); }
-  CsvBuilder& cell(std::uint64_t value) { return cell(std::to_string(value)); }
-  void end_row() {
-    out_ += '\n';
-    first_ = true;
-  }
-  [[nodiscard]] const std::string& text() const { return out_; }
-
- private:
-  std::string out_;
-  bool first_ = true;
-};
-
-}  // namespace
-
-const std::vector<std::string>& summary_columns() {
-  static const std::vector<std::string> columns{
-      "dataset",   "method",   "days",     "bounds",    "splitting_threshold", "trials",  "model_size_avg",
-      "ll_best",   "ll_avg",   "ll_std",   "rmse_best", "rmse_avg",            "rmse_std", "mse_best",
-      "mse_avg",   "mse_std",  "seconds"};
-  return columns;
-}
-
-std::vector<std::string> summary_cells(const Summary& s) {
-  return {s.dataset,
-          s.method,
-          std::to_string(s.days),
-          s.bounds ? "1" : "0",
-          format_number(s.splitting_threshold),
-          std::to_string(s.trials),
-          format_number(s.model_size_avg),
-          format_number(s.ll_best),
-          format_number(s.ll_avg),
-          format_number(s.ll_std),
-          format_number(s.rmse_best),
-          format_number(s.rmse_avg),
-          format_number(s.rmse_std),
-          format_number(s.mse_best),
-          format_number(s.mse_avg),
-          format_number(s.mse_std),
-          format_number(s.seconds)};
-}
-
 std::string summary_csv(const std::vector<Summary>& rows) {
-  CsvBuilder csv(summary_columns());
-  for (const Summary& s : rows) {
-    for (const std::string& cell : summary_cells(s)) csv.cell(cell);
-    csv.end_row();
-  }
+  CsvWriter csv(summary_columns());
+  for (const Summary& s : rows) csv.cells(summary_cells(s)).end_row();
   return csv.text();
 }
 
 std::string trials_csv(const RunResult& run) {
-  CsvBuilder csv({"trial", "seed", "model_size", "ll", "rmse", "mse", "seconds"});
-  for (const TrialResult& t : run.trials) {
-    csv.cell(t.trial).cell(t.seed).cell(t.model_size).cell(t.evaluation.log_likelihood).cell(t.evaluation.rmse);
-    csv.cell(t.evaluation.mse).cell(t.seconds).end_row();
-  }
+  CsvWriter csv(trial_columns());
+  for (const TrialResult& t : run.trials) csv.cells(trial_cells(t)).end_row();
   return csv.text();
 }
 
 std::string curves_csv(const RunResult& run) {
-  CsvBuilder csv({"trial", "step", "day", "phase", "iteration", "model_size", "ll", "rmse", "accepted"});
+  CsvWriter csv({"trial", "step", "day", "phase", "iteration", "model_size", "ll", "rmse", "accepted"});
   for (const TrialResult& t : run.trials)
     for (const CurveRow& row : t.curves) {
       const CurvePoint& p = row.point;
@@ -104,7 +40,7 @@ std::string curves_csv(const RunResult& run) {
 }
 
 std::string retention_csv(const RunResult& run) {
-  CsvBuilder csv({"trial", "after_day", "region_day", "rmse"});
+  CsvWriter csv({"trial", "after_day", "region_day", "rmse"});
   for (const TrialResult& t : run.trials)
     for (const RetentionRow& r : t.retention) csv.cell(r.trial).cell(r.after_day).cell(r.region_day).cell(r.rmse).end_row();
   return csv.text();
@@ -114,7 +50,7 @@ std::string predictions_csv(const RunResult& run) {
   std::vector<std::string> header = run.input_names;
   header.insert(header.end(), run.output_names.begin(), run.output_names.end());
   for (const auto& name : run.output_names) header.push_back("pred_" + name);
-  CsvBuilder csv(header);
+  CsvWriter csv(header);
   if (run.trials.empty()) return csv.text();
   const TrialResult& best = run.trials[static_cast<std::size_t>(run.best_trial)];
   for (Eigen::Index n = 0; n < best.test.size(); ++n) {

@@ -1,9 +1,8 @@
 #pragma once
 /// The output files of DESIGN.md §8, as text, and writing them to a folder.
-/// Identical for the same config and seed apart from the `seconds` columns.
-///   summary.csv     dataset, method, days, bounds, splitting_threshold, trials, model_size_avg,
-///                   ll_best, ll_avg, ll_std, rmse_best, rmse_avg, rmse_std, mse_best, mse_avg, mse_std, seconds
-///   trials.csv      trial, seed, model_size, ll, rmse, mse, seconds
+/// Identical for the same config and seed apart from the `seconds` columns. Every CSV through CsvWriter.
+///   summary.csv     the columns of summary_fields()
+///   trials.csv      the columns of trial_fields()
 ///   curves.csv      trial, step, day, phase, iteration, model_size, ll, rmse, accepted
 ///   retention.csv   trial, after_day, region_day, rmse
 ///   predictions.csv the test inputs, targets and the best trial's predictions (pred_<target>)
@@ -17,12 +16,10 @@
 
 #include "experiment/number_text.hpp"
 #include "experiment/runner.hpp"
+#include "experiment/summary_fields.hpp"
 
 namespace wsmoe {
 
-/// The summary.csv columns, and one summary's cells as summary.csv writes them (sweep.csv reuses both).
-const std::vector<std::string>& summary_columns();
-std::vector<std::string> summary_cells(const Summary& summary);
 std::string summary_csv(const std::vector<Summary>& rows);
 std::string trials_csv(const RunResult& run);
 std::string curves_csv(const RunResult& run);

@@ -2,7 +2,6 @@
 #include "experiment/sweep.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -10,7 +9,9 @@
 
 #include "core/learner.hpp"
 #include "core/rng.hpp"
+#include "experiment/csv_writer.hpp"
 #include "experiment/outputs.hpp"
+#include "experiment/summary_fields.hpp"
 
 namespace wsmoe {
 namespace {
@@ -279,48 +280,6 @@ SweepCell make_cell(const SweepSpec& spec, int number, std::vector<json> values,
   return cell;
 }
 
-// ---- rows -----------------------------------------------------------------------
-
-/// A field as RFC 4180 writes it: quoted when it holds a comma, a quote or a line break.
-std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (const char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return quoted + "\"";
-}
-
-struct MetricField {
-  const char* name;
-  double Summary::*member;
-  bool descending;
-};
-
-/// The numeric summary columns that can rank a sweep, with their direction.
-constexpr std::array<MetricField, 11> kMetrics{{
-    {"model_size_avg", &Summary::model_size_avg, false},
-    {"ll_best", &Summary::ll_best, true},
-    {"ll_avg", &Summary::ll_avg, true},
-    {"ll_std", &Summary::ll_std, false},
-    {"rmse_best", &Summary::rmse_best, false},
-    {"rmse_avg", &Summary::rmse_avg, false},
-    {"rmse_std", &Summary::rmse_std, false},
-    {"mse_best", &Summary::mse_best, false},
-    {"mse_avg", &Summary::mse_avg, false},
-    {"mse_std", &Summary::mse_std, false},
-    {"seconds", &Summary::seconds, false},
-}};
-
-/// A double as JSON, exact: numbers for finite values, "nan" / "inf" / "-inf" otherwise.
-json exact_number(double value) { return std::isfinite(value) ? json(value) : json(format_number(value)); }
-
-double read_exact_number(const json& value) {
-  if (value.is_number()) return value.get<double>();
-  const auto& text = value.get_ref<const std::string&>();
-  if (text == "inf") return std::numeric_limits<double>::infinity();
-  if (text == "-inf") return -std::numeric_limits<double>::infinity();
-  return std::numeric_limits<double>::quiet_NaN();
-}
-
 }  // namespace
 
 const char* to_string(RangeKind kind) {
@@ -337,17 +296,19 @@ const char* to_string(CellStatus status) { return status == CellStatus::finished
 
 RankMetric parse_rank_metric(const std::string& name, const std::string& field) {
   std::string names;
-  for (const MetricField& metric : kMetrics) {
-    if (name == metric.name) return {metric.name, metric.descending};
-    names += std::string(names.empty() ? "" : ", ") + metric.name;
+  for (const SummaryField& metric : summary_fields()) {
+    if (metric.better == Better::none) continue;
+    if (name == metric.name) return {name, metric.better == Better::higher};
+    names += std::string(names.empty() ? "" : ", ") + std::string(metric.name);
   }
   throw SweepError(field, field + " must be one of " + names + " (got \"" + name + "\")");
 }
 
 double metric_value(const Summary& summary, const RankMetric& metric) {
-  for (const MetricField& field : kMetrics)
-    if (metric.name == field.name) return summary.*field.member;
-  throw std::invalid_argument("no sweep metric named '" + metric.name + "'");
+  const SummaryField* field = find_summary_field(metric.name);
+  if (field == nullptr || field->better == Better::none)
+    throw std::invalid_argument("no sweep metric named '" + metric.name + "'");
+  return summary_number(summary, *field);
 }
 
 SweepSpec parse_sweep_spec(const nlohmann::json& base, SweepKind kind, const nlohmann::ordered_json& spec_json,
@@ -445,12 +406,7 @@ std::string sweep_csv(const SweepSpec& spec, const std::vector<SweepCell>& cells
   header.emplace_back("status");
   header.emplace_back("message");
   std::sort(rows.begin(), rows.end(), [](const SweepRow& a, const SweepRow& b) { return a.cell < b.cell; });
-  std::string csv;
-  auto add_line = [&csv](const std::vector<std::string>& fields) {
-    for (std::size_t i = 0; i < fields.size(); ++i) csv += (i ? "," : "") + csv_field(fields[i]);
-    csv += '\n';
-  };
-  add_line(header);
+  CsvWriter csv(header);
   for (const SweepRow& row : rows) {
     const SweepCell& cell = cells.at(static_cast<std::size_t>(row.cell - 1));
     std::vector<std::string> fields{std::to_string(row.cell)};
@@ -463,9 +419,9 @@ std::string sweep_csv(const SweepSpec& spec, const std::vector<SweepCell>& cells
     }
     fields.emplace_back(to_string(row.status));
     fields.push_back(row.message);
-    add_line(fields);
+    csv.cells(fields).end_row();
   }
-  return csv;
+  return csv.text();
 }
 
 std::vector<SweepRow> rank_rows(const std::vector<SweepRow>& rows, const RankMetric& metric) {
@@ -483,18 +439,10 @@ std::vector<SweepRow> rank_rows(const std::vector<SweepRow>& rows, const RankMet
 }
 
 nlohmann::json sweep_row_to_json(const SweepRow& row) {
-  json summary = nullptr;
-  if (row.summary) {
-    const Summary& s = *row.summary;
-    summary = {{"dataset", s.dataset},
-               {"method", s.method},
-               {"days", s.days},
-               {"bounds", s.bounds},
-               {"splitting_threshold", exact_number(s.splitting_threshold)},
-               {"trials", s.trials}};
-    for (const MetricField& metric : kMetrics) summary[metric.name] = exact_number(s.*metric.member);
-  }
-  return {{"cell", row.cell}, {"status", to_string(row.status)}, {"message", row.message}, {"summary", summary}};
+  return {{"cell", row.cell},
+          {"status", to_string(row.status)},
+          {"message", row.message},
+          {"summary", row.summary ? summary_to_json(*row.summary) : json(nullptr)}};
 }
 
 SweepRow sweep_row_from_json(const nlohmann::json& document) {
@@ -502,17 +450,7 @@ SweepRow sweep_row_from_json(const nlohmann::json& document) {
   row.cell = document.at("cell").get<int>();
   row.status = document.at("status").get<std::string>() == "finished" ? CellStatus::finished : CellStatus::failed;
   row.message = document.at("message").get<std::string>();
-  const json& summary = document.at("summary");
-  if (summary.is_null()) return row;
-  Summary s;
-  s.dataset = summary.at("dataset").get<std::string>();
-  s.method = summary.at("method").get<std::string>();
-  s.days = summary.at("days").get<int>();
-  s.bounds = summary.at("bounds").get<bool>();
-  s.splitting_threshold = read_exact_number(summary.at("splitting_threshold"));
-  s.trials = summary.at("trials").get<int>();
-  for (const MetricField& metric : kMetrics) s.*metric.member = read_exact_number(summary.at(metric.name));
-  row.summary = s;
+  if (const json& summary = document.at("summary"); !summary.is_null()) row.summary = summary_from_json(summary);
   return row;
 }
 

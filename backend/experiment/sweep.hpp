@@ -75,9 +75,8 @@ struct SweepRange {
   std::vector<nlohmann::json> choices;       ///< choice
 };
 
-/// The metric cells are ranked by: one of the numeric summary columns (DESIGN.md §8).
-/// ll_best and ll_avg rank descending (higher log likelihood is better); every other column —
-/// rmse_*, mse_*, ll_std, model_size_avg, seconds — ascending. Default rmse_avg.
+/// The metric cells are ranked by: a summary field that has a `better` (summary_fields.hpp), descending
+/// where higher is better (ll_best, ll_avg), ascending for the others. Default rmse_avg.
 struct RankMetric {
   std::string name = "rmse_avg";
   bool descending = false;
@@ -154,8 +153,8 @@ std::string sweep_csv(const SweepSpec& spec, const std::vector<SweepCell>& cells
 /// The finished rows ordered best first by `metric` (NaN last, ties by lower cell number).
 std::vector<SweepRow> rank_rows(const std::vector<SweepRow>& rows, const RankMetric& metric);
 
-/// A row as JSON and back, exact for every double (non-finite values as "nan", "inf", "-inf"):
-/// {"cell", "status", "message", "summary": {the summary.csv columns} | null}.
+/// A row as JSON and back, exact for every double (non-finite values as "nan", "inf", "-inf", the JSON rule
+/// of number_text.hpp): {"cell", "status", "message", "summary": summary_to_json | null}.
 nlohmann::json sweep_row_to_json(const SweepRow& row);
 SweepRow sweep_row_from_json(const nlohmann::json& json);
 
