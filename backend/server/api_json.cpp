@@ -1,26 +1,16 @@
 #include "server/api_json.hpp"
 
-#include <cmath>
 #include <map>
+
+#include "experiment/number_text.hpp"
+#include "experiment/summary_fields.hpp"
 
 namespace wsmoe::server {
 namespace {
 
 using nlohmann::json;
 
-json number(double value) { return std::isfinite(value) ? json(value) : json(nullptr); }
-
 json text_or_null(const std::string& text) { return text.empty() ? json(nullptr) : json(text); }
-
-json trial_to_json(const TrialResult& t) {
-  return {{"trial", t.trial},
-          {"seed", t.seed},
-          {"model_size", t.model_size},
-          {"ll", number(t.evaluation.log_likelihood)},
-          {"rmse", number(t.evaluation.rmse)},
-          {"mse", number(t.evaluation.mse)},
-          {"seconds", t.seconds}};
-}
 
 }  // namespace
 
@@ -33,8 +23,8 @@ json curve_to_json(const CurveRecord& point) {
           {"phase", phase_name(p.phase)},
           {"iteration", p.iteration},
           {"model_size", p.model_size},
-          {"ll", number(p.ll)},
-          {"rmse", number(p.rmse)},
+          {"ll", number_to_json(p.ll)},
+          {"rmse", number_to_json(p.rmse)},
           {"accepted", p.accepted < 0 ? json(nullptr) : json(p.accepted)}};
 }
 
@@ -43,26 +33,6 @@ json progress_to_json(const Progress& progress) {
   for (const TrialProgress& t : progress.trials)
     trials.push_back({{"trial", t.trial}, {"day", t.day}, {"phase", t.phase}});
   return {{"fraction", progress.fraction}, {"trials", std::move(trials)}};
-}
-
-json summary_to_json(const Summary& s) {
-  return {{"dataset", s.dataset},
-          {"method", s.method},
-          {"days", s.days},
-          {"bounds", s.bounds},
-          {"splitting_threshold", s.splitting_threshold},
-          {"trials", s.trials},
-          {"model_size_avg", number(s.model_size_avg)},
-          {"ll_best", number(s.ll_best)},
-          {"ll_avg", number(s.ll_avg)},
-          {"ll_std", number(s.ll_std)},
-          {"rmse_best", number(s.rmse_best)},
-          {"rmse_avg", number(s.rmse_avg)},
-          {"rmse_std", number(s.rmse_std)},
-          {"mse_best", number(s.mse_best)},
-          {"mse_avg", number(s.mse_avg)},
-          {"mse_std", number(s.mse_std)},
-          {"seconds", s.seconds}};
 }
 
 json results_to_json(const RunResult& run) {
@@ -159,7 +129,7 @@ json sweep_to_json(const SweepView& view, bool with_cells) {
   if (!ranked.empty())
     best = {{"cell", ranked.front().cell},
             {"run", run_of.at(ranked.front().cell)},
-            {"value", number(metric_value(*ranked.front().summary, view.spec.rank))}};
+            {"value", number_to_json(metric_value(*ranked.front().summary, view.spec.rank))}};
   json out = {{"id", view.sweep.id},
               {"status", to_string(status)},
               {"created", view.sweep.created},

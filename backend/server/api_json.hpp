@@ -1,7 +1,7 @@
 #pragma once
 /// The JSON shapes of the REST API and of the event stream (DESIGN.md §8):
-/// curve points, progress, run records, results and datasets. Numbers that are
-/// not finite are written as null.
+/// curve points, progress, run records, results and datasets. Figures that are
+/// not finite are written as number_to_json writes them: "nan", "inf", "-inf".
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -32,9 +32,7 @@ struct Progress {
 nlohmann::json curve_to_json(const CurveRecord& point);
 /// {fraction, trials: [{trial, day, phase}]}
 nlohmann::json progress_to_json(const Progress& progress);
-/// The columns of summary.csv.
-nlohmann::json summary_to_json(const Summary& summary);
-/// {"summary", "best_trial", "trials": [the rows of trials.csv]}: what a finished run records.
+/// {"summary": summary_to_json, "best_trial", "trials": [trial_to_json…]}: what a finished run records.
 nlohmann::json results_to_json(const RunResult& run);
 /// A status event's data: {id, status, error}; error is null unless the run failed.
 nlohmann::json status_to_json(std::int64_t id, RunStatus status, const std::string& error);

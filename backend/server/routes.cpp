@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "experiment/presets.hpp"
+#include "experiment/summary_fields.hpp"
 #include "experiment/version.hpp"
 #include "server/http_util.hpp"
 #include "server/route_groups.hpp"
@@ -63,6 +64,10 @@ void add_general_routes(Router& router, ServerContext& context) {
     json presets = json::array();
     for (const Preset& preset : thesis_presets()) presets.push_back(preset_to_json(preset));
     send_json(res, 200, presets);
+  });
+
+  router.add("GET", "/api/summary/fields", [](const httplib::Request&, httplib::Response& res, const Router::Captures&) {
+    send_json(res, 200, summary_fields_json());
   });
 }
 
