@@ -9,6 +9,7 @@
 #include "cli/input.hpp"
 #include "cli/progress.hpp"
 #include "experiment/config_json.hpp"
+#include "experiment/csv_writer.hpp"
 #include "experiment/dataset.hpp"
 #include "experiment/model_json.hpp"
 #include "experiment/outputs.hpp"
@@ -76,17 +77,16 @@ int predict_command(const PredictArgs& args) {
     if (const auto row = first_non_finite_row(predictions))
       throw CsvError(args.input_path, static_cast<int>(*row) + 2, 0,
                      "the prediction is not finite (an input too far outside the model's data)");
-    std::ostringstream csv;
-    for (int i = 0; i < d; ++i) csv << table.columns[static_cast<std::size_t>(i)] << ",";
-    for (Eigen::Index m = 0; m < predictions.cols(); ++m) csv << (m ? "," : "") << "pred_" << m;
-    csv << "\n";
+    std::vector<std::string> header(table.columns.begin(), table.columns.begin() + d);
+    for (Eigen::Index m = 0; m < predictions.cols(); ++m) header.push_back("pred_" + std::to_string(m));
+    CsvWriter csv(header);
     for (Eigen::Index n = 0; n < inputs.rows(); ++n) {
-      for (int i = 0; i < d; ++i) csv << format_number(inputs(n, i)) << ",";
-      for (Eigen::Index m = 0; m < predictions.cols(); ++m) csv << (m ? "," : "") << format_number(predictions(n, m));
-      csv << "\n";
+      for (int i = 0; i < d; ++i) csv.cell(inputs(n, i));
+      for (Eigen::Index m = 0; m < predictions.cols(); ++m) csv.cell(predictions(n, m));
+      csv.end_row();
     }
-    if (args.out_path.empty()) std::cout << csv.str();
-    else write_file_atomically(args.out_path, csv.str());
+    if (args.out_path.empty()) std::cout << csv.text();
+    else write_file_atomically(args.out_path, csv.text());
     return 0;
   });
 }

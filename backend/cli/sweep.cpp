@@ -15,6 +15,7 @@
 #include "cli/sweep_job.hpp"
 #include "experiment/config_json.hpp"
 #include "experiment/outputs.hpp"
+#include "experiment/summary_fields.hpp"
 #include "experiment/sweep.hpp"
 
 namespace wsmoe::cli {
@@ -25,7 +26,7 @@ struct SweepArgs {
   std::string grid_path;
   std::string random_path;
   std::string out_dir;
-  std::string rank = "rmse_avg";
+  std::string rank = RankMetric{}.name;
   std::optional<int> threads;
   int top = 10;
 };
@@ -163,8 +164,8 @@ class CliSweep final : public SweepJob {
   void print_table(const std::vector<SweepRow>& ranked) const {
     std::vector<std::string> header{"rank", "cell"};
     for (const std::string& key : spec_.keys) header.push_back(key);
-    for (const char* column : {"rmse_avg", "ll_avg", "model_size_avg"})
-      if (spec_.rank.name != column) header.emplace_back(column);
+    for (const SummaryField* metric : metric_fields())
+      if (metric->headline && spec_.rank.name != metric->name) header.emplace_back(metric->name);
     header.insert(header.begin() + 2 + static_cast<std::ptrdiff_t>(spec_.keys.size()), spec_.rank.name);
     std::vector<std::vector<std::string>> table{header};
     for (std::size_t r = 0; r < ranked.size() && r < static_cast<std::size_t>(args_.top); ++r) {
@@ -231,7 +232,7 @@ void register_sweep_command(CLI::App& app, std::function<int()>& dispatch) {
   sweep->add_option("--grid", args.grid_path, "grid spec: {\"key.path\": [values...], ...}");
   sweep->add_option("--random", args.random_path, "random spec: {\"samples\": S, \"ranges\": {...}}");
   sweep->add_option("--out", args.out_dir, "folder for sweep.csv and each cell's files (cell-0001/...)");
-  sweep->add_option("--rank", args.rank, "metric to rank cells by (rmse_avg, ll_avg, ...)")->default_val("rmse_avg");
+  sweep->add_option("--rank", args.rank, "metric to rank cells by (rmse_avg, ll_avg, ...)")->default_val(RankMetric{}.name);
   sweep->add_option("--threads", args.threads, "threads per cell (sets the config's threads; 0 = all cores)")
       ->check(CLI::Range(0, ConfigLimits::max_threads));
   sweep->add_option("--top", args.top, "how many of the best cells to print")->default_val(10)->check(CLI::Range(1, 100000));
