@@ -139,6 +139,8 @@ const enc = encodeURIComponent;
 
 export const api = {
   health: () => request('/api/health'),
+  /** The summary's fields: [{name, type, better, label, title, column, heading, group, digits, …}]. */
+  summaryFields: () => request('/api/summary/fields'),
   presets: async () => listOf(await request('/api/presets'), 'presets'),
   datasets: async () => listOf(await request('/api/datasets'), 'datasets'),
   dataset: (name, seed) => request(`/api/datasets/${enc(name)}${seed !== undefined ? `?seed=${enc(seed)}` : ''}`),
@@ -175,6 +177,17 @@ export const api = {
   cancelSweep: (id) => request(`/api/sweeps/${enc(id)}/cancel`, { method: 'POST' }),
   deleteSweep: (id) => request(`/api/sweeps/${enc(id)}`, { method: 'DELETE' }),
 };
+
+let summaryFieldsRequest = null;
+
+/** GET /api/summary/fields, asked once per page (again after a failure). */
+export function summaryFields() {
+  summaryFieldsRequest ??= api.summaryFields().catch((error) => {
+    summaryFieldsRequest = null;
+    throw error;
+  });
+  return summaryFieldsRequest;
+}
 
 /** Downloads a run's file through fetch (with the token) → Blob → object URL; never a token in a URL. */
 export function downloadRunFile(id, name) {

@@ -3,6 +3,7 @@
 // group among them, unfolding into its cells (each opens as a run). Rows are
 // keyed by run id (sweeps by "sweep-<id>") and updated in place.
 
+import { summaryFields } from './api.js';
 import { el, clear } from './dom.js';
 import { describeConfig } from './lib/config.js';
 import { describeSweep, describeCell, cellMetric, metricLabel } from './lib/sweep.js';
@@ -198,7 +199,8 @@ export class RunList {
   }
 
   /** The cells of an unfolded sweep, from GET /api/sweeps/{id}: each opens its run. */
-  setSweepCells(id, sweep) {
+  async setSweepCells(id, sweep) {
+    const fields = await summaryFields().catch(() => []); // without them, the metric by its name
     const row = this.rows.get(`sweep-${id}`);
     if (!row) return;
     clear(row.cells);
@@ -206,7 +208,7 @@ export class RunList {
       const metric = cellMetric(cell, sweep.rank);
       const open = el('button', { type: 'button', class: 'run-select', 'data-testid': 'sweep-cell', 'data-run-id': String(cell.run) },
         el('span', { class: 'run-title' }, `cell ${cell.cell} · ${describeCell(cell, sweep.keys ?? [])}`),
-        el('span', { class: 'run-meta' }, `run #${cell.run}${metric === null ? '' : ` · ${metricLabel(sweep.rank)} ${formatMetric(metric)}`}`));
+        el('span', { class: 'run-meta' }, `run #${cell.run}${metric === null ? '' : ` · ${metricLabel(sweep.rank, fields)} ${formatMetric(metric)}`}`));
       open.addEventListener('click', () => this.hooks.onSelect?.(cell.run));
       row.cells.append(el('li', { class: `sweep-cell${cell.run === this.selectedId ? ' selected' : ''}`, 'data-status': cell.status },
         open, el('span', { class: `badge status-${cell.status}` }, cell.status)));

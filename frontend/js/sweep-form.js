@@ -4,7 +4,8 @@
 // key drawn from its range with the base seed). The server's errors about a row show next to it.
 
 import { el } from './dom.js';
-import { SWEEPABLE, METRICS, RANGE_KINDS, gridFromRows, randomFromRows, rangeKindsFor } from './lib/sweep.js';
+import { summaryFields } from './api.js';
+import { SWEEPABLE, RANGE_KINDS, gridFromRows, randomFromRows, rangeKindsFor, metricChoices } from './lib/sweep.js';
 import { GROUPS } from './lib/config.js';
 
 const EXAMPLES = { sci: '1e-50, 1e-60, 1e-100', int: '1, 4, 10', number: '0.5, 1, 2', bool: 'true, false' };
@@ -21,8 +22,8 @@ export class SweepFields {
     this.onChange = onChange;
     this.list = el('div', { class: 'sweep-rows' });
     this.add = el('button', { type: 'button', class: 'secondary small', 'data-testid': 'sweep-add' }, 'Add a key');
-    this.rank = el('select', { id: 'f-sweep-rank', 'data-testid': 'sweep-rank' },
-      ...METRICS.map((m) => el('option', { value: m.name }, `${m.label} (${m.name})`)));
+    this.rank = el('select', { id: 'f-sweep-rank', 'data-testid': 'sweep-rank' });
+    this.loadMetrics();
     this.count = el('p', { class: 'hint', 'data-testid': 'sweep-cells-count', role: 'status' });
     this.kind = el('select', { id: 'f-sweep-kind', 'data-testid': 'sweep-kind' },
       el('option', { value: 'grid' }, 'Grid (every combination)'),
@@ -45,9 +46,23 @@ export class SweepFields {
       this.addRow();
       this.list.lastElementChild.querySelector('select').focus();
     });
+    this.element.addEventListener('toggle', () => this.loadMetrics());
     this.element.addEventListener('input', () => this.changed());
     this.element.addEventListener('change', () => this.changed());
     this.showKind();
+  }
+
+  /**
+   * Fills the rank menu with the server's metrics (GET /api/summary/fields) unless it has them. Should
+   * they fail to load, the menu stays empty until the section is opened again, and the server's default
+   * rank applies (spec() leaves rank out).
+   */
+  loadMetrics() {
+    if (this.rank.options.length > 0) return;
+    summaryFields().then((fields) => {
+      if (this.rank.options.length > 0) return;
+      this.rank.append(...metricChoices(fields).map((m) => el('option', { value: m.name }, `${m.label} (${m.name})`)));
+    }, () => {});
   }
 
   /** Shows what the chosen kind takes: the samples and each row's range for a random search. */
@@ -116,12 +131,13 @@ export class SweepFields {
 
   /**
    * {kind: 'grid', grid} or {kind: 'random', random: {samples, ranges}}, with cells (the number of
-   * configurations), errors: [{key, message}] (key 'samples' for the samples) and rank.
+   * configurations), errors: [{key, message}] (key 'samples' for the samples) and rank (undefined while
+   * the menu is empty).
    */
   spec() {
     const kind = this.kind.value;
     const part = kind === 'random' ? randomFromRows(this.rows(), this.samples.value) : gridFromRows(this.rows());
-    return { kind, ...part, rank: this.rank.value };
+    return { kind, ...part, rank: this.rank.value || undefined };
   }
 
   changed() {

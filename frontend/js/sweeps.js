@@ -2,11 +2,11 @@
 // chosen metric, the cells ranked by it (each opens as a run), and sweep.csv. Polls
 // GET /api/sweeps/{id} while the sweep is queued or running.
 
-import { api, downloadSweepCsv } from './api.js';
+import { api, downloadSweepCsv, summaryFields } from './api.js';
 import { el, clear } from './dom.js';
 import { loadChart } from './charts/base.js';
 import { SweepChart } from './charts/sweep.js';
-import { METRICS, metricLabel, rankCells, cellMetric, describeSweep, valueText } from './lib/sweep.js';
+import { metricChoices, metricLabel, rankCells, cellMetric, describeSweep, valueText } from './lib/sweep.js';
 import { formatMetric } from './lib/sci.js';
 
 const POLL_MS = 1500;
@@ -22,7 +22,8 @@ export class SweepPanel {
     this.charts = new Map(); // key → SweepChart
     this.sweep = null;
     this.id = null;
-    for (const m of METRICS) this.metric.append(el('option', { value: m.name }, m.label));
+    this.fields = null; // GET /api/summary/fields, once loaded (loadFields)
+    this.fieldsLoaded = null;
     this.metric.addEventListener('change', () => this.render());
     $('sweep-close').addEventListener('click', () => this.close());
     $('sweep-download').addEventListener('click', async () => {
@@ -62,6 +63,7 @@ export class SweepPanel {
     const id = this.id;
     if (id === null) return;
     try {
+      await this.loadFields();
       const sweep = await api.sweep(id);
       if (this.id !== id) return;
       const ended = this.sweep && ACTIVE.has(this.sweep.status) && !ACTIVE.has(sweep.status);
@@ -77,6 +79,18 @@ export class SweepPanel {
       return;
     }
     if (this.id === id && ACTIVE.has(this.sweep.status)) this.timer = setTimeout(() => this.refresh(), POLL_MS);
+  }
+
+  /** The summary's fields, and the metric menu made of them, once (again after a failure). */
+  loadFields() {
+    this.fieldsLoaded ??= summaryFields().then((fields) => {
+      this.fields = fields;
+      for (const m of metricChoices(fields)) this.metric.append(el('option', { value: m.name }, m.label));
+    }, (error) => {
+      this.fieldsLoaded = null;
+      throw error;
+    });
+    return this.fieldsLoaded;
   }
 
   async render() {
@@ -111,7 +125,7 @@ export class SweepPanel {
           el('div', { class: 'chart-box' }, canvas, el('p', { class: 'chart-empty', hidden: true }))));
         this.charts.set(key, new SweepChart(canvas, Chart, key, (run) => this.hooks.onOpenRun(run)));
       }
-      this.charts.get(key).update(sweep, metric);
+      this.charts.get(key).update(sweep, metric, this.fields);
     }
   }
 
@@ -119,14 +133,14 @@ export class SweepPanel {
     const table = $('sweep-table');
     clear(table);
     const keys = sweep.keys ?? [];
-    table.append(el('caption', {}, `Cells ranked by ${metricLabel(metric)} (${metric}), best first; open any as a run`));
+    table.append(el('caption', {}, `Cells ranked by ${metricLabel(metric, this.fields)} (${metric}), best first; open any as a run`));
     table.append(el('thead', {}, el('tr', {},
       el('th', { scope: 'col' }, 'rank'), el('th', { scope: 'col' }, 'cell'),
       ...keys.map((k) => el('th', { scope: 'col' }, k)),
       el('th', { scope: 'col' }, metric), el('th', { scope: 'col' }, 'status'), el('th', { scope: 'col' }, 'run'))));
     const body = el('tbody');
     let rank = 0;
-    for (const cell of rankCells(sweep.cells ?? [], metric)) {
+    for (const cell of rankCells(sweep.cells ?? [], metric, this.fields)) {
       const value = cellMetric(cell, metric);
       if (value !== null) rank += 1;
       const open = el('button', { type: 'button', class: 'small', 'data-testid': 'sweep-open-cell', 'data-run-id': String(cell.run) }, `#${cell.run}`);

@@ -1,6 +1,6 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { parseNumber, parseInteger, formatNumber, formatMetric, valueToSlider, sliderToValue } from '../js/lib/sci.js';
+import { parseNumber, parseInteger, formatNumber, formatMetric, valueToSlider, sliderToValue, toNumber } from '../js/lib/sci.js';
 
 test('parseNumber reads decimal and scientific notation', () => {
   assert.equal(parseNumber('1e-60'), 1e-60);
@@ -64,4 +64,16 @@ test('log slider maps exponents and values both ways', () => {
   assert.ok(Math.abs(valueToSlider(3e-60, -200, 2) - Math.log10(3e-60)) < 1e-12);
   assert.equal(sliderToValue(-59.5), 3.16e-60);
   for (let e = -200; e <= 2; e++) assert.equal(valueToSlider(sliderToValue(e), -200, 2), e);
+});
+
+test('numbers that are not finite arrive as the text the server writes, in JSON as in CSV', () => {
+  assert.ok(Number.isNaN(toNumber('nan')));
+  assert.equal(toNumber('inf'), Infinity);
+  assert.equal(toNumber('-inf'), -Infinity);
+  assert.equal(toNumber('0.25'), 0.25);
+  assert.equal(toNumber(''), null);
+  assert.equal(formatMetric('inf'), 'inf');
+  assert.equal(formatMetric('-inf'), '−inf');
+  assert.equal(formatMetric('nan'), 'nan');
+  assert.equal(formatMetric(-Infinity), '−inf');
 });

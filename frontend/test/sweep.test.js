@@ -1,10 +1,14 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
 import {
   SWEEPABLE, parseGridValues, gridFromRows, sweepErrorTarget, spansDecades, parameterAxis, sweepPoints,
-  rankCells, describeSweep, describeCell, valueText, isDescending, cellMetric,
+  rankCells, describeSweep, describeCell, valueText, isDescending, cellMetric, metricChoices, metricLabel,
   rangeKindsFor, parseRange, parseSamples, randomFromRows, MAX_SWEEP_CELLS, logScaled,
 } from '../js/lib/sweep.js';
+
+/** GET /api/summary/fields as the server sends it (tests/server/test_summary_fields.cpp keeps it so). */
+const FIELDS = JSON.parse(readFileSync(new URL('./fixtures/summary-fields.json', import.meta.url), 'utf8'));
 
 test('grid values are read as the field reads them', () => {
   assert.deepEqual(parseGridValues('online.splitting_threshold', '1e-50, 1e-60 1e-100'), { values: [1e-50, 1e-60, 1e-100] });
@@ -181,10 +185,10 @@ test('a parameter\u2019s chart has one point per finished cell with a finite met
 });
 
 test('cells rank best first by the metric, ascending for errors and descending for log likelihoods', () => {
-  assert.equal(isDescending('ll_avg'), true);
-  assert.equal(isDescending('rmse_avg'), false);
-  assert.deepEqual(rankCells(sweep.cells, 'rmse_avg').map((c) => c.cell), [3, 1, 2, 4]);
-  assert.deepEqual(rankCells(sweep.cells, 'll_avg').map((c) => c.cell), [3, 1, 4, 2]);
+  assert.equal(isDescending('ll_avg', FIELDS), true);
+  assert.equal(isDescending('rmse_avg', FIELDS), false);
+  assert.deepEqual(rankCells(sweep.cells, 'rmse_avg', FIELDS).map((c) => c.cell), [3, 1, 2, 4]);
+  assert.deepEqual(rankCells(sweep.cells, 'll_avg', FIELDS).map((c) => c.cell), [3, 1, 4, 2]);
   assert.equal(cellMetric(sweep.cells[1], 'rmse_avg'), null);
   assert.equal(cellMetric(sweep.cells[3], 'rmse_avg'), null);
 });
@@ -196,4 +200,25 @@ test('sweeps and cells are described in a line', () => {
   assert.equal(valueText(true), 'true');
   assert.equal(valueText('em'), 'em');
   assert.equal(valueText({ name: 'sine' }), '{"name":"sine"}');
+});
+
+test('the metric menus list the summary fields that have a better, in their order, with their labels', () => {
+  assert.deepEqual(metricChoices(FIELDS).map((m) => [m.name, m.label]), [
+    ['rmse_avg', 'RMSE, mean over trials'],
+    ['rmse_best', 'RMSE, best trial'],
+    ['ll_avg', 'test log likelihood, mean'],
+    ['ll_best', 'test log likelihood, best trial'],
+    ['mse_avg', 'MSE, mean over trials'],
+    ['mse_best', 'MSE, best trial'],
+    ['model_size_avg', 'experts, mean over trials'],
+    ['rmse_std', 'RMSE, standard deviation'],
+    ['ll_std', 'test log likelihood, standard deviation'],
+    ['mse_std', 'MSE, standard deviation'],
+    ['seconds', 'seconds'],
+  ]);
+  assert.equal(isDescending('ll_best', FIELDS), true);
+  assert.equal(isDescending('seconds', FIELDS), false);
+  assert.equal(metricLabel('ll_best', FIELDS), 'test log likelihood, best trial');
+  assert.equal(metricLabel('bwt', FIELDS), 'bwt', 'a metric the list lacks goes by its name');
+  assert.equal(metricLabel('rmse_avg', []), 'rmse_avg');
 });

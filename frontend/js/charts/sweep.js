@@ -40,8 +40,11 @@ export class SweepChart {
     return `cell ${point.cell}: ${this.key}=${x} → ${this.metric} ${formatMetric(point.y)} (click: open run #${point.run})`;
   }
 
-  /** @param {object} sweep GET /api/sweeps/{id} @param {string} metric a summary column */
-  update(sweep, metric) {
+  /**
+   * @param {object} sweep GET /api/sweeps/{id} @param {string} metric a summary column
+   * @param {object[]} fields GET /api/summary/fields
+   */
+  update(sweep, metric, fields) {
     this.metric = metric;
     const { axis: kind, points } = sweepPoints(sweep, this.key, metric);
     const x = this.chart.options.scales.x;
@@ -50,16 +53,16 @@ export class SweepChart {
       // The values as a linear axis of indices, labelled with the values.
       const shown = points.map((p) => ({ ...p, x: kind.labels.indexOf(p.x) }));
       Object.assign(x, { type: 'linear', min: -0.5, max: kind.labels.length - 0.5, ticks: { stepSize: 1, callback: (v) => kind.labels[v] ?? '' } });
-      this.setPoints(shown, sweep.cells ?? []);
+      this.setPoints(shown, sweep.cells ?? [], fields);
     } else {
       Object.assign(x, { type: kind.type, min: undefined, max: undefined,
         ticks: { callback: (v) => (kind.type === 'logarithmic' && !Number.isInteger(Math.log10(v)) ? '' : formatNumber(v)) } });
-      this.setPoints(points, sweep.cells ?? []);
+      this.setPoints(points, sweep.cells ?? [], fields);
     }
     x.title.text = `${this.key}${kind.type === 'logarithmic' ? ' (log scale)' : ''}`;
     this.chart.canvas.dataset.scale = kind.type;
     const y = this.chart.options.scales.y;
-    y.title.text = metricLabel(metric);
+    y.title.text = metricLabel(metric, fields);
     y.title.display = true;
     const n = recordPoints(this.chart);
     setEmpty(this.chart.canvas, n === 0 ? 'Waiting for the first finished cell…' : '');
@@ -67,8 +70,8 @@ export class SweepChart {
   }
 
   /** The points, the best cell by the metric drawn larger in red. */
-  setPoints(points, cells) {
-    const top = rankCells(cells, this.metric)[0];
+  setPoints(points, cells, fields) {
+    const top = rankCells(cells, this.metric, fields)[0];
     const bestCell = top && cellMetric(top, this.metric) !== null ? top.cell : null;
     const ds = this.chart.data.datasets[0];
     ds.data = points;

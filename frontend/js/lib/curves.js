@@ -5,19 +5,12 @@
 // A curve point: {seq?, trial, step, day, phase, iteration, model_size, ll, rmse, accepted}
 // with phase wake|prune|optimize|validate and accepted 1|0 on validate rows, null elsewhere.
 
+import { toNumber } from './sci.js';
+
+export { toNumber };
+
 const NUMERIC = ['seq', 'trial', 'step', 'day', 'iteration', 'model_size', 'll', 'rmse'];
 
-/** A number from a JSON or CSV cell: "nan"/"inf" as NaN/±Infinity, "" and null as null. */
-export function toNumber(value) {
-  if (value === null || value === undefined || value === '') return null;
-  if (typeof value === 'number') return value;
-  const text = String(value).trim().toLowerCase();
-  if (text === 'nan') return NaN;
-  if (text === 'inf' || text === '+inf') return Infinity;
-  if (text === '-inf') return -Infinity;
-  const n = Number(text);
-  return Number.isNaN(n) ? null : n;
-}
 
 /** A curve point with numeric fields and accepted as 1, 0 or null. */
 export function normalizePoint(raw) {

@@ -44,12 +44,27 @@ export function formatNumber(value) {
 }
 
 /**
+ * A number from a JSON answer or a CSV cell: the text of the numbers that are not finite ("nan", "inf",
+ * "-inf", as the server writes them in both) as NaN/±Infinity, "" and null as null.
+ */
+export function toNumber(value) {
+  if (value === null || value === undefined || value === '') return null;
+  if (typeof value === 'number') return value;
+  const text = String(value).trim().toLowerCase();
+  if (text === 'nan') return NaN;
+  if (text === 'inf' || text === '+inf') return Infinity;
+  if (text === '-inf') return -Infinity;
+  const n = Number(text);
+  return Number.isNaN(n) ? null : n;
+}
+
+/**
  * A compact display of a metric with `digits` significant digits:
  * 0.012345 → "0.01235", 80.8512 → "80.85", -5.06e7 → "-5.06e7", 1234567 → "1.235e6".
  */
 export function formatMetric(value, digits = 4) {
   if (value === null || value === undefined || value === '') return '—';
-  const number = Number(value);
+  const number = toNumber(value) ?? NaN;
   if (Number.isNaN(number)) return 'nan';
   if (!Number.isFinite(number)) return number > 0 ? 'inf' : '−inf';
   if (number === 0) return '0';

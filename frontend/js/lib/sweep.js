@@ -9,29 +9,22 @@ import { parseNumber, parseInteger, formatNumber } from './sci.js';
 export const SWEEPABLE = FIELDS.filter((f) => ['bool', 'int', 'number', 'sci', 'enum'].includes(f.type));
 const SWEEPABLE_BY_KEY = new Map(SWEEPABLE.map((f) => [f.key, f]));
 
-/** The summary columns a sweep is ranked and charted by; log likelihoods are better higher. */
-export const METRICS = [
-  { name: 'rmse_avg', label: 'RMSE, mean over trials' },
-  { name: 'rmse_best', label: 'RMSE, best trial' },
-  { name: 'll_avg', label: 'test log likelihood, mean' },
-  { name: 'll_best', label: 'test log likelihood, best trial' },
-  { name: 'mse_avg', label: 'MSE, mean over trials' },
-  { name: 'mse_best', label: 'MSE, best trial' },
-  { name: 'model_size_avg', label: 'experts, mean over trials' },
-  { name: 'rmse_std', label: 'RMSE, standard deviation' },
-  { name: 'll_std', label: 'test log likelihood, standard deviation' },
-  { name: 'mse_std', label: 'MSE, standard deviation' },
-  { name: 'seconds', label: 'seconds' },
-];
-
-/** Whether a higher value of the metric is better (as the server ranks: ll_avg and ll_best). */
-export function isDescending(metric) {
-  return metric === 'll_avg' || metric === 'll_best';
+/**
+ * The metrics a sweep is ranked and charted by, in the order the menus list them: the summary fields
+ * (GET /api/summary/fields) that have a `better`.
+ */
+export function metricChoices(fields) {
+  return fields.filter((f) => f.better !== null).sort((a, b) => a.metric_order - b.metric_order);
 }
 
-/** The label of a metric. */
-export function metricLabel(metric) {
-  return METRICS.find((m) => m.name === metric)?.label ?? metric;
+/** Whether a higher value of the metric is better (as the server ranks it). */
+export function isDescending(metric, fields) {
+  return fields.find((f) => f.name === metric)?.better === 'higher';
+}
+
+/** The label of a metric (its name when `fields` lack it). */
+export function metricLabel(metric, fields) {
+  return fields.find((f) => f.name === metric)?.label ?? metric;
 }
 
 /**
@@ -270,9 +263,12 @@ export function sweepPoints(sweep, key, metric) {
   return { axis, points };
 }
 
-/** The cells best first by `metric` (finished ones with a finite value), then the others in cell order. */
-export function rankCells(cells, metric) {
-  const descending = isDescending(metric);
+/**
+ * The cells best first by `metric` (finished ones with a finite value), then the others in cell order;
+ * `fields` (GET /api/summary/fields) say which way is better.
+ */
+export function rankCells(cells, metric, fields) {
+  const descending = isDescending(metric, fields);
   const scored = cells.filter((c) => cellMetric(c, metric) !== null);
   scored.sort((a, b) => {
     const d = cellMetric(a, metric) - cellMetric(b, metric);
