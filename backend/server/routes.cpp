@@ -5,6 +5,7 @@
 
 #include "experiment/config_schema.hpp"
 #include "experiment/presets.hpp"
+#include "experiment/summary_fields.hpp"
 #include "experiment/version.hpp"
 #include "server/http_util.hpp"
 #include "server/route_groups.hpp"
@@ -69,6 +70,10 @@ void add_general_routes(Router& router, ServerContext& context) {
   router.add("GET", "/api/config/schema", [](const httplib::Request&, httplib::Response& res, const Router::Captures&) {
     static const json schema = schema_to_json();
     send_json(res, 200, schema);
+  });
+
+  router.add("GET", "/api/summary/fields", [](const httplib::Request&, httplib::Response& res, const Router::Captures&) {
+    send_json(res, 200, summary_fields_json());
   });
 }
 

@@ -154,6 +154,8 @@ export const api = {
   health: async () => expectObject(await request('/api/health'), 'GET /api/health'),
   /** The config schema the form is built from (lib/config.js fieldsFromSchema checks the rest). */
   configSchema: async () => expectObject(await request('/api/config/schema'), 'GET /api/config/schema'),
+  /** The summary's fields: [{name, type, better, label, title, column, heading, group, digits, …}]. */
+  summaryFields: async () => expectArray(await request('/api/summary/fields'), 'GET /api/summary/fields'),
   presets: async () => expectArray(await request('/api/presets'), 'GET /api/presets'),
   datasets: async () => expectArray(await request('/api/datasets'), 'GET /api/datasets'),
   /** A dataset's points for `seed`, in the charts' shape (lib/datasets.js datasetPoints). */
@@ -213,6 +215,17 @@ export const api = {
   cancelSweep: (id) => request(`/api/sweeps/${enc(id)}/cancel`, { method: 'POST' }),
   deleteSweep: (id) => request(`/api/sweeps/${enc(id)}`, { method: 'DELETE' }),
 };
+
+let summaryFieldsRequest = null;
+
+/** GET /api/summary/fields, asked once per page (again after a failure). */
+export function summaryFields() {
+  summaryFieldsRequest ??= api.summaryFields().catch((error) => {
+    summaryFieldsRequest = null;
+    throw error;
+  });
+  return summaryFieldsRequest;
+}
 
 /** Downloads a run's file through fetch (with the token) → Blob → object URL; never a token in a URL. */
 export function downloadRunFile(id, name) {
