@@ -23,8 +23,8 @@ export class SweepPanel {
     this.charts = new Map(); // key → SweepChart
     this.sweep = null;
     this.id = null;
-    this.fields = null; // GET /api/summary/fields, once loaded (loadFields)
-    this.fieldsLoaded = null;
+    this.summaryFields = null; // GET /api/summary/fields, once loaded (loadSummaryFields)
+    this.summaryFieldsLoaded = null;
     this.metric.addEventListener('change', () => this.render());
     $('sweep-close').addEventListener('click', () => this.close());
     $('sweep-download').addEventListener('click', async () => {
@@ -69,7 +69,7 @@ export class SweepPanel {
     const id = this.id;
     if (id === null) return;
     try {
-      await this.loadFields();
+      await this.loadSummaryFields();
       const sweep = await api.sweep(id);
       if (this.id !== id) return;
       const ended = this.sweep && ACTIVE.has(this.sweep.status) && !ACTIVE.has(sweep.status);
@@ -88,15 +88,15 @@ export class SweepPanel {
   }
 
   /** The summary's fields, and the metric menu made of them, once (again after a failure). */
-  loadFields() {
-    this.fieldsLoaded ??= summaryFields().then((fields) => {
-      this.fields = fields;
+  loadSummaryFields() {
+    this.summaryFieldsLoaded ??= summaryFields().then((fields) => {
+      this.summaryFields = fields;
       for (const m of metricChoices(fields)) this.metric.append(el('option', { value: m.name }, m.label));
     }, (error) => {
-      this.fieldsLoaded = null;
+      this.summaryFieldsLoaded = null;
       throw error;
     });
-    return this.fieldsLoaded;
+    return this.summaryFieldsLoaded;
   }
 
   async render() {
@@ -131,7 +131,7 @@ export class SweepPanel {
           el('div', { class: 'chart-box' }, canvas, el('p', { class: 'chart-empty', hidden: true }))));
         this.charts.set(key, new SweepChart(canvas, Chart, key, this.fields, (run) => this.hooks.onOpenRun(run)));
       }
-      this.charts.get(key).update(sweep, metric, this.fields);
+      this.charts.get(key).update(sweep, metric, this.summaryFields);
     }
   }
 
@@ -139,14 +139,14 @@ export class SweepPanel {
     const table = $('sweep-table');
     clear(table);
     const keys = sweep.keys ?? [];
-    table.append(el('caption', {}, `Cells ranked by ${metricLabel(metric, this.fields)} (${metric}), best first; open any as a run`));
+    table.append(el('caption', {}, `Cells ranked by ${metricLabel(metric, this.summaryFields)} (${metric}), best first; open any as a run`));
     table.append(el('thead', {}, el('tr', {},
       el('th', { scope: 'col' }, 'rank'), el('th', { scope: 'col' }, 'cell'),
       ...keys.map((k) => el('th', { scope: 'col' }, k)),
       el('th', { scope: 'col' }, metric), el('th', { scope: 'col' }, 'status'), el('th', { scope: 'col' }, 'run'))));
     const body = el('tbody');
     let rank = 0;
-    for (const cell of rankCells(sweep.cells ?? [], metric, this.fields)) {
+    for (const cell of rankCells(sweep.cells ?? [], metric, this.summaryFields)) {
       const value = cellMetric(cell, metric);
       if (value !== null) rank += 1;
       const open = el('button', { type: 'button', class: 'small', 'data-testid': 'sweep-open-cell', 'data-run-id': String(cell.run) }, `#${cell.run}`);
