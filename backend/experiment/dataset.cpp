@@ -160,11 +160,6 @@ std::vector<std::string> header_names(std::vector<Field> fields, const Location&
 // ------------------------------------------------------------------- datasets
 
 constexpr char kBom[] = "\xEF\xBB\xBF";
-constexpr int kSineTrainSize = 560;
-constexpr int kSineTestSize = 200;
-constexpr double kSineLow = 0.0;
-constexpr double kSineHigh = 14.0;
-constexpr double kSineNoiseVariance = 0.1;
 
 /// A table together with the name it goes by in messages.
 struct SourcedTable {
@@ -172,10 +167,22 @@ struct SourcedTable {
   std::string source;
 };
 
-/// A named CSV dataset: the built-in "nelson" or an uploaded one. `field` is the config key for errors.
+/// The built-in task offered as the dataset `name`; nullptr when there is none.
+const BuiltinTask* builtin_dataset(const std::string& name) {
+  const BuiltinTask* task = find_builtin_task(name);
+  return task != nullptr && task->dataset ? task : nullptr;
+}
+
+/// "one output" or "N outputs": a generated task's fixed number of outputs, for messages.
+std::string count_of_outputs(const BuiltinTask& task) {
+  const std::size_t n = task.output_names.size();
+  return n == 1 ? "one output" : std::to_string(n) + " outputs";
+}
+
+/// A named CSV dataset: a built-in CSV (nelson) or an uploaded one. `field` is the config key for errors.
 SourcedTable named_table(const std::string& name, const std::string& field, const DatasetLookup& lookup) {
-  if (name == "nelson") {
-    const std::string path = (std::filesystem::path(builtin_dataset_dir()) / "nelson.csv").string();
+  if (const BuiltinTask* task = builtin_dataset(name); task != nullptr && !task->csv_file.empty()) {
+    const std::string path = (std::filesystem::path(builtin_dataset_dir()) / task->csv_file).string();
     return {read_csv_file(path), path};
   }
   if (lookup) {
@@ -184,7 +191,9 @@ SourcedTable named_table(const std::string& name, const std::string& field, cons
       return {parse_csv(*text, source), source};
     }
   }
-  throw ConfigError(field, "unknown dataset '" + name + "'; built-ins are sine, nelson" +
+  std::string builtins;
+  for (const BuiltinTask* task : builtin_datasets()) builtins += (builtins.empty() ? "" : ", ") + task->name;
+  throw ConfigError(field, "unknown dataset '" + name + "'; built-ins are " + builtins +
                                (lookup ? ", and no uploaded dataset has that name" : ""));
 }
 
@@ -305,25 +314,13 @@ Data select_rows(const Data& data, const std::vector<int>& rows) {
   return {data.inputs(rows, Eigen::all), data.targets(rows, Eigen::all)};
 }
 
-TrialData sine_data(std::uint64_t seed) {
+TrialData generated_task_data(const BuiltinTask& task, std::uint64_t seed) {
   TrialData data;
-  data.name = "sine";
-  data.input_names = {"x"};
-  data.output_names = {"y"};
-  // Training: for each point, x then its noise, from one generator.
-  Rng rng(seed);
-  const double noise_std = std::sqrt(kSineNoiseVariance);
-  data.train.inputs.resize(kSineTrainSize, 1);
-  data.train.targets.resize(kSineTrainSize, 1);
-  for (int n = 0; n < kSineTrainSize; ++n) {
-    double x = rng.uniform(kSineLow, kSineHigh);
-    while (x <= kSineLow) x = rng.uniform(kSineLow, kSineHigh);  // the open interval (0, 14)
-    data.train.inputs(n, 0) = x;
-    data.train.targets(n, 0) = std::sin(x) + noise_std * rng.normal();
-  }
-  // Test: evenly spaced on [0, 14], both ends included, noise free.
-  data.test.inputs = Vector::LinSpaced(kSineTestSize, kSineLow, kSineHigh);
-  data.test.targets = data.test.inputs.array().sin().matrix();
+  data.name = task.name;
+  data.input_names = task.input_names;
+  data.output_names = task.output_names;
+  data.train = task.generate(task.train_rows, seed);
+  data.test = task.test_set != nullptr ? task.test_set() : data.train;
   return data;
 }
 
@@ -338,10 +335,12 @@ TrialData load_trial_data(const DatasetSpec& spec, std::uint64_t seed, const Dat
   if (test_options > 1) throw ConfigError("dataset", "give at most one of test, test_path and test_fraction");
 
   TrialData result;
-  std::optional<Data> default_test;  // the test set that comes with the data (sine); else test = train
-  if (spec.path.empty() && spec.name == "sine") {
-    if (spec.outputs != 1) throw ConfigError("dataset.outputs", "sine has exactly one output");
-    result = sine_data(seed);
+  std::optional<Data> default_test;  // a generated task's own test set; else test = train
+  const BuiltinTask* builtin = spec.path.empty() ? builtin_dataset(spec.name) : nullptr;
+  if (builtin != nullptr && builtin->generate != nullptr) {
+    if (spec.outputs != static_cast<int>(builtin->output_names.size()))
+      throw ConfigError("dataset.outputs", builtin->name + " has exactly " + count_of_outputs(*builtin));
+    result = generated_task_data(*builtin, seed);
     default_test = std::move(result.test);
   } else {
     if (spec.path.empty() && spec.name.empty()) throw ConfigError("dataset", "no dataset given (name or path)");

@@ -1,5 +1,5 @@
 #pragma once
-/// Datasets (DESIGN.md §6): the sine task, NIST Nelson, and any CSV with a
+/// Datasets (DESIGN.md §6): the built-in tasks of tasks.hpp (sine, NIST Nelson), and any CSV with a
 /// header row and numeric columns, the last `outputs` columns being targets.
 #include <cstdint>
 #include <functional>
@@ -10,6 +10,7 @@
 
 #include "core/types.hpp"
 #include "experiment/config.hpp"
+#include "experiment/tasks.hpp"
 
 namespace wsmoe {
 
@@ -77,9 +78,9 @@ struct TrialData {
   std::vector<std::string> output_names;
 };
 
-/// Sine (§6): 560 training points, x uniform in (0, 14) from `seed`, y = sin x + N(0, 0.1)
-/// (variance); 200 test points evenly spaced on [0, 14], scored against sin x.
-TrialData sine_data(std::uint64_t seed);
+/// A generated built-in task's data for one trial (tasks.hpp): its `train_rows` points from `seed`,
+/// tested on its test set (on the training points when it has none).
+TrialData generated_task_data(const BuiltinTask& task, std::uint64_t seed);
 
 /// Looks up uploaded datasets by name (the server's store); returns the CSV text, or nothing.
 using DatasetLookup = std::function<std::optional<std::string>(const std::string& name)>;

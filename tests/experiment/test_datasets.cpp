@@ -81,7 +81,7 @@ struct TempDir {
 }  // namespace
 
 TEST_CASE("sine: 560 noisy training points in (0, 14), 200 noise-free test points on [0, 14]") {
-  const TrialData d = sine_data(3);
+  const TrialData d = generated_task_data(builtin_task("sine"), 3);
   CHECK(d.name == "sine");
   CHECK(d.input_names == std::vector<std::string>{"x"});
   CHECK(d.output_names == std::vector<std::string>{"y"});
@@ -103,7 +103,7 @@ TEST_CASE("sine: 560 noisy training points in (0, 14), 200 noise-free test point
 }
 
 TEST_CASE("sine: x is uniform and the noise has variance 0.1") {
-  const TrialData d = sine_data(11);
+  const TrialData d = generated_task_data(builtin_task("sine"), 11);
   const Vector x = d.train.inputs.col(0);
   const Vector noise = d.train.targets.col(0) - x.array().sin().matrix();
   const double noise_mean = noise.mean();
@@ -119,9 +119,9 @@ TEST_CASE("sine: x is uniform and the noise has variance 0.1") {
 }
 
 TEST_CASE("sine: the same seed gives the same data, another seed other data") {
-  const TrialData a = sine_data(5);
-  const TrialData b = sine_data(5);
-  const TrialData c = sine_data(6);
+  const TrialData a = generated_task_data(builtin_task("sine"), 5);
+  const TrialData b = generated_task_data(builtin_task("sine"), 5);
+  const TrialData c = generated_task_data(builtin_task("sine"), 6);
   CHECK(a.train.inputs == b.train.inputs);
   CHECK(a.train.targets == b.train.targets);
   CHECK(a.train.inputs != c.train.inputs);

@@ -1,0 +1,132 @@
+#include "experiment/tasks.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "core/rng.hpp"
+
+namespace wsmoe {
+namespace {
+
+// ---- sine (thesis §6) ------------------------------------------------------------------------------
+
+constexpr double kSineLow = 0.0;
+constexpr double kSineHigh = 14.0;
+constexpr double kSineNoiseVariance = 0.1;
+constexpr int kSineTrainRows = 560;
+constexpr int kSineTestRows = 200;
+
+/// x uniform in the open interval (0, 14), y = sin x + N(0, 0.1).
+Data sine_points(Eigen::Index n, std::uint64_t seed) {
+  Rng rng(seed);
+  const double noise_std = std::sqrt(kSineNoiseVariance);
+  Data data{Matrix(n, 1), Matrix(n, 1)};
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double x = rng.uniform(kSineLow, kSineHigh);
+    while (x <= kSineLow) x = rng.uniform(kSineLow, kSineHigh);
+    data.inputs(i, 0) = x;
+    data.targets(i, 0) = std::sin(x) + noise_std * rng.normal();
+  }
+  return data;
+}
+
+/// 200 points evenly spaced on [0, 14], both ends included, y = sin x.
+Data sine_test_set() {
+  Data data;
+  data.inputs = Vector::LinSpaced(kSineTestRows, kSineLow, kSineHigh);
+  data.targets = data.inputs.array().sin().matrix();
+  return data;
+}
+
+// ---- cross (the 2-D cross function of the LWPR literature) -----------------------------------------
+
+/// x uniform on [−1, 1)², y = max(e^(−10x1²), e^(−50x2²), 1.25 e^(−5(x1²+x2²))) + N(0, 0.1²).
+Data cross_points(Eigen::Index n, std::uint64_t seed) {
+  Rng rng(seed);
+  Data data{Matrix(n, 2), Matrix(n, 1)};
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double x1 = rng.uniform(-1.0, 1.0);
+    const double x2 = rng.uniform(-1.0, 1.0);
+    data.inputs(i, 0) = x1;
+    data.inputs(i, 1) = x2;
+    data.targets(i, 0) =
+        std::max({std::exp(-10.0 * x1 * x1), std::exp(-50.0 * x2 * x2), 1.25 * std::exp(-5.0 * (x1 * x1 + x2 * x2))}) +
+        0.1 * rng.normal();
+  }
+  return data;
+}
+
+// ---- d8 (8 inputs, three of them relevant) -----------------------------------------------------------
+
+constexpr int kD8Inputs = 8;
+
+/// x uniform on [−1, 1)^8, y = sin πx1 + x2x3 + 0.5x8 + N(0, 0.1²).
+Data d8_points(Eigen::Index n, std::uint64_t seed) {
+  Rng rng(seed);
+  Data data{Matrix(n, kD8Inputs), Matrix(n, 1)};
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (int j = 0; j < kD8Inputs; ++j) data.inputs(i, j) = rng.uniform(-1.0, 1.0);
+    const auto x = data.inputs.row(i);
+    data.targets(i, 0) = std::sin(std::numbers::pi * x(0)) + x(1) * x(2) + 0.5 * x(7) + 0.1 * rng.normal();
+  }
+  return data;
+}
+
+}  // namespace
+
+const std::vector<BuiltinTask>& builtin_tasks() {
+  static const std::vector<BuiltinTask> tasks{
+      {.name = "sine",
+       .title = "sine — sin(x) + noise (thesis §6)",
+       .description = "560 points, x uniform in (0, 14), y = sin x + N(0, 0.1) from the trial's seed; "
+                      "tested on 200 noise-free points evenly spaced on [0, 14]",
+       .input_names = {"x"},
+       .output_names = {"y"},
+       .generate = sine_points,
+       .train_rows = kSineTrainRows,
+       .test_set = sine_test_set},
+      {.name = "nelson",
+       .title = "nelson — NIST Nelson (thesis Table 6.5)",
+       .description = "NIST StRD Nelson: 128 rows, time and temperature in, dielectric breakdown strength out; "
+                      "tested on its training points",
+       .csv_file = "nelson.csv"},
+      // wsmoe bench's tasks; datasets with #13.
+      {.name = "cross",
+       .title = "cross — the 2-D cross function",
+       .description = "x uniform on [-1, 1]^2, y = max(e^(-10 x1^2), e^(-50 x2^2), 1.25 e^(-5 (x1^2 + x2^2))) + N(0, 0.1^2)",
+       .input_names = {"x1", "x2"},
+       .output_names = {"y"},
+       .generate = cross_points,
+       .dataset = false},
+      {.name = "d8",
+       .title = "d8 — 8 inputs, three of them relevant",
+       .description = "x uniform on [-1, 1]^8, y = sin(pi x1) + x2 x3 + 0.5 x8 + N(0, 0.1^2)",
+       .input_names = {"x1", "x2", "x3", "x4", "x5", "x6", "x7", "x8"},
+       .output_names = {"y"},
+       .generate = d8_points,
+       .dataset = false},
+  };
+  return tasks;
+}
+
+const BuiltinTask* find_builtin_task(std::string_view name) {
+  const auto& tasks = builtin_tasks();
+  const auto found = std::find_if(tasks.begin(), tasks.end(), [name](const BuiltinTask& task) { return task.name == name; });
+  return found == tasks.end() ? nullptr : &*found;
+}
+
+const BuiltinTask& builtin_task(std::string_view name) {
+  if (const BuiltinTask* task = find_builtin_task(name)) return *task;
+  throw std::out_of_range("no built-in task '" + std::string(name) + "'");
+}
+
+std::vector<const BuiltinTask*> builtin_datasets() {
+  std::vector<const BuiltinTask*> datasets;
+  for (const BuiltinTask& task : builtin_tasks())
+    if (task.dataset) datasets.push_back(&task);
+  return datasets;
+}
+
+}  // namespace wsmoe

@@ -1,0 +1,52 @@
+#pragma once
+/// The built-in tasks, listed once: the generated ones (their equations below, one generator each) and
+/// the CSV ones in datasets/. The datasets (dataset.cpp), the server's dataset list, `wsmoe bench` and
+/// the tests all draw from this table, so one seed gives one dataset everywhere. A new task is one entry
+/// in builtin_tasks() (tasks.cpp) and, when generated, one generator beside it.
+///
+///   sine   (thesis §6)   x ~ U(0, 14), y = sin x + N(0, 0.1) (variance 0.1); tested on 200 points evenly
+///                        spaced on [0, 14], both ends included, against the noise-free sin x.
+///   nelson (thesis Table 6.5) NIST StRD "Nelson", datasets/nelson.csv; tested on its training points.
+///   cross  (the 2-D cross function of the LWPR literature) x ~ U(−1, 1)²,
+///          y = max(e^(−10x1²), e^(−50x2²), 1.25 e^(−5(x1²+x2²))) + N(0, 0.1²).
+///   d8     x ~ U(−1, 1)^8, y = sin πx1 + x2x3 + 0.5x8 + N(0, 0.1²).
+/// cross and d8 are `wsmoe bench`'s tasks; issue #13 offers them as datasets (with their days and test
+/// sets), until then `dataset` is false and runs do not know them.
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/types.hpp"
+
+namespace wsmoe {
+
+/// `n` noisy points of a task, drawn from Rng(seed): for each point its inputs, then its noise.
+using TaskGenerator = Data (*)(Eigen::Index n, std::uint64_t seed);
+/// A task's default test set (noise free, the same for every seed).
+using TestSetMaker = Data (*)();
+
+struct BuiltinTask {
+  std::string name{};
+  std::string title{};        ///< one line for the dashboard's dataset menu
+  std::string description{};  ///< what the data is and how a run tests on it
+  /// Column names of a generated task (a CSV task's come from its header).
+  std::vector<std::string> input_names{};
+  std::vector<std::string> output_names{};
+  TaskGenerator generate = nullptr;  ///< nullptr: the data is `csv_file` in builtin_dataset_dir()
+  std::string csv_file{};
+  int train_rows = 0;                ///< a generated task's training points in a run
+  TestSetMaker test_set = nullptr;   ///< nullptr: a run tests on its training points
+  bool dataset = true;               ///< offered as a run's `dataset` (and listed by the server)
+};
+
+/// Every built-in task, the datasets first in the order the server lists them.
+const std::vector<BuiltinTask>& builtin_tasks();
+/// The built-in task `name`; nullptr when there is none.
+const BuiltinTask* find_builtin_task(std::string_view name);
+/// The built-in task `name`; throws std::out_of_range when there is none (for the bench and the tests).
+const BuiltinTask& builtin_task(std::string_view name);
+/// The built-in tasks offered as datasets (dataset true), in table order.
+std::vector<const BuiltinTask*> builtin_datasets();
+
+}  // namespace wsmoe
