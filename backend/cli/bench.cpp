@@ -24,6 +24,7 @@
 #include "experiment/presets.hpp"
 #include "experiment/reproduce.hpp"
 #include "experiment/runner.hpp"
+#include "experiment/tasks.hpp"
 #include "experiment/version.hpp"
 
 #ifdef WSMOE_HAVE_OPENMP
@@ -84,46 +85,8 @@ Timing median_timing(int repeat, Run&& run) {
   return {median(wall), median(cpu)};
 }
 
-// ---- the tasks ------------------------------------------------------------------------------------
-
-/// The sine task of the thesis (§6): x uniform on (0, 14), y = sin x + N(0, 0.1).
-Data sine_stream(int n, std::uint64_t seed) {
-  Rng rng(seed);
-  Data data{Matrix(n, 1), Matrix(n, 1)};
-  for (int i = 0; i < n; ++i) {
-    data.inputs(i, 0) = rng.uniform(0.0, 14.0);
-    data.targets(i, 0) = std::sin(data.inputs(i, 0)) + std::sqrt(0.1) * rng.normal();
-  }
-  return data;
-}
-
-/// The 2-D cross function on [−1, 1]²: max(exp(−10x₁²), exp(−50x₂²), 1.25·exp(−5(x₁²+x₂²))) + N(0, 0.1²).
-Data cross_stream(int n, std::uint64_t seed) {
-  Rng rng(seed);
-  Data data{Matrix(n, 2), Matrix(n, 1)};
-  for (int i = 0; i < n; ++i) {
-    const double a = rng.uniform(-1.0, 1.0), b = rng.uniform(-1.0, 1.0);
-    data.inputs(i, 0) = a;
-    data.inputs(i, 1) = b;
-    data.targets(i, 0) = std::max({std::exp(-10.0 * a * a), std::exp(-50.0 * b * b),
-                                   1.25 * std::exp(-5.0 * (a * a + b * b))}) +
-                         0.1 * rng.normal();
-  }
-  return data;
-}
-
-/// D inputs uniform on [−1, 1]^D, y = sin(πx₁) + x₂x₃ + 0.5·x_D + N(0, 0.1²): the large EM and D = 8 online cases.
-Data smooth_data(Eigen::Index n, int d, std::uint64_t seed) {
-  Rng rng(seed);
-  Data data{Matrix(n, d), Matrix(n, 1)};
-  for (Eigen::Index i = 0; i < n; ++i) {
-    for (int j = 0; j < d; ++j) data.inputs(i, j) = rng.uniform(-1.0, 1.0);
-    const auto x = data.inputs.row(i);
-    data.targets(i, 0) = std::sin(3.141592653589793 * x(0)) + (d > 2 ? x(1) * x(2) : 0.0) + 0.5 * x(d - 1) +
-                         0.1 * rng.normal();
-  }
-  return data;
-}
+/// `n` points of the built-in task `name` (experiment/tasks.hpp) from `seed`.
+Data task_points(const char* name, Eigen::Index n, std::uint64_t seed) { return builtin_task(name).generate(n, seed); }
 
 // ---- online learning ------------------------------------------------------------------------------
 
@@ -137,17 +100,17 @@ struct OnlineCase {
 std::vector<OnlineCase> online_cases() {
   std::vector<OnlineCase> cases;
   const OnlineOptions sine;  // the thesis' sine settings (DESIGN.md §8 defaults, threshold 1e-60): ≈ 20 experts
-  cases.push_back({"sine", "sine, D = 1, thesis settings", sine_stream(400000, 11), sine});
+  cases.push_back({"sine", "sine, D = 1, thesis settings", task_points("sine", 400000, 11), sine});
   OnlineOptions cross;  // threshold chosen for about 60 experts with the default gate variance 0.001
   cross.splitting_threshold = 1e-9;
   cross.expert_variance = 0.01;
-  cases.push_back({"cross", "2-D cross, D = 2", cross_stream(400000, 12), cross});
+  cases.push_back({"cross", "2-D cross, D = 2", task_points("cross", 400000, 12), cross});
   OnlineOptions d8;  // 64 experts from the first 64 samples, then no split (the split test never fires)
   d8.init_experts = 64;
   d8.splitting_threshold = 1e-300;
   d8.gate_variance = 0.05;
   d8.expert_variance = 0.01;
-  cases.push_back({"d8_k64", "D = 8, 64 experts", smooth_data(100000, 8, 13), d8});
+  cases.push_back({"d8_k64", "D = 8, 64 experts", task_points("d8", 100000, 13), d8});
   return cases;
 }
 
@@ -181,8 +144,8 @@ OnlineFigure measure_online(const OnlineCase& c, int repeat) {
 
 struct EmCase {
   std::string key;
+  const char* task;  ///< the built-in task whose points it fits
   Eigen::Index n;
-  int d;
   int k;
 };
 
@@ -190,10 +153,11 @@ struct EmCase {
 /// per point and expert, the whitening L⁻¹(x − μ) and its squared norm D(D+1) + 2D, the prediction and
 /// residual 2(D+1)M + 2M, the weighted gram of z = [x − c; 1] and its cross terms with y
 /// 2((D+1)(D+2)/2 + (D+1)M + M).
-double em_flops(const EmCase& c, int m) {
-  const double d = c.d;
+double em_flops(const Data& data, int k) {
+  const auto d = static_cast<double>(data.input_dim());
+  const auto m = static_cast<double>(data.output_dim());
   const double per_pair = d * (d + 1) + 2 * d + 2 * (d + 1) * m + 2 * m + 2 * ((d + 1) * (d + 2) / 2 + (d + 1) * m + m);
-  return per_pair * static_cast<double>(c.n) * c.k;
+  return per_pair * static_cast<double>(data.size()) * k;
 }
 
 struct EmFigure {
@@ -202,6 +166,7 @@ struct EmFigure {
   double gflops = 0.0;
   double peak_rss_mb = 0.0;
   double data_mb = 0.0;
+  Eigen::Index inputs = 0;  ///< D of the task
 };
 
 double peak_rss_mb() {
@@ -223,9 +188,10 @@ Model em_start(const Data& data, int k) {
 }
 
 EmFigure measure_em(const EmCase& c, int repeat) {
-  const Data data = smooth_data(c.n, c.d, 21);
+  const Data data = task_points(c.task, c.n, 21);
   const Model start = em_start(data, c.k);
   EmFigure figure;
+  figure.inputs = data.input_dim();
   figure.data_mb = static_cast<double>(data.inputs.size() + data.targets.size()) * 8.0 / (1024.0 * 1024.0);
   figure.plain = median_timing(repeat, [&] {
     Model model = start;
@@ -241,7 +207,7 @@ EmFigure measure_em(const EmCase& c, int repeat) {
     bounded_em_iteration(model, data, region, 1e-8);
     return watch.elapsed();
   });
-  figure.gflops = em_flops(c, static_cast<int>(data.output_dim())) / figure.plain.wall / 1e9;
+  figure.gflops = em_flops(data, c.k) / figure.plain.wall / 1e9;
   figure.peak_rss_mb = peak_rss_mb();
   return figure;
 }
@@ -316,7 +282,7 @@ Section online_section(int repeat) {
 Section em_section(int repeat) {
   Section s;
   s.lines.push_back("one EM iteration (E- and M-step), " + std::to_string(available_threads()) + " thread(s):");
-  const EmCase cases[] = {{"N100000_D8_K32", 100000, 8, 32}, {"N1000000_D8_K64", 1000000, 8, 64}};
+  const EmCase cases[] = {{"N100000_D8_K32", "d8", 100000, 32}, {"N1000000_D8_K64", "d8", 1000000, 64}};
   for (const EmCase& c : cases) {
     const EmFigure f = measure_em(c, repeat);
     s.keys["em_iter_s"][c.key] = f.plain.wall;
@@ -324,7 +290,7 @@ Section em_section(int repeat) {
     s.keys["em_bounded_iter_s"][c.key] = f.bounded.wall;
     s.keys["em_bounded_iter_cpu_s"][c.key] = f.bounded.cpu;
     s.keys["em_gflops"][c.key] = f.gflops;
-    s.lines.push_back("  N = " + std::to_string(c.n) + ", D = " + std::to_string(c.d) + ", K = " + std::to_string(c.k) +
+    s.lines.push_back("  N = " + std::to_string(c.n) + ", D = " + std::to_string(f.inputs) + ", K = " + std::to_string(c.k) +
                       ": plain " + fixed(f.plain.wall, 3) + " s (" + fixed(f.gflops, 1) + " GFLOP/s; CPU " +
                       fixed(f.plain.cpu, 3) + " s), bounded " + fixed(f.bounded.wall, 3) + " s (CPU " +
                       fixed(f.bounded.cpu, 3) + " s)");
