@@ -18,7 +18,8 @@ function(wsmoe_add_tests folder libraries)
   endforeach()
 endfunction()
 
-wsmoe_add_tests(core wsmoe_core)
+# The core tests draw the built-in tasks (core/sine_fixture.hpp) from the experiment layer's table.
+wsmoe_add_tests(core wsmoe_experiment)
 wsmoe_add_tests(experiment wsmoe_experiment)
 wsmoe_add_tests(server wsmoe_server)
 wsmoe_add_tests(cli wsmoe_server)

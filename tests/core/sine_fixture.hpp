@@ -1,9 +1,8 @@
 #pragma once
-/// The sine task of DESIGN.md §6, generated in the tests themselves so that
-/// the core tests do not depend on the experiment layer:
+/// The sine task of DESIGN.md §6, from the built-in task table (experiment/tasks.hpp), so that the
+/// core tests learn the very data the runs do:
 ///   training: x uniform in (0, 14) from wsmoe::Rng(seed), y = sin x + sqrt(0.1)·N(0, 1);
 ///   test:     x = linspace(0, 14, 200), y = sin x (noise free).
-#include <cmath>
 #include <cstdint>
 
 #include "core/learner.hpp"
@@ -11,27 +10,14 @@
 #include "core/online.hpp"
 #include "core/rng.hpp"
 #include "core/types.hpp"
+#include "experiment/tasks.hpp"
 
 namespace wsmoe::testing {
 
-inline Data sine_train(std::uint64_t seed, int n = 560, double noise_variance = 0.1) {
-  Rng rng(seed);
-  Data data{Matrix(n, 1), Matrix(n, 1)};
-  for (int i = 0; i < n; ++i) data.inputs(i, 0) = rng.uniform(0.0, 14.0);
-  const double std_dev = std::sqrt(noise_variance);
-  for (int i = 0; i < n; ++i) data.targets(i, 0) = std::sin(data.inputs(i, 0)) + std_dev * rng.normal();
-  return data;
-}
+/// `n` training points of seed `seed`: a run's training set when n is 560, its first n points otherwise.
+inline Data sine_train(std::uint64_t seed, int n = 560) { return builtin_task("sine").generate(n, seed); }
 
-inline Data sine_test(int n = 200) {
-  Data data{Matrix(n, 1), Matrix(n, 1)};
-  for (int i = 0; i < n; ++i) {
-    const double x = 14.0 * i / (n - 1.0);
-    data.inputs(i, 0) = x;
-    data.targets(i, 0) = std::sin(x);
-  }
-  return data;
-}
+inline Data sine_test() { return builtin_task("sine").test_set(); }
 
 /// One online pass (the thesis' day learning) over `data` in a shuffled order drawn from `seed`,
 /// the first `options.init_experts` samples each creating an expert.
