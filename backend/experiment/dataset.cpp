@@ -167,12 +167,6 @@ struct SourcedTable {
   std::string source;
 };
 
-/// The built-in task offered as the dataset `name`; nullptr when there is none.
-const BuiltinTask* builtin_dataset(const std::string& name) {
-  const BuiltinTask* task = find_builtin_task(name);
-  return task != nullptr && task->dataset ? task : nullptr;
-}
-
 /// "one output" or "N outputs": a generated task's fixed number of outputs, for messages.
 std::string count_of_outputs(const BuiltinTask& task) {
   const std::size_t n = task.output_names.size();
@@ -181,7 +175,7 @@ std::string count_of_outputs(const BuiltinTask& task) {
 
 /// A named CSV dataset: a built-in CSV (nelson) or an uploaded one. `field` is the config key for errors.
 SourcedTable named_table(const std::string& name, const std::string& field, const DatasetLookup& lookup) {
-  if (const BuiltinTask* task = builtin_dataset(name); task != nullptr && !task->csv_file.empty()) {
+  if (const BuiltinTask* task = find_builtin_dataset(name); task != nullptr && !task->csv_file.empty()) {
     const std::string path = (std::filesystem::path(builtin_dataset_dir()) / task->csv_file).string();
     return {read_csv_file(path), path};
   }
@@ -336,7 +330,7 @@ TrialData load_trial_data(const DatasetSpec& spec, std::uint64_t seed, const Dat
 
   TrialData result;
   std::optional<Data> default_test;  // a generated task's own test set; else test = train
-  const BuiltinTask* builtin = spec.path.empty() ? builtin_dataset(spec.name) : nullptr;
+  const BuiltinTask* builtin = spec.path.empty() ? find_builtin_dataset(spec.name) : nullptr;
   if (builtin != nullptr && builtin->generate != nullptr) {
     if (spec.outputs != static_cast<int>(builtin->output_names.size()))
       throw ConfigError("dataset.outputs", builtin->name + " has exactly " + count_of_outputs(*builtin));

@@ -129,4 +129,9 @@ std::vector<const BuiltinTask*> builtin_datasets() {
   return datasets;
 }
 
+const BuiltinTask* find_builtin_dataset(std::string_view name) {
+  const BuiltinTask* task = find_builtin_task(name);
+  return task != nullptr && task->dataset ? task : nullptr;
+}
+
 }  // namespace wsmoe

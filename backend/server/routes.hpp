@@ -20,7 +20,12 @@
 /// docs/api.md documents each with an example.
 #include <chrono>
 #include <cstdint>
+#include <functional>
+#include <map>
+#include <mutex>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "experiment/dataset.hpp"
 #include "server/httplib_include.hpp"
@@ -44,6 +49,18 @@ struct ApiOptions {
   std::size_t max_sweep_cells = 1000;         ///< cells of one sweep (400 beyond)
 };
 
+/// The built-in datasets' descriptions (GET /api/datasets), each computed on its first request and kept
+/// for the life of the server: nelson's reads its file once.
+class BuiltinDescriptions {
+ public:
+  /// The description of the built-in `name`, from `describe` the first time.
+  nlohmann::json get(const std::string& name, const std::function<nlohmann::json()>& describe);
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, nlohmann::json> descriptions_;
+};
+
 /// What the routes work with.
 struct ServerContext {
   ApiOptions options;
@@ -53,6 +70,7 @@ struct ServerContext {
   const StaticAssets& assets;
   /// Uploaded datasets by name, for the runner.
   DatasetLookup lookup;
+  BuiltinDescriptions builtin_descriptions{};
 };
 
 /// The Content-Security-Policy of every response: no inline scripts, nothing from elsewhere.

@@ -1,8 +1,8 @@
-/// /api/datasets: the built-ins (sine, nelson) and uploaded CSVs.
+/// /api/datasets: the built-ins (experiment/tasks.hpp) and uploaded CSVs.
 #include <algorithm>
-#include <mutex>
 #include <regex>
 
+#include "experiment/tasks.hpp"
 #include "server/api_json.hpp"
 #include "server/http_util.hpp"
 #include "server/route_groups.hpp"
@@ -12,11 +12,7 @@ namespace {
 
 using nlohmann::json;
 
-const std::vector<std::string> kBuiltins{"sine", "nelson"};
-
-bool is_builtin(const std::string& name) {
-  return std::find(kBuiltins.begin(), kBuiltins.end(), name) != kBuiltins.end();
-}
+bool is_builtin(const std::string& name) { return find_builtin_dataset(name) != nullptr; }
 
 /// [A-Za-z0-9_.-]{1,64}, not only dots (they would read as path segments).
 void check_name(const std::string& name) {
@@ -26,27 +22,31 @@ void check_name(const std::string& name) {
                    "name");
 }
 
-/// A built-in's description (its data from seed 1); nelson's is read once, lazily.
-json builtin_to_json(const std::string& name) {
-  static std::mutex mutex;
-  static std::map<std::string, json> cache;
-  const std::lock_guard lock(mutex);
-  if (const auto found = cache.find(name); found != cache.end()) return found->second;
-  json description = {{"name", name}, {"builtin", true}, {"outputs", 1}};
+/// A built-in's description: its entry in the task table and its data from seed 1.
+json describe_builtin(const BuiltinTask& task) {
+  json description = {{"name", task.name},
+                      {"builtin", true},
+                      {"title", task.title},
+                      {"description", task.description},
+                      {"outputs", DatasetSpec{}.outputs}};
   try {
     DatasetSpec spec;
-    spec.name = name;
+    spec.name = task.name;
     const TrialData data = load_trial_data(spec, 1, {});
     std::vector<std::string> columns = data.input_names;
     columns.insert(columns.end(), data.output_names.begin(), data.output_names.end());
+    description["outputs"] = data.output_names.size();
     description["rows"] = data.train.size();
     description["test_rows"] = data.test.size();
     description["columns"] = columns;
   } catch (const std::exception& e) {
     description["error"] = e.what();  // e.g. the datasets folder is missing
   }
-  cache.emplace(name, description);
   return description;
+}
+
+json builtin_to_json(ServerContext& context, const BuiltinTask& task) {
+  return context.builtin_descriptions.get(task.name, [&task] { return describe_builtin(task); });
 }
 
 /// {inputs: [[…]], targets: [[…]]}, at most `limit` rows.
@@ -66,7 +66,7 @@ json points_to_json(const Data& data, std::int64_t limit) {
 
 void list_datasets(ServerContext& context, httplib::Response& res) {
   json list = json::array();
-  for (const auto& name : kBuiltins) list.push_back(builtin_to_json(name));
+  for (const BuiltinTask* task : builtin_datasets()) list.push_back(builtin_to_json(context, *task));
   for (const DatasetRecord& dataset : context.store.datasets()) list.push_back(dataset_to_json(dataset));
   send_json(res, 200, list);
 }
@@ -112,8 +112,8 @@ void get_dataset(ServerContext& context, const httplib::Request& req, httplib::R
   DatasetSpec spec;
   spec.name = name;
   json description;
-  if (is_builtin(name)) {
-    description = builtin_to_json(name);
+  if (const BuiltinTask* task = find_builtin_dataset(name)) {
+    description = builtin_to_json(context, *task);
   } else {
     const auto stored = context.store.dataset(name, false);
     if (!stored) throw ApiError(404, "no dataset '" + name + "'");
@@ -140,6 +140,12 @@ void delete_dataset(ServerContext& context, httplib::Response& res, const std::s
 }
 
 }  // namespace
+
+json BuiltinDescriptions::get(const std::string& name, const std::function<json()>& describe) {
+  const std::lock_guard lock(mutex_);
+  if (const auto found = descriptions_.find(name); found != descriptions_.end()) return found->second;
+  return descriptions_.emplace(name, describe()).first->second;
+}
 
 void add_dataset_routes(Router& router, ServerContext& context) {
   router.add("GET", "/api/datasets", [&context](const httplib::Request&, httplib::Response& res, const Router::Captures&) {

@@ -66,7 +66,8 @@ Server::Server(ServerOptions options) : options_(std::move(options)) {
   executor_ = std::make_unique<Executor>(store, *hub_, lookup, options_.executor);
 
   options_.api.token = options_.token;
-  context_ = std::make_unique<ServerContext>(ServerContext{options_.api, store, *executor_, *hub_, *assets_, lookup});
+  // Built in place: the context holds a mutex and cannot be moved.
+  context_.reset(new ServerContext{options_.api, store, *executor_, *hub_, *assets_, lookup});
 
   http_ = std::make_unique<httplib::Server>();
   // One thread per event stream plus the request threads; beyond, connections wait for a thread.

@@ -1,5 +1,6 @@
 // /api/datasets: built-ins, uploads (validated like the CLI's loader), their
 // points, deletion, and runs on an uploaded dataset.
+#include "experiment/tasks.hpp"
 #include "server_fixture.hpp"
 
 using namespace wsmoe::test;
@@ -29,6 +30,14 @@ TEST_CASE("built-in datasets") {
   CHECK(list[0].at("rows") == 560);
   CHECK(list[1].at("name") == "nelson");
   CHECK(list[1].at("columns") == json{"time_weeks", "temperature_c", "breakdown_kv"});
+  // Each built-in's title and description come from the task table, for the dashboard's menu.
+  for (const json& builtin : list) {
+    const wsmoe::BuiltinTask& task = wsmoe::builtin_task(builtin.at("name").get<std::string>());
+    CHECK(builtin.at("title") == task.title);
+    CHECK(builtin.at("description") == task.description);
+  }
+  CHECK(list[0].at("title") == "sine — sin(x) + noise (thesis §6)");
+  CHECK(client.Get("/api/datasets/cross")->status == 404);  // in the table, not yet a dataset
 
   const json sine = body_of(client.Get("/api/datasets/sine"));
   CHECK(sine.at("seed") == 1);
