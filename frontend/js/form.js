@@ -9,11 +9,6 @@ import { el, clear } from './dom.js';
 import { SweepFields } from './sweep-form.js';
 import { sweepErrorTarget } from './lib/sweep.js';
 
-const BUILTINS = [
-  { name: 'sine', builtin: true, title: 'sine — sin(x) + noise (thesis §6)' },
-  { name: 'nelson', builtin: true, title: 'nelson — NIST Nelson (thesis Table 6.5)' },
-];
-
 const METHOD_NAMES = { wake_sleep: 'wake-sleep', online: 'online', em: 'EM' };
 
 const idFor = (key) => `f-${key.replace(/[^a-z0-9]+/gi, '-')}`;
@@ -30,7 +25,7 @@ export class RunForm {
     this.inputs = new Map(); // key → the element holding its value
     this.fieldRoots = new Map(); // key → the .field element (errors go there)
     this.presets = [];
-    this.datasets = [...BUILTINS];
+    this.datasets = []; // GET /api/datasets: the built-ins (with their titles), then the uploads
     this.finishedRuns = [];
     this.columnNames = ['x'];
     this.build();
@@ -306,16 +301,15 @@ export class RunForm {
     if (hint) hint.textContent = preset ? `${preset.title} — fills the form; edit anything before starting` : 'The configurations of the thesis’ Tables 6.1–6.5';
   }
 
-  /** Datasets from GET /api/datasets: names or {name, builtin, outputs, ...}. */
+  /** Datasets from GET /api/datasets: names or {name, builtin, title, outputs, ...}. */
   setDatasets(list) {
     const seen = new Set();
     const all = [];
-    for (const item of [...BUILTINS, ...list]) {
+    for (const item of list) {
       const d = typeof item === 'string' ? { name: item } : item;
       if (!d?.name || seen.has(d.name)) continue;
       seen.add(d.name);
-      const builtin = d.builtin ?? BUILTINS.some((b) => b.name === d.name);
-      all.push({ ...BUILTINS.find((b) => b.name === d.name), ...d, builtin });
+      all.push(d);
     }
     this.datasets = all;
     this.renderDatasetOptions();
@@ -333,7 +327,8 @@ export class RunForm {
     }
     select.append(builtins);
     if (uploaded.children.length > 0) select.append(uploaded);
-    if (![...select.options].some((o) => o.value === current)) select.append(el('option', { value: current }, `${current} (not on this server)`));
+    const missing = this.datasets.length > 0 ? `${current} (not on this server)` : current; // before the list has loaded
+    if (![...select.options].some((o) => o.value === current)) select.append(el('option', { value: current }, missing));
     select.value = current;
     this.renderTestOptions();
   }
