@@ -151,11 +151,6 @@ std::shared_ptr<LiveRun> Executor::live(std::int64_t id) const {
   return found == running_.end() ? nullptr : found->second;
 }
 
-bool Executor::is_queued(std::int64_t id) const {
-  const std::lock_guard lock(mutex_);
-  return any_queued([&](const Job& job) { return job.id == id; });
-}
-
 bool Executor::uses_dataset(const std::string& name) const {
   const std::lock_guard lock(mutex_);
   return any_queued([&](const Job& job) { return reads_dataset(job.request.config, name); }) ||

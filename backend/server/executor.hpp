@@ -96,7 +96,6 @@ class Executor {
 
   /// The running run's live state; nullptr when it is not running.
   [[nodiscard]] std::shared_ptr<LiveRun> live(std::int64_t id) const;
-  [[nodiscard]] bool is_queued(std::int64_t id) const;
   /// Whether a queued or running run reads the uploaded dataset `name`.
   [[nodiscard]] bool uses_dataset(const std::string& name) const;
 
