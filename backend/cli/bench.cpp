@@ -352,14 +352,13 @@ int bench_command(const BenchArgs& args) {
 }  // namespace
 
 void register_bench_command(CLI::App& app, std::function<int()>& dispatch) {
-  static BenchArgs args;
   CLI::App* bench = app.add_subcommand("bench", "Measure the engine's speed on fixed tasks (docs/performance.md)");
+  BenchArgs& args = command_args<BenchArgs>(*bench, dispatch, bench_command);
   bench->add_flag("--json", args.json, "print one JSON object (the keys of DESIGN.md section 8)");
   bench->add_option("--repeat", args.repeat, "timed runs per figure (the median is reported)")
       ->default_val(5)->check(CLI::Range(1, 100));
   bench->add_option("--only", args.only, "online, em, reproduce or all")
       ->default_val("all")->check(CLI::IsMember({"online", "em", "reproduce", "all"}));
-  bench->callback([&] { dispatch = [] { return bench_command(args); }; });
 }
 
 }  // namespace wsmoe::cli

@@ -131,32 +131,28 @@ int reproduce_command(const ReproduceArgs& args) {
 }
 
 void register_commands(CLI::App& app, std::function<int()>& dispatch) {
-  static RunArgs run_args;
-  static PredictArgs predict_args;
-  static ReproduceArgs reproduce_args;
-
   CLI::App* run = app.add_subcommand("run", "Run one configuration's trials and write its result files");
+  RunArgs& run_args = command_args<RunArgs>(*run, dispatch, run_command);
   run->add_option("--config", run_args.config_path, "config JSON file (every key optional)");
   run->add_option("--set", run_args.overrides, "override a key: key.path=value (repeatable)");
   run->add_option("--out", run_args.out_dir, "folder for the output files");
   run->add_flag("--snapshots", run_args.snapshots, "also write each night's before/after models");
   run->add_option("--init-model", run_args.init_model_path, "start from a saved model.json");
-  run->callback([&] { dispatch = [] { return run_command(run_args); }; });
 
   CLI::App* predict = app.add_subcommand("predict", "Predict with a saved model");
+  PredictArgs& predict_args = command_args<PredictArgs>(*predict, dispatch, predict_command);
   predict->add_option("--model", predict_args.model_path, "model.json")->required();
   predict->add_option("--input", predict_args.input_path, "CSV of inputs (header row; first D columns)")->required();
   predict->add_option("--out", predict_args.out_path, "predictions CSV (default: standard output)");
-  predict->callback([&] { dispatch = [] { return predict_command(predict_args); }; });
 
   CLI::App* reproduce = app.add_subcommand("reproduce", "Run the thesis' Tables 6.1-6.5 and check its claims");
+  ReproduceArgs& reproduce_args = command_args<ReproduceArgs>(*reproduce, dispatch, reproduce_command);
   reproduce->add_option("--table", reproduce_args.table, "6.1, 6.2, 6.3, 6.4, 6.5 or all")->default_val("all");
   reproduce->add_option("--trials", reproduce_args.trials, "trials per configuration")
       ->default_val(10)->check(CLI::Range(1, 1000));
   reproduce->add_option("--threads", reproduce_args.threads, "threads (0 = all cores)")
       ->default_val(0)->check(CLI::Range(0, 1024));
   reproduce->add_option("--out", reproduce_args.out_dir, "folder for each configuration's files and the report");
-  reproduce->callback([&] { dispatch = [] { return reproduce_command(reproduce_args); }; });
 
   register_serve_command(app, dispatch);
   register_healthcheck_command(app, dispatch);

@@ -2,6 +2,8 @@
 /// The `wsmoe` subcommands, thin over backend/experiment. Each returns the
 /// process exit status: 0 on success, 2 for bad input (config, CSV, model),
 /// 1 for any other failure.
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -33,6 +35,15 @@ struct ReproduceArgs {
 int run_command(const RunArgs& args);
 int predict_command(const PredictArgs& args);
 int reproduce_command(const ReproduceArgs& args);
+
+/// The arguments of `subcommand`, owned by its callback (so no static state): bind its options to
+/// them; when it is chosen, `dispatch` becomes `command(args)`.
+template <class Args, class Command>
+Args& command_args(CLI::App& subcommand, std::function<int()>& dispatch, Command command) {
+  auto args = std::make_shared<Args>();
+  subcommand.callback([args, command, &dispatch] { dispatch = [args, command] { return command(*args); }; });
+  return *args;
+}
 
 /// Adds the subcommands to `app`; `dispatch` is set to the chosen command's action.
 void register_commands(CLI::App& app, std::function<int()>& dispatch);

@@ -54,16 +54,15 @@ int healthcheck_command(HealthcheckArgs args) {
 }  // namespace
 
 void register_healthcheck_command(CLI::App& app, std::function<int()>& dispatch) {
-  static HealthcheckArgs args;
   CLI::App* command = app.add_subcommand(
       "healthcheck", "Ask a running wsmoe serve for /api/health: exit 0 when it answers ok, 1 otherwise");
+  HealthcheckArgs& args = command_args<HealthcheckArgs>(*command, dispatch, healthcheck_command);
   command->add_option("--host", args.host, "the server's address")->default_val(args.host);
   command->add_option("--port", args.port, "the server's port")->default_val(args.port)->check(CLI::Range(1, 65535));
   command->add_option("--token", args.token, "sent as 'Authorization: Bearer' (default: $WSMOE_TOKEN)");
   command->add_option("--timeout", args.timeout_seconds, "seconds to wait for the connection and the answer")
       ->default_val(args.timeout_seconds)
       ->check(CLI::Range(1, 600));
-  command->callback([&dispatch] { dispatch = [] { return healthcheck_command(args); }; });
 }
 
 }  // namespace wsmoe::cli

@@ -68,9 +68,8 @@ int serve_command(ServeArgs args) {
 }  // namespace
 
 void register_serve_command(CLI::App& app, std::function<int()>& dispatch) {
-  static ServeArgs args;
-  server::ServerOptions& o = args.options;
   CLI::App* serve = app.add_subcommand("serve", "Serve the dashboard and the REST API (runs are kept in --data-dir)");
+  server::ServerOptions& o = command_args<ServeArgs>(*serve, dispatch, serve_command).options;
   serve->add_option("--host", o.host, "address to listen on (not loopback: needs a token)")->default_val(o.host);
   serve->add_option("--port", o.port, "port (0: any free port)")->default_val(o.port)->check(CLI::Range(0, 65535));
   serve->add_option("--data-dir", o.data_dir, "folder of the SQLite store")->default_val(o.data_dir);
@@ -85,7 +84,6 @@ void register_serve_command(CLI::App& app, std::function<int()>& dispatch) {
   serve->add_option("--max-streams", o.events.max_streams, "concurrent event streams (beyond: 503)")
       ->default_val(o.events.max_streams)
       ->check(CLI::Range(1, 4096));
-  serve->callback([&dispatch] { dispatch = [] { return serve_command(args); }; });
 }
 
 }  // namespace wsmoe::cli

@@ -225,8 +225,8 @@ int sweep_command(const SweepArgs& args) {
 }  // namespace
 
 void register_sweep_command(CLI::App& app, std::function<int()>& dispatch) {
-  static SweepArgs args;
   CLI::App* sweep = app.add_subcommand("sweep", "Run a grid or random search over config keys (also under mpirun)");
+  SweepArgs& args = command_args<SweepArgs>(*sweep, dispatch, sweep_command);
   sweep->add_option("--config", args.config_path, "base config JSON file (every key optional)");
   sweep->add_option("--grid", args.grid_path, "grid spec: {\"key.path\": [values...], ...}");
   sweep->add_option("--random", args.random_path, "random spec: {\"samples\": S, \"ranges\": {...}}");
@@ -235,7 +235,6 @@ void register_sweep_command(CLI::App& app, std::function<int()>& dispatch) {
   sweep->add_option("--threads", args.threads, "threads per cell (sets the config's threads; 0 = all cores)")
       ->check(CLI::Range(0, ConfigLimits::max_threads));
   sweep->add_option("--top", args.top, "how many of the best cells to print")->default_val(10)->check(CLI::Range(1, 100000));
-  sweep->callback([&] { dispatch = [] { return sweep_command(args); }; });
 }
 
 }  // namespace wsmoe::cli
