@@ -9,11 +9,18 @@
 #include <limits>
 
 #include "server/sqlite.hpp"
+#include "server/store_rows.hpp"
 
 namespace wsmoe::server {
 namespace {
 
 using nlohmann::json;
+using store_rows::dataset_columns;
+using store_rows::kCurveColumns;
+using store_rows::kRunColumns;
+using store_rows::kSweepColumns;
+using store_rows::read_row;
+using store_rows::select_sql;
 
 constexpr std::array kStatuses{RunStatus::queued,    RunStatus::running,   RunStatus::finished,
                                RunStatus::failed,    RunStatus::cancelled, RunStatus::interrupted};
@@ -86,49 +93,10 @@ ALTER TABLE runs ADD COLUMN sweep_row TEXT;
 CREATE INDEX runs_by_sweep ON runs (sweep_id, cell);
 )sql";
 
-constexpr const char* kRunColumns =
-    "id, config, status, error, created, started, finished, retry_of, progress, results, sweep_id, cell, sweep_row";
-
-constexpr const char* kSweepColumns = "id, spec, cell_values, created, cells";
-
-RunRecord read_run(const Statement& row) {
-  RunRecord run;
-  run.id = row.integer(0);
-  run.config = json::parse(row.text(1));
-  run.status = parse_run_status(row.text(2)).value_or(RunStatus::interrupted);
-  run.error = row.text(3);
-  run.created = row.text(4);
-  run.started = row.text(5);
-  run.finished = row.text(6);
-  if (!row.is_null(7)) run.retry_of = row.integer(7);
-  run.progress = row.real(8);
-  if (!row.is_null(9)) run.results = json::parse(row.text(9));
-  if (!row.is_null(10)) run.sweep_id = row.integer(10);
-  run.cell = static_cast<int>(row.integer(11));
-  if (!row.is_null(12)) run.sweep_row = json::parse(row.text(12));
-  return run;
-}
-
-SweepRecord read_sweep(const Statement& row) {
-  SweepRecord sweep;
-  sweep.id = row.integer(0);
-  sweep.spec = row.text(1);
-  sweep.values = json::parse(row.text(2));
-  sweep.created = row.text(3);
-  sweep.cells = static_cast<int>(row.integer(4));
-  return sweep;
-}
-
 /// NULL for a null document, its text otherwise.
 std::optional<std::string> json_or_null(const json& document) {
   if (document.is_null()) return std::nullopt;
   return document.dump();
-}
-
-Phase parse_phase(const std::string& name) {
-  for (const Phase phase : {Phase::wake, Phase::prune, Phase::optimize, Phase::validate})
-    if (name == phase_name(phase)) return phase;
-  throw SqliteError("unknown phase '" + name + "' in the curves table");
 }
 
 /// NULL for NaN (SQLite stores NaN as NULL anyway); read back as NaN.
@@ -264,10 +232,10 @@ void Store::end_run(std::int64_t id, RunStatus status, const std::string& error,
 
 std::optional<RunRecord> Store::run(std::int64_t id) const {
   const std::lock_guard lock(mutex_);
-  Statement query = db_->prepare(std::string("SELECT ") + kRunColumns + " FROM runs WHERE id = ?1");
+  Statement query = db_->prepare(select_sql(kRunColumns, "FROM runs WHERE id = ?1"));
   query.bind(1, id);
   if (!query.step()) return std::nullopt;
-  return read_run(query);
+  return read_row(query, kRunColumns);
 }
 
 namespace {
@@ -286,12 +254,12 @@ void bind_run_filter(Statement& query, std::optional<RunStatus> status, std::opt
 std::vector<RunRecord> Store::runs(int limit, std::int64_t offset, std::optional<RunStatus> status,
                                    std::optional<std::int64_t> sweep) const {
   const std::lock_guard lock(mutex_);
-  Statement query = db_->prepare(std::string("SELECT ") + kRunColumns + " FROM runs" + kRunFilter +
-                                 " ORDER BY id DESC LIMIT ?3 OFFSET ?4");
+  Statement query =
+      db_->prepare(select_sql(kRunColumns, std::string("FROM runs") + kRunFilter + " ORDER BY id DESC LIMIT ?3 OFFSET ?4"));
   bind_run_filter(query, status, sweep);
   query.bind(3, limit).bind(4, offset);
   std::vector<RunRecord> result;
-  while (query.step()) result.push_back(read_run(query));
+  while (query.step()) result.push_back(read_row(query, kRunColumns));
   return result;
 }
 
@@ -335,19 +303,19 @@ std::pair<std::int64_t, std::vector<std::int64_t>> Store::create_sweep(const std
 
 std::optional<SweepRecord> Store::sweep(std::int64_t id) const {
   const std::lock_guard lock(mutex_);
-  Statement query = db_->prepare(std::string("SELECT ") + kSweepColumns + " FROM sweeps WHERE id = ?1");
+  Statement query = db_->prepare(select_sql(kSweepColumns, "FROM sweeps WHERE id = ?1"));
   query.bind(1, id);
   if (!query.step()) return std::nullopt;
-  return read_sweep(query);
+  return read_row(query, kSweepColumns);
 }
 
 std::vector<SweepRecord> Store::sweeps(int limit, std::int64_t offset) const {
   const std::lock_guard lock(mutex_);
   Statement query =
-      db_->prepare(std::string("SELECT ") + kSweepColumns + " FROM sweeps ORDER BY id DESC LIMIT ?1 OFFSET ?2");
+      db_->prepare(select_sql(kSweepColumns, "FROM sweeps ORDER BY id DESC LIMIT ?1 OFFSET ?2"));
   query.bind(1, limit).bind(2, offset);
   std::vector<SweepRecord> result;
-  while (query.step()) result.push_back(read_sweep(query));
+  while (query.step()) result.push_back(read_row(query, kSweepColumns));
   return result;
 }
 
@@ -360,10 +328,10 @@ std::int64_t Store::count_sweeps() const {
 
 std::vector<RunRecord> Store::sweep_cells(std::int64_t id) const {
   const std::lock_guard lock(mutex_);
-  Statement query = db_->prepare(std::string("SELECT ") + kRunColumns + " FROM runs WHERE sweep_id = ?1 ORDER BY cell");
+  Statement query = db_->prepare(select_sql(kRunColumns, "FROM runs WHERE sweep_id = ?1 ORDER BY cell"));
   query.bind(1, id);
   std::vector<RunRecord> result;
-  while (query.step()) result.push_back(read_run(query));
+  while (query.step()) result.push_back(read_row(query, kRunColumns));
   return result;
 }
 
@@ -395,27 +363,11 @@ void Store::add_curves(std::int64_t id, const std::vector<CurveRecord>& points) 
 
 std::vector<CurveRecord> Store::curves(std::int64_t id, std::int64_t after, std::int64_t limit) const {
   const std::lock_guard lock(mutex_);
-  Statement query = db_->prepare(
-      "SELECT seq, trial, step, day, phase, iteration, model_size, ll, rmse, accepted FROM curves "
-      "WHERE run_id = ?1 AND seq > ?2 ORDER BY seq LIMIT ?3");
+  Statement query =
+      db_->prepare(select_sql(kCurveColumns, "FROM curves WHERE run_id = ?1 AND seq > ?2 ORDER BY seq LIMIT ?3"));
   query.bind(1, id).bind(2, after).bind(3, limit);
   std::vector<CurveRecord> result;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  while (query.step()) {
-    CurveRecord point;
-    point.seq = query.integer(0);
-    point.row.trial = static_cast<int>(query.integer(1));
-    point.row.step = static_cast<int>(query.integer(2));
-    CurvePoint& p = point.row.point;
-    p.day = static_cast<int>(query.integer(3));
-    p.phase = parse_phase(query.text(4));
-    p.iteration = static_cast<int>(query.integer(5));
-    p.model_size = static_cast<int>(query.integer(6));
-    p.ll = query.is_null(7) ? nan : query.real(7);
-    p.rmse = query.is_null(8) ? nan : query.real(8);
-    p.accepted = query.is_null(9) ? -1 : static_cast<int>(query.integer(9));
-    result.push_back(point);
-  }
+  while (query.step()) result.push_back(read_row(query, kCurveColumns));
   return result;
 }
 
@@ -460,38 +412,21 @@ bool Store::add_dataset(const DatasetRecord& dataset) {
   return db_->changes() > 0;
 }
 
-namespace {
-
-DatasetRecord read_dataset(const Statement& row, bool with_csv) {
-  DatasetRecord dataset;
-  dataset.name = row.text(0);
-  dataset.outputs = static_cast<int>(row.integer(1));
-  dataset.rows = row.integer(2);
-  dataset.columns = json::parse(row.text(3)).get<std::vector<std::string>>();
-  dataset.bytes = row.integer(4);
-  dataset.created = row.text(5);
-  if (with_csv) dataset.csv = row.text(6);
-  return dataset;
-}
-
-}  // namespace
 
 std::vector<DatasetRecord> Store::datasets() const {
   const std::lock_guard lock(mutex_);
-  Statement query = db_->prepare("SELECT name, outputs, rows, columns, bytes, created FROM datasets ORDER BY name");
+  Statement query = db_->prepare(select_sql(dataset_columns(false), "FROM datasets ORDER BY name"));
   std::vector<DatasetRecord> result;
-  while (query.step()) result.push_back(read_dataset(query, false));
+  while (query.step()) result.push_back(read_row(query, dataset_columns(false)));
   return result;
 }
 
 std::optional<DatasetRecord> Store::dataset(const std::string& name, bool with_csv) const {
   const std::lock_guard lock(mutex_);
-  Statement query = db_->prepare(with_csv
-                                     ? "SELECT name, outputs, rows, columns, bytes, created, csv FROM datasets WHERE name = ?1"
-                                     : "SELECT name, outputs, rows, columns, bytes, created FROM datasets WHERE name = ?1");
+  Statement query = db_->prepare(select_sql(dataset_columns(with_csv), "FROM datasets WHERE name = ?1"));
   query.bind(1, name);
   if (!query.step()) return std::nullopt;
-  return read_dataset(query, with_csv);
+  return read_row(query, dataset_columns(with_csv));
 }
 
 std::optional<std::string> Store::dataset_csv(const std::string& name) const {
