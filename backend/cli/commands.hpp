@@ -2,6 +2,8 @@
 /// The `wsmoe` subcommands, thin over backend/experiment. Each returns the
 /// process exit status: 0 on success, 2 for bad input (config, CSV, model),
 /// 1 for any other failure.
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -39,6 +41,20 @@ struct ReproduceArgs {
 int run_command(const RunArgs& args);
 int predict_command(const PredictArgs& args);
 int reproduce_command(const ReproduceArgs& args);
+
+/// The arguments of `subcommand`, owned by its callback (so no static state): bind its options to
+/// them; when it is chosen, `prepare(args)` runs (when given: e.g. the environment filling what the
+/// command line left) and `dispatch` becomes `command(args)`.
+template <class Args, class Command>
+Args& command_args(CLI::App& subcommand, std::function<int()>& dispatch, Command command,
+                   std::function<void(Args&)> prepare = {}) {
+  auto args = std::make_shared<Args>();
+  subcommand.callback([args, command, prepare, &dispatch] {
+    if (prepare) prepare(*args);
+    dispatch = [args, command] { return command(*args); };
+  });
+  return *args;
+}
 
 /// Adds the subcommands to `app`; `dispatch` is set to the chosen command's action.
 void register_commands(CLI::App& app, std::function<int()>& dispatch);

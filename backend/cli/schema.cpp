@@ -36,11 +36,10 @@ int schema_command(const SchemaArgs& args) {
 }  // namespace
 
 void register_schema_command(CLI::App& app, std::function<int()>& dispatch) {
-  static SchemaArgs args;
   CLI::App* command = app.add_subcommand("schema", "Print the config schema (JSON), or regenerate a doc's key tables");
+  SchemaArgs& args = command_args<SchemaArgs>(*command, dispatch, schema_command);
   command->add_option("--doc", args.doc_path,
                       "rewrite the <!-- generated: keys ... --> blocks of this Markdown file (docs/config.md)");
-  command->callback([&dispatch] { dispatch = [] { return schema_command(args); }; });
 }
 
 }  // namespace wsmoe::cli

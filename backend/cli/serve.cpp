@@ -86,16 +86,17 @@ void address_from_environment(const CLI::Option& host_option, std::string& host,
 }
 
 void register_serve_command(CLI::App& app, std::function<int()>& dispatch) {
-  static ServeArgs args;
-  server::ServerOptions& o = args.options;
   CLI::App* serve = app.add_subcommand("serve", "Serve the dashboard and the REST API (runs are kept in --data-dir)");
-  CLI::Option* host = serve->add_option(
-      "--host", o.host,
-      "address to listen on (default: $WSMOE_HOST if set; not loopback: needs a token)")
+  server::ServerOptions& o =
+      command_args<ServeArgs>(*serve, dispatch, serve_command, [serve](ServeArgs& given) {
+        address_from_environment(*serve->get_option("--host"), given.options.host, *serve->get_option("--port"),
+                                 given.options.port, 0);
+      }).options;
+  serve->add_option("--host", o.host, "address to listen on (default: $WSMOE_HOST if set; not loopback: needs a token)")
       ->default_val(o.host);
-  CLI::Option* port = serve->add_option("--port", o.port, "port (default: $WSMOE_PORT if set; 0: any free port)")
-                          ->default_val(o.port)
-                          ->check(CLI::Range(0, 65535));
+  serve->add_option("--port", o.port, "port (default: $WSMOE_PORT if set; 0: any free port)")
+      ->default_val(o.port)
+      ->check(CLI::Range(0, 65535));
   serve->add_option("--data-dir", o.data_dir, "folder of the SQLite store")->default_val(o.data_dir);
   serve->add_option("--token", o.token, "token every /api route but /api/health requires (default: $WSMOE_TOKEN)");
   serve->add_option("--static-dir", o.static_dir, "serve the dashboard from this folder instead of the embedded files");
@@ -108,10 +109,6 @@ void register_serve_command(CLI::App& app, std::function<int()>& dispatch) {
   serve->add_option("--max-streams", o.events.max_streams, "concurrent event streams (beyond: 503)")
       ->default_val(o.events.max_streams)
       ->check(CLI::Range(1, 4096));
-  serve->callback([&dispatch, host, port] {
-    address_from_environment(*host, args.options.host, *port, args.options.port, 0);
-    dispatch = [] { return serve_command(args); };
-  });
 }
 
 }  // namespace wsmoe::cli

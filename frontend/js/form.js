@@ -10,11 +10,6 @@ import { buildField, idFor } from './form-fields.js';
 import { SweepFields } from './sweep-form.js';
 import { sweepErrorTarget } from './lib/sweep.js';
 
-const BUILTINS = [
-  { name: 'sine', builtin: true, title: 'sine — sin(x) + noise (thesis §6)' },
-  { name: 'nelson', builtin: true, title: 'nelson — NIST Nelson (thesis Table 6.5)' },
-];
-
 const PRESET_HINT = 'The configurations of the thesis’ Tables 6.1–6.5';
 
 export class RunForm {
@@ -32,7 +27,7 @@ export class RunForm {
     this.fieldRoots = new Map(); // key → the .field element (errors go there)
     this.edited = new Set(); // the keys the user or the preset set: a change of profile leaves them alone
     this.presets = [];
-    this.datasets = [...BUILTINS];
+    this.datasets = []; // GET /api/datasets: the built-ins (with their titles), then the uploads
     this.finishedRuns = [];
     this.columnNames = ['x'];
     this.build();
@@ -250,16 +245,15 @@ export class RunForm {
     if (hint) hint.textContent = preset ? `${preset.title} — fills the form; edit anything before starting` : PRESET_HINT;
   }
 
-  /** Datasets from GET /api/datasets: names or {name, builtin, outputs, ...}. */
+  /** Datasets from GET /api/datasets: names or {name, builtin, title, outputs, ...}. */
   setDatasets(list) {
     const seen = new Set();
     const all = [];
-    for (const item of [...BUILTINS, ...list]) {
+    for (const item of list) {
       const d = typeof item === 'string' ? { name: item } : item;
       if (!d?.name || seen.has(d.name)) continue;
       seen.add(d.name);
-      const builtin = d.builtin ?? BUILTINS.some((b) => b.name === d.name);
-      all.push({ ...BUILTINS.find((b) => b.name === d.name), ...d, builtin });
+      all.push(d);
     }
     this.datasets = all;
     this.renderDatasetOptions();
@@ -277,7 +271,8 @@ export class RunForm {
     }
     select.append(builtins);
     if (uploaded.children.length > 0) select.append(uploaded);
-    if (![...select.options].some((o) => o.value === current)) select.append(el('option', { value: current }, `${current} (not on this server)`));
+    const missing = this.datasets.length > 0 ? `${current} (not on this server)` : current; // before the list has loaded
+    if (![...select.options].some((o) => o.value === current)) select.append(el('option', { value: current }, missing));
     select.value = current;
     this.renderTestOptions();
   }
