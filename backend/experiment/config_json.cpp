@@ -11,6 +11,7 @@
 /// - Over REST a bare dataset string is always a name.
 #include "experiment/config_json.hpp"
 
+#include <algorithm>
 #include <vector>
 
 #include "experiment/json_reader.hpp"
@@ -103,28 +104,17 @@ void apply_override(nlohmann::json& document, const std::string& assignment) {
   const std::string text = assignment.substr(equals + 1);
   if (key.empty()) throw ConfigError("--set", "--set has an empty key (got \"" + assignment + "\")");
 
-  std::vector<std::string> parts;
-  for (std::size_t begin = 0;;) {
-    const std::size_t dot = key.find('.', begin);
-    parts.push_back(key.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin));
-    if (parts.back().empty()) throw ConfigError("--set", "--set key \"" + key + "\" has an empty part");
-    if (dot == std::string::npos) break;
-    begin = dot + 1;
-  }
+  const std::vector<std::string> parts = split_key_path(key);
+  if (std::ranges::any_of(parts, [](const std::string& part) { return part.empty(); }))
+    throw ConfigError("--set", "--set key \"" + key + "\" has an empty part");
 
-  json* node = &document;
-  std::string walked;
-  for (const std::string& part : parts) {
-    if (node->is_null()) *node = json::object();
-    if (!node->is_object()) {
-      throw ConfigError("--set", "--set " + key + ": " + (walked.empty() ? std::string("the config") : walked) + " is " + quote_value(*node) +
-                                     ", not an object; set it as a whole instead");
-    }
-    node = &(*node)[part];
-    walked = join_path(walked, part);
+  const KeyPathWalk walk = walk_key_path(document, parts);
+  if (!walk.reached) {
+    throw ConfigError("--set", "--set " + key + ": " + (walk.walked.empty() ? std::string("the config") : walk.walked) +
+                                   " is " + quote_value(*walk.node) + ", not an object; set it as a whole instead");
   }
   json value = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  *node = value.is_discarded() ? json(text) : std::move(value);
+  *walk.node = value.is_discarded() ? json(text) : std::move(value);
 }
 
 }  // namespace wsmoe

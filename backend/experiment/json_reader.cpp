@@ -13,9 +13,6 @@ using nlohmann::json;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
-/// How messages call the object at `path` ("" is the document itself).
-std::string display(const std::string& path) { return path.empty() ? "the config" : path; }
-
 std::string lowercase(std::string_view text) {
   std::string result(text);
   std::transform(result.begin(), result.end(), result.begin(),
@@ -63,15 +60,27 @@ std::string join_path(const std::string& parent, std::string_view key) {
   return parent.empty() ? std::string(key) : parent + "." + std::string(key);
 }
 
-std::string quote_value(const json& value) {
-  if (value.is_object()) return "an object";
-  if (value.is_array()) return "an array";
-  if (value.is_number_float() && !std::isfinite(value.get<double>())) return format_number(value.get<double>());
+std::string index_path(const std::string& parent, std::size_t index) {
+  return parent + "[" + std::to_string(index) + "]";
+}
+
+std::string shortened_json(const json& value) {
   // A --set value is any byte string: invalid UTF-8 is shown as U+FFFD rather than thrown over.
   std::string text = value.dump(-1, ' ', false, json::error_handler_t::replace);
   constexpr std::size_t max_length = 60;
   if (text.size() > max_length) text = text.substr(0, max_length - 3) + "...";
   return text;
+}
+
+std::string quote_value(const json& value) {
+  if (value.is_object()) return "an object";
+  if (value.is_array()) return "an array";
+  if (value.is_number_float() && !std::isfinite(value.get<double>())) return format_number(value.get<double>());
+  return shortened_json(value);
+}
+
+std::string must_be(const std::string& subject, const std::string& requirement, const json& value) {
+  return subject + " must be " + requirement + " (got " + quote_value(value) + ")";
 }
 
 std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates,
@@ -80,16 +89,55 @@ std::string did_you_mean(std::string_view word, const std::vector<std::string>& 
   return suggestion ? "; did you mean '" + join_path(parent, *suggestion) + "'?" : "";
 }
 
-std::string list_names(const std::vector<std::string>& names, std::string_view alternative) {
-  std::vector<std::string> items;
-  for (const std::string& name : names) items.push_back('"' + name + '"');
-  if (!alternative.empty()) items.emplace_back(alternative);
+std::string join_or(const std::vector<std::string>& items) {
   std::string text;
   for (std::size_t i = 0; i < items.size(); ++i) {
     if (i > 0) text += i + 1 == items.size() ? " or " : ", ";
     text += items[i];
   }
   return text;
+}
+
+std::string list_names(const std::vector<std::string>& names, std::string_view alternative) {
+  std::vector<std::string> items;
+  for (const std::string& name : names) items.push_back('"' + name + '"');
+  if (!alternative.empty()) items.emplace_back(alternative);
+  return join_or(items);
+}
+
+// ---- key paths ----------------------------------------------------------------
+
+std::vector<std::string> split_key_path(std::string_view path) {
+  std::vector<std::string> parts;
+  for (std::size_t begin = 0;;) {
+    const std::size_t dot = path.find('.', begin);
+    parts.emplace_back(path.substr(begin, dot == std::string_view::npos ? std::string_view::npos : dot - begin));
+    if (dot == std::string_view::npos) return parts;
+    begin = dot + 1;
+  }
+}
+
+const json* find_key_path(const json& document, const std::vector<std::string>& parts) {
+  const json* node = &document;
+  for (const std::string& part : parts) {
+    if (!node->is_object()) return nullptr;
+    const auto it = node->find(part);
+    if (it == node->end()) return nullptr;
+    node = &*it;
+  }
+  return node;
+}
+
+KeyPathWalk walk_key_path(json& document, const std::vector<std::string>& parts) {
+  json* node = &document;
+  std::string walked;
+  for (const std::string& part : parts) {
+    if (node->is_null()) *node = json::object();
+    if (!node->is_object()) return {node, false, walked};
+    node = &(*node)[part];
+    walked = join_path(walked, part);
+  }
+  return {node, true, walked};
 }
 
 // ---- ranges -------------------------------------------------------------------
@@ -118,8 +166,8 @@ IntRange between(std::int64_t low, std::int64_t high) { return {low, high}; }
 
 // ---- the reader ---------------------------------------------------------------
 
-JsonReader::JsonReader(const json& object, std::string path, Raise raise_error)
-    : object_(object), path_(std::move(path)), raise_(raise_error) {
+JsonReader::JsonReader(const json& object, std::string path, Raise raise_error, std::string document)
+    : object_(object), path_(std::move(path)), raise_(raise_error), document_(std::move(document)) {
   if (!object_.is_object()) fail(path_, "an object", object_);
 }
 
@@ -134,13 +182,22 @@ const json* JsonReader::find(std::string_view key) {
   return it == object_.end() ? nullptr : &*it;
 }
 
+const json& JsonReader::required(std::string_view key, std::string_view what) {
+  const json* value = find(key);
+  if (value == nullptr) {
+    raise(FieldErrorKind::missing, path(key),
+          path(key) + " is required" + (what.empty() ? "" : " (" + std::string(what) + ")"));
+  }
+  return *value;
+}
+
 void JsonReader::raise(FieldErrorKind kind, const std::string& path, const std::string& message) const {
   raise_(kind, path, message);
   throw FieldError(path, message, kind);  // a Raise that returned: still never return
 }
 
 void JsonReader::fail(const std::string& path, const std::string& requirement, const json& value) const {
-  raise(FieldErrorKind::invalid, path, display(path) + " must be " + requirement + " (got " + quote_value(value) + ")");
+  raise(FieldErrorKind::invalid, path, must_be(display(path), requirement, value));
 }
 
 double JsonReader::number(const json& value, const std::string& path, const Range& range) const {
@@ -178,8 +235,7 @@ std::size_t JsonReader::choice(const json& value, const std::string& path, const
   const auto& text = value.get_ref<const std::string&>();
   for (std::size_t i = 0; i < names.size(); ++i)
     if (text == names[i]) return i;
-  raise(FieldErrorKind::invalid, path,
-        display(path) + " must be " + allowed + " (got " + quote_value(value) + ")" + did_you_mean(text, names));
+  raise(FieldErrorKind::invalid, path, must_be(display(path), allowed, value) + did_you_mean(text, names));
 }
 
 void JsonReader::read_bool(std::string_view key, bool& out) {
@@ -206,11 +262,12 @@ void JsonReader::exclusive(std::initializer_list<std::string_view> keys) const {
   }
 }
 
-void JsonReader::finish() const {
+void JsonReader::finish(UnknownKeyHint hint) const {
   for (const auto& item : object_.items()) {
     if (std::find(known_.begin(), known_.end(), item.key()) != known_.end()) continue;
-    raise(FieldErrorKind::unknown_key, path(item.key()),
-          "unknown key '" + path(item.key()) + "'" + did_you_mean(item.key(), known_, path_));
+    const std::string suffix = hint == UnknownKeyHint::nearest ? did_you_mean(item.key(), known_, path_)
+                                                               : "; " + display(path_) + " takes " + join_or(known_);
+    raise(FieldErrorKind::unknown_key, path(item.key()), "unknown key '" + path(item.key()) + "'" + suffix);
   }
 }
 

@@ -2,11 +2,13 @@
 /// Reading a JSON document field by field with errors that name the field: the one helper behind the
 /// config, sweep and model parsers.
 ///
-/// A JsonReader reads one JSON object at a key path ("online"). It hands out typed, range-checked values
-/// and remembers which keys it was asked for, so that finish() can reject every other key, suggesting the
-/// nearest known one. Every failure throws through the reader's `Raise` function, so each parser throws its
-/// own FieldError subclass (ConfigError, SweepError, …) with the same messages:
-///   "<path> must be <requirement> (got <value>)", "unknown key '<path>'; did you mean '<path>'?".
+/// A JsonReader reads one JSON object at a path ("online", "gates[2]"). It hands out typed, range-checked
+/// values and remembers which keys it was asked for, so that finish() can reject every other key, suggesting
+/// the nearest known one (or listing them all). Every failure throws through the reader's `Raise` function,
+/// so each parser throws its own FieldError subclass (ConfigError, SweepError, …) with the same messages:
+///   "<path> must be <requirement> (got <value>)", "<path> is required",
+///   "unknown key '<path>'; did you mean '<path>'?".
+/// Dotted key paths ("online.window") in documents are split, found and set by the *_key_path functions.
 #include <cstdint>
 #include <initializer_list>
 #include <limits>
@@ -27,13 +29,39 @@ using Raise = void (*)(FieldErrorKind kind, const std::string& field, const std:
 
 /// "a.b" from "a" and "b"; `key` alone when `parent` is empty.
 std::string join_path(const std::string& parent, std::string_view key);
+/// "a[3]": the path of an array's element.
+std::string index_path(const std::string& parent, std::size_t index);
+/// A value as compact JSON text, shortened to 60 characters (invalid UTF-8 shown as U+FFFD).
+std::string shortened_json(const nlohmann::json& value);
 /// A given value as messages quote it: scalars as JSON text (shortened), containers by kind.
 std::string quote_value(const nlohmann::json& value);
+/// "<subject> must be <requirement> (got <value>)".
+std::string must_be(const std::string& subject, const std::string& requirement, const nlohmann::json& value);
 /// "; did you mean '<parent.candidate>'?" for a near miss of `word` among `candidates`, else "".
 std::string did_you_mean(std::string_view word, const std::vector<std::string>& candidates,
                          const std::string& parent = "");
+/// Items as a sentence lists them: "a, b or c".
+std::string join_or(const std::vector<std::string>& items);
 /// The allowed values as messages list them: "\"a\", \"b\" or \"c\"", plus an unquoted `alternative` last.
 std::string list_names(const std::vector<std::string>& names, std::string_view alternative = "");
+
+// ---- dotted key paths ("online.window") in a document ---------------------------
+
+/// The parts of a dotted key path: "online.window" → {"online", "window"}; empty parts are kept
+/// ("a..b" → {"a", "", "b"}, "" → {""}) for the caller to reject.
+std::vector<std::string> split_key_path(std::string_view path);
+/// The value at `parts` in `document`, or nullptr when a part is missing or not an object.
+const nlohmann::json* find_key_path(const nlohmann::json& document, const std::vector<std::string>& parts);
+
+/// Where walk_key_path stopped.
+struct KeyPathWalk {
+  nlohmann::json* node;  ///< the slot at the end of the path, or the value that is not an object in its way
+  bool reached;          ///< whether `node` is the slot
+  std::string walked;    ///< the dotted path of `node` when not reached ("" for the document itself)
+};
+/// Walks `parts` into `document`, creating missing objects (a null becomes one), so that the caller can
+/// set the slot at the end.
+KeyPathWalk walk_key_path(nlohmann::json& document, const std::vector<std::string>& parts);
 
 /// An interval for a real-valued field; either end may be open, closed or absent (±∞).
 struct Range {
@@ -64,10 +92,16 @@ struct IntRange {
 IntRange from(std::int64_t low);
 IntRange between(std::int64_t low, std::int64_t high);
 
+/// What finish() adds to "unknown key '<path>'": the nearest known key, or all of them.
+enum class UnknownKeyHint {
+  nearest,  ///< "; did you mean 'online.window'?" (when one is near)
+  all,      ///< "; random takes samples or ranges"
+};
+
 class JsonReader {
  public:
-  /// Raises unless `object` is a JSON object.
-  JsonReader(const nlohmann::json& object, std::string path, Raise raise_error);
+  /// Raises unless `object` is a JSON object. `document` names the object at path "" in messages.
+  JsonReader(const nlohmann::json& object, std::string path, Raise raise_error, std::string document = "the config");
 
   /// The dotted path of `key` in this object.
   [[nodiscard]] std::string path(std::string_view key) const { return join_path(path_, key); }
@@ -79,6 +113,8 @@ class JsonReader {
 
   /// The value at `key`, or nullptr when absent; `key` becomes known.
   const nlohmann::json* find(std::string_view key);
+  /// The value at `key`; raises missing "<path> is required" (plus " (<what>)") when absent.
+  const nlohmann::json& required(std::string_view key, std::string_view what = "");
 
   /// "<path> must be <requirement> (got <value>)".
   [[noreturn]] void fail(const std::string& path, const std::string& requirement, const nlohmann::json& value) const;
@@ -118,7 +154,7 @@ class JsonReader {
   template <class Body>
   void section(std::string_view key, Body&& body) {
     const nlohmann::json* value = find(key);
-    JsonReader inner(value ? *value : empty_object(), path(key), raise_);
+    JsonReader inner(value ? *value : empty_object(), path(key), raise_, document_);
     body(inner);
     inner.finish();
   }
@@ -126,15 +162,18 @@ class JsonReader {
   /// At most one of `keys` may be present.
   void exclusive(std::initializer_list<std::string_view> keys) const;
 
-  /// Raises unknown_key for the first key that no read asked for.
-  void finish() const;
+  /// Raises unknown_key for the first key that no read asked for, with `hint`.
+  void finish(UnknownKeyHint hint = UnknownKeyHint::nearest) const;
 
  private:
   static const nlohmann::json& empty_object();
+  /// How messages call the object at `path`.
+  [[nodiscard]] std::string display(const std::string& path) const { return path.empty() ? document_ : path; }
 
   const nlohmann::json& object_;
   std::string path_;
   Raise raise_;
+  std::string document_;
   std::vector<std::string> known_;
 };
 
