@@ -5,7 +5,10 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
+
+#include "experiment/json_reader.hpp"
 
 namespace wsmoe {
 namespace {
@@ -36,97 +39,78 @@ json matrix_to_json(const Matrix& m) {
 
 // -------------------------------------------------------------------- reading
 
-std::string member_path(const std::string& parent, const std::string& key) {
-  return parent.empty() ? key : parent + "." + key;
+[[noreturn]] void raise_model_error(FieldErrorKind kind, const std::string& field, const std::string& message) {
+  throw ModelFormatError(field, message, kind);
 }
 
-std::string index_path(const std::string& parent, std::size_t index) {
-  return parent + "[" + std::to_string(index) + "]";
+/// The object at `path`: a reader that names its members' paths.
+JsonReader object_at(const json& value, const std::string& path) {
+  return JsonReader(value, path, raise_model_error, "the model");
 }
 
-[[noreturn]] void fail(const std::string& field, const std::string& message) {
-  throw ModelFormatError(field, field.empty() ? message : field + ": " + message);
+/// A finite number in `range`; `reader` raises (any reader will do: messages carry the path).
+double number_at(const JsonReader& reader, const json& value, const std::string& path, const Range& range = {}) {
+  if (!value.is_number()) {
+    reader.raise(FieldErrorKind::invalid, path, path + " must be a number, found " + value.type_name());
+  }
+  return reader.number(value, path, range);
 }
 
-/// A JSON object with the path it was found at; reads its members with their paths.
-class ObjectReader {
- public:
-  ObjectReader(const json& value, std::string path) : value_(value), path_(std::move(path)) {
-    if (!value_.is_object()) fail(path_, "must be an object");
+/// The required number at `key`.
+double number(JsonReader& reader, std::string_view key, const Range& range = {}) {
+  return number_at(reader, reader.required(key), reader.path(key), range);
+}
+
+/// The required integer at `key`, at least `minimum` and within int.
+int count(JsonReader& reader, std::string_view key, int minimum) {
+  const json& value = reader.required(key);
+  if (!value.is_number_integer()) reader.fail(reader.path(key), "an integer", value);
+  const auto n = value.get<std::int64_t>();
+  if (n < minimum || n > std::numeric_limits<int>::max())
+    reader.fail(reader.path(key), "an integer of at least " + std::to_string(minimum), value);
+  return static_cast<int>(n);
+}
+
+/// `value` is an array of `size` items (`items` names them: "numbers", "rows").
+void check_array(const JsonReader& reader, const json& value, const std::string& path, Eigen::Index size,
+                 const char* items) {
+  if (!value.is_array()) reader.fail(path, "an array", value);
+  if (static_cast<Eigen::Index>(value.size()) != size) {
+    reader.raise(FieldErrorKind::invalid, path,
+                 path + " must have " + std::to_string(size) + " " + items + ", found " + std::to_string(value.size()));
   }
+}
 
-  [[nodiscard]] const std::string& path() const { return path_; }
-  [[nodiscard]] std::string path_of(const std::string& key) const { return member_path(path_, key); }
-  [[nodiscard]] bool has(const std::string& key) const { return value_.contains(key); }
-
-  [[nodiscard]] const json& required(const std::string& key) const {
-    const auto it = value_.find(key);
-    if (it == value_.end()) fail(path_of(key), "is required");
-    return *it;
+Vector vector_at(const JsonReader& reader, const json& value, const std::string& path, Eigen::Index size) {
+  check_array(reader, value, path, size, "numbers");
+  Vector out(size);
+  for (Eigen::Index i = 0; i < size; ++i) {
+    const auto index = static_cast<std::size_t>(i);
+    out(i) = number_at(reader, value[index], index_path(path, index));
   }
+  return out;
+}
 
-  /// A finite number.
-  [[nodiscard]] double number(const std::string& key) const { return read_number(required(key), path_of(key)); }
+/// The required vector of `size` numbers at `key`.
+Vector vector(JsonReader& reader, std::string_view key, Eigen::Index size) {
+  return vector_at(reader, reader.required(key), reader.path(key), size);
+}
 
-  /// A finite number that is at least `minimum` (or above it, when `strict`).
-  [[nodiscard]] double number_at_least(const std::string& key, double minimum, bool strict = false) const {
-    const double value = number(key);
-    if (strict ? !(value > minimum) : !(value >= minimum))
-      fail(path_of(key), std::string("must be ") + (strict ? "greater than " : "at least ") + json(minimum).dump());
-    return value;
+/// The required `rows`×`cols` matrix at `key`, a list of rows.
+Matrix matrix(JsonReader& reader, std::string_view key, Eigen::Index rows, Eigen::Index cols) {
+  const json& value = reader.required(key);
+  const std::string path = reader.path(key);
+  check_array(reader, value, path, rows, "rows");
+  // Every row's length before the allocation, so that a short file cannot ask for a huge matrix.
+  for (std::size_t r = 0; r < static_cast<std::size_t>(rows); ++r)
+    check_array(reader, value[r], index_path(path, r), cols, "numbers");
+  Matrix out(rows, cols);
+  for (Eigen::Index r = 0; r < rows; ++r) {
+    const auto index = static_cast<std::size_t>(r);
+    out.row(r) = vector_at(reader, value[index], index_path(path, index), cols);
   }
-
-  [[nodiscard]] int integer_at_least(const std::string& key, int minimum) const {
-    const json& value = required(key);
-    if (!value.is_number_integer()) fail(path_of(key), "must be an integer");
-    const auto n = value.get<std::int64_t>();
-    if (n < minimum || n > std::numeric_limits<int>::max())
-      fail(path_of(key), "must be an integer of at least " + std::to_string(minimum));
-    return static_cast<int>(n);
-  }
-
-  [[nodiscard]] Vector vector(const std::string& key, Eigen::Index size) const {
-    return read_vector(required(key), path_of(key), size);
-  }
-
-  [[nodiscard]] Matrix matrix(const std::string& key, Eigen::Index rows, Eigen::Index cols) const {
-    const json& value = required(key);
-    const std::string path = path_of(key);
-    check_array(value, path, rows, "rows");
-    // Every row's length before the allocation, so that a short file cannot ask for a huge matrix.
-    for (Eigen::Index r = 0; r < rows; ++r)
-      check_array(value[static_cast<std::size_t>(r)], index_path(path, static_cast<std::size_t>(r)), cols, "numbers");
-    Matrix out(rows, cols);
-    for (Eigen::Index r = 0; r < rows; ++r)
-      out.row(r) = read_vector(value[static_cast<std::size_t>(r)], index_path(path, static_cast<std::size_t>(r)), cols);
-    return out;
-  }
-
-  static double read_number(const json& value, const std::string& path) {
-    if (!value.is_number()) fail(path, "must be a number, found " + std::string(value.type_name()));
-    const auto x = value.get<double>();
-    if (!std::isfinite(x)) fail(path, "must be finite");
-    return x;
-  }
-
-  static void check_array(const json& value, const std::string& path, Eigen::Index size, const char* items) {
-    if (!value.is_array()) fail(path, "must be an array");
-    if (static_cast<Eigen::Index>(value.size()) != size)
-      fail(path, "must have " + std::to_string(size) + " " + items + ", found " + std::to_string(value.size()));
-  }
-
-  static Vector read_vector(const json& value, const std::string& path, Eigen::Index size) {
-    check_array(value, path, size, "numbers");
-    Vector out(size);
-    for (Eigen::Index i = 0; i < size; ++i)
-      out(i) = read_number(value[static_cast<std::size_t>(i)], index_path(path, static_cast<std::size_t>(i)));
-    return out;
-  }
-
- private:
-  const json& value_;
-  std::string path_;
-};
+  return out;
+}
 
 /// A gate covariance must be symmetric (within kSymmetryTolerance) and positive definite with a finite
 /// inverse: every pivot L_ii² of its Cholesky factor at least the smallest normal double, so that the
@@ -134,24 +118,29 @@ class ObjectReader {
 void check_covariance(const Matrix& covariance, const std::string& path) {
   const double scale = covariance.cwiseAbs().maxCoeff();
   if ((covariance - covariance.transpose()).cwiseAbs().maxCoeff() > kSymmetryTolerance * scale)
-    fail(path, "must be symmetric");
+    raise_model_error(FieldErrorKind::invalid, path, path + " must be symmetric");
   const Eigen::LLT<Matrix> llt(0.5 * (covariance + covariance.transpose()));
   const auto pivots = llt.matrixLLT().diagonal().array().square();
   if (llt.info() != Eigen::Success || !(pivots >= std::numeric_limits<double>::min()).all() ||
       !pivots.isFinite().all())
-    fail(path, "must be positive definite (with a finite inverse)");
+    raise_model_error(FieldErrorKind::invalid, path, path + " must be positive definite (with a finite inverse)");
+}
+
+/// The required vector at `key`, every entry positive.
+Vector positive_vector(JsonReader& reader, std::string_view key, Eigen::Index size) {
+  Vector out = vector(reader, key, size);
+  for (Eigen::Index i = 0; i < size; ++i)
+    if (!(out(i) > 0.0)) reader.fail(index_path(reader.path(key), static_cast<std::size_t>(i)), "positive", out(i));
+  return out;
 }
 
 /// The `standardize` statistics, each entry finite and the stds positive.
-Standardizer read_standardizer(const ObjectReader& in, int input_dim, int output_dim) {
+Standardizer read_standardizer(JsonReader& in, int input_dim, int output_dim) {
   Standardizer s;
-  s.input_mean = in.vector("input_mean", input_dim);
-  s.input_std = in.vector("input_std", input_dim);
-  s.output_mean = in.vector("output_mean", output_dim);
-  s.output_std = in.vector("output_std", output_dim);
-  for (const auto& [key, stds] : {std::pair{"input_std", &s.input_std}, std::pair{"output_std", &s.output_std}})
-    for (Eigen::Index i = 0; i < stds->size(); ++i)
-      if (!((*stds)(i) > 0.0)) fail(index_path(in.path_of(key), static_cast<std::size_t>(i)), "must be positive");
+  s.input_mean = vector(in, "input_mean", input_dim);
+  s.input_std = positive_vector(in, "input_std", input_dim);
+  s.output_mean = vector(in, "output_mean", output_dim);
+  s.output_std = positive_vector(in, "output_std", output_dim);
   return s;
 }
 
@@ -160,7 +149,7 @@ void check_priors(Model& model) {
   double total = 0.0;
   for (const auto& e : model.experts()) total += e.alpha;
   if (std::abs(total - 1.0) > kPriorSumTolerance)
-    fail("gates", "the priors (alpha) sum to " + json(total).dump() + ", not 1");
+    raise_model_error(FieldErrorKind::invalid, "gates", "gates: the priors (alpha) sum to " + json(total).dump() + ", not 1");
   if (std::abs(total - 1.0) > kPriorSumExact) model.normalise_priors();
 }
 
@@ -196,39 +185,43 @@ nlohmann::json model_to_json(const Model& model, const std::optional<Standardize
 
 SavedModel model_from_json(const nlohmann::json& document, double p_init) {
   if (!(p_init > 0.0) || !std::isfinite(p_init)) throw std::invalid_argument("model_from_json: p_init must be positive");
-  const ObjectReader root(document, "");
-  const int d = root.integer_at_least("input_dim", 1);
-  const int m = root.integer_at_least("output_dim", 1);
+  JsonReader root = object_at(document, "");
+  const int d = count(root, "input_dim", 1);
+  const int m = count(root, "output_dim", 1);
   const json& gates = root.required("gates");
   const json& experts = root.required("experts");
-  if (!gates.is_array() || gates.empty()) fail("gates", "must be a non-empty array");
-  if (!experts.is_array()) fail("experts", "must be an array");
-  if (experts.size() != gates.size())
-    fail("experts", "must have as many entries as gates (" + std::to_string(gates.size()) + "), found " +
-                        std::to_string(experts.size()));
+  if (!gates.is_array() || gates.empty()) root.fail("gates", "a non-empty array", gates);
+  if (!experts.is_array()) root.fail("experts", "an array", experts);
+  if (experts.size() != gates.size()) {
+    root.raise(FieldErrorKind::conflict, "experts",
+               "experts must have as many entries as gates (" + std::to_string(gates.size()) + "), found " +
+                   std::to_string(experts.size()));
+  }
 
   SavedModel saved{Model(d, m), std::nullopt};
-  saved.model.set_day(root.integer_at_least("day", 0));
+  saved.model.set_day(count(root, "day", 0));
   for (std::size_t k = 0; k < gates.size(); ++k) {
-    const ObjectReader gate(gates[k], index_path("gates", k));
-    const ObjectReader out(experts[k], index_path("experts", k));
+    JsonReader gate = object_at(gates[k], index_path("gates", k));
+    JsonReader out = object_at(experts[k], index_path("experts", k));
     Expert e;
-    e.alpha = gate.number_at_least("alpha", 0.0);
-    const Vector mean = gate.vector("mean", d);
-    const Matrix covariance = gate.matrix("covariance", d, d);
-    check_covariance(covariance, gate.path_of("covariance"));
+    e.alpha = number(gate, "alpha", at_least(0.0));
+    const Vector mean = vector(gate, "mean", d);
+    const Matrix covariance = matrix(gate, "covariance", d, d);
+    check_covariance(covariance, gate.path("covariance"));
     e.gate = Gaussian(mean, covariance);
-    e.age = gate.number_at_least("age", 1.0);
-    e.swa = gate.number_at_least("swa", 0.0);
-    e.beta = out.matrix("beta", d + 1, m);
-    e.variance = out.number_at_least("variance", 0.0, /*strict=*/true);
-    e.rls_p = out.has("rls_p") ? out.matrix("rls_p", d + 1, d + 1) : Matrix(p_init * Matrix::Identity(d + 1, d + 1));
-    e.rls_denominator = out.has("rls_denominator") ? out.number_at_least("rls_denominator", 0.0) : 1.0;
+    e.age = number(gate, "age", at_least(1.0));
+    e.swa = number(gate, "swa", at_least(0.0));
+    e.beta = matrix(out, "beta", d + 1, m);
+    e.variance = number(out, "variance", positive());
+    e.rls_p = out.has("rls_p") ? matrix(out, "rls_p", d + 1, d + 1) : Matrix(p_init * Matrix::Identity(d + 1, d + 1));
+    e.rls_denominator = out.has("rls_denominator") ? number(out, "rls_denominator", at_least(0.0)) : 1.0;
     saved.model.add_expert(std::move(e));
   }
   check_priors(saved.model);
-  if (root.has("standardize"))
-    saved.standardizer = read_standardizer(ObjectReader(root.required("standardize"), "standardize"), d, m);
+  if (const json* standardize = root.find("standardize")) {
+    JsonReader statistics = object_at(*standardize, "standardize");
+    saved.standardizer = read_standardizer(statistics, d, m);
+  }
   return saved;
 }
 

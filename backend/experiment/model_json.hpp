@@ -46,8 +46,9 @@ nlohmann::json model_to_json(const Model& model, const std::optional<Standardize
 /// they are, within 1e-6 renormalised, otherwise rejected (field "gates"). Keys the schema
 /// does not know (a snapshot's epsilon, accepted) are ignored. Throws ModelFormatError with
 /// the JSON path of the first bad field ("" for the document itself, "gates[2].covariance",
-/// "experts[0].beta[1][0]") and a what() that starts with it; std::invalid_argument for
-/// p_init ≤ 0.
+/// "experts[0].beta[1][0]"), a what() that starts with it (but for the document itself) and the
+/// kind missing for an absent required field, conflict for experts that do not match the gates;
+/// std::invalid_argument for p_init ≤ 0.
 SavedModel model_from_json(const nlohmann::json& document, double p_init);
 
 }  // namespace wsmoe
