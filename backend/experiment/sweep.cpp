@@ -10,6 +10,7 @@
 
 #include "core/learner.hpp"
 #include "core/rng.hpp"
+#include "experiment/json_reader.hpp"
 #include "experiment/outputs.hpp"
 
 namespace wsmoe {
@@ -42,59 +43,13 @@ json to_plain(const ordered_json& value) {
   }
 }
 
-/// A value as messages quote it (compact JSON, shortened).
-std::string quote(const json& value) {
-  std::string text = value.dump(-1, ' ', false, json::error_handler_t::replace);
-  constexpr std::size_t max_length = 60;
-  if (text.size() > max_length) text = text.substr(0, max_length - 3) + "...";
-  return text;
+[[noreturn]] void raise_sweep_error(FieldErrorKind kind, const std::string& field, const std::string& message) {
+  throw SweepError(field, message, kind);
 }
 
-std::string kind_name(ordered_json::value_t type) {
-  switch (type) {
-    case ordered_json::value_t::object: return "an object";
-    case ordered_json::value_t::array: return "an array";
-    case ordered_json::value_t::string: return "a string";
-    case ordered_json::value_t::boolean: return "a boolean";
-    case ordered_json::value_t::null: return "null";
-    default: return "a number";
-  }
-}
-
-[[noreturn]] void fail(const std::string& field, const std::string& requirement, const ordered_json& value) {
-  throw SweepError(field, field + " must be " + requirement + " (got " + kind_name(value.type()) +
-                              (value.is_primitive() ? " " + quote(to_plain(value)) : "") + ")");
-}
-
-std::vector<std::string> split_path(const std::string& key) {
-  std::vector<std::string> parts;
-  for (std::size_t begin = 0;;) {
-    const std::size_t dot = key.find('.', begin);
-    parts.push_back(key.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin));
-    if (dot == std::string::npos) return parts;
-    begin = dot + 1;
-  }
-}
-
-const json* find_path(const json& document, const std::vector<std::string>& parts) {
-  const json* node = &document;
-  for (const std::string& part : parts) {
-    if (!node->is_object() || !node->contains(part)) return nullptr;
-    node = &(*node)[part];
-  }
-  return node;
-}
-
-/// Sets `parts` in `document` to `value`, creating missing objects; false when a non-object is in the way.
-bool set_path(json& document, const std::vector<std::string>& parts, json value) {
-  json* node = &document;
-  for (const std::string& part : parts) {
-    if (node->is_null()) *node = json::object();
-    if (!node->is_object()) return false;
-    node = &(*node)[part];
-  }
-  *node = std::move(value);
-  return true;
+/// "<field> must be <requirement> (got <value>)" about a value no reader holds (the maps of key paths).
+[[noreturn]] void fail(const std::string& field, const std::string& requirement, const json& value) {
+  raise_sweep_error(FieldErrorKind::invalid, field, must_be(field, requirement, value));
 }
 
 /// `key` is a prefix path of `other` ("online" of "online.window") or equal to it.
@@ -107,63 +62,36 @@ bool covers(const std::string& key, const std::string& other) {
 /// Checks that `key` (at `field`) names a key of the resolved base config.
 void check_key(const SweepSpec& spec, const std::string& key, const std::string& field,
                const std::vector<std::string>& earlier) {
-  const std::vector<std::string> parts = split_path(key);
-  if (key.empty() || std::any_of(parts.begin(), parts.end(), [](const std::string& p) { return p.empty(); }))
-    throw SweepError(field, field + ": \"" + key + "\" is not a dotted config key path");
+  const std::vector<std::string> parts = split_key_path(key);
+  if (std::ranges::any_of(parts, [](const std::string& part) { return part.empty(); }))
+    raise_sweep_error(FieldErrorKind::invalid, field, field + ": \"" + key + "\" is not a dotted config key path");
   for (const std::string& other : earlier)
     if (covers(other, key) || covers(key, other))
-      throw SweepError(field, field + " overlaps the key '" + other + "': vary each key once");
-  if (find_path(config_to_json(spec.base_config), parts) != nullptr) return;
+      raise_sweep_error(FieldErrorKind::conflict, field, field + " overlaps the key '" + other + "': vary each key once");
+  if (find_key_path(config_to_json(spec.base_config), parts) != nullptr) return;
   // Let the config parser word it (with its "did you mean"), when it calls the key unknown.
   json probe = json::object();
+  *walk_key_path(probe, parts).node = json::object();  // nothing is in the way in an empty document
   std::string message = "'" + key + "' is not a key of the config";
-  if (set_path(probe, parts, json::object())) {
-    try {
-      parse_config(probe, spec.source);
-    } catch (const ConfigError& e) {
-      if (std::string_view(e.what()).starts_with("unknown key")) message = e.what();
-    }
+  try {
+    parse_config(probe, spec.source);
+  } catch (const ConfigError& e) {
+    if (e.kind() == FieldErrorKind::unknown_key) message = e.what();
   }
-  throw SweepError(field, field + ": " + message);
-}
-
-/// The object members of `value` (at `field`), rejecting names not in `allowed`.
-void check_members(const ordered_json& value, const std::string& field, const std::vector<std::string>& allowed) {
-  if (!value.is_object()) fail(field, "an object", value);
-  for (const auto& item : value.items()) {
-    if (std::find(allowed.begin(), allowed.end(), item.key()) != allowed.end()) continue;
-    std::string list;
-    for (std::size_t i = 0; i < allowed.size(); ++i)
-      list += (i == 0 ? "" : i + 1 == allowed.size() ? " or " : ", ") + allowed[i];
-    const std::string path = field.empty() ? item.key() : field + "." + item.key();
-    throw SweepError(path, "unknown key '" + path + "'" + (field.empty() ? "; a sweep takes " : "; " + field + " takes ") +
-                               list);
-  }
-}
-
-double finite_number(const ordered_json& value, const std::string& field) {
-  if (!value.is_number() || !std::isfinite(value.get<double>())) fail(field, "a finite number", value);
-  return value.get<double>();
-}
-
-std::int64_t integer(const ordered_json& value, const std::string& field) {
-  if (!value.is_number_integer() ||
-      (value.is_number_unsigned() &&
-       value.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())))
-    fail(field, "an integer", value);
-  return value.get<std::int64_t>();
+  raise_sweep_error(FieldErrorKind::unknown_key, field, field + ": " + message);
 }
 
 void parse_grid(SweepSpec& spec, const ordered_json& grid) {
-  if (!grid.is_object() || grid.empty()) fail("grid", "a non-empty object {\"key.path\": [values...]}", grid);
+  if (!grid.is_object() || grid.empty()) fail("grid", "a non-empty object {\"key.path\": [values...]}", to_plain(grid));
   std::int64_t cells = 1;
   for (const auto& item : grid.items()) {
-    const std::string field = "grid." + item.key();
+    const std::string field = join_path("grid", item.key());
     check_key(spec, item.key(), field, spec.keys);
-    if (!item.value().is_array() || item.value().empty()) fail(field, "a non-empty array of values", item.value());
+    if (!item.value().is_array() || item.value().empty())
+      fail(field, "a non-empty array of values", to_plain(item.value()));
     cells *= static_cast<std::int64_t>(item.value().size());
     if (cells > kMaxSweepCells)
-      throw SweepError(field, "grid has more than " + std::to_string(kMaxSweepCells) + " cells");
+      raise_sweep_error(FieldErrorKind::invalid, field, "grid has more than " + std::to_string(kMaxSweepCells) + " cells");
     std::vector<json> values;
     for (const auto& value : item.value()) values.push_back(to_plain(value));
     spec.keys.push_back(item.key());
@@ -171,53 +99,58 @@ void parse_grid(SweepSpec& spec, const ordered_json& grid) {
   }
 }
 
-SweepRange parse_range(const ordered_json& value, const std::string& field) {
-  static const std::vector<std::string> kinds{"uniform", "log_uniform", "int_uniform", "choice"};
-  check_members(value, field, kinds);
-  if (value.size() != 1) fail(field, "an object with exactly one of uniform, log_uniform, int_uniform or choice", value);
+/// {"<kind>": bounds or choices}, exactly one kind of RangeKind's names.
+SweepRange parse_range(const json& value, const std::string& field) {
+  JsonReader reader(value, field, raise_sweep_error);
+  for (const EnumName<RangeKind>& kind : enum_names(RangeKind{})) (void)reader.find(kind.name);
+  reader.finish(UnknownKeyHint::all);
+  if (value.size() != 1) reader.fail(field, "an object with exactly one of " + join_or(enum_name_list<RangeKind>()), value);
   const auto item = value.items().begin();
-  const std::string kind_field = field + "." + item.key();
-  const ordered_json& bounds = item.value();
+  const std::string kind_field = join_path(field, item.key());
+  const json& bounds = item.value();
+  const auto bad_bounds = [&](const std::string& rule) {
+    raise_sweep_error(FieldErrorKind::invalid, kind_field,
+                      kind_field + " must have " + rule + " (got " + shortened_json(bounds) + ")");
+  };
   SweepRange range;
-  range.kind = static_cast<RangeKind>(std::find(kinds.begin(), kinds.end(), item.key()) - kinds.begin());
+  range.kind = *enum_from_name<RangeKind>(item.key());  // finish() let no other key through
   if (range.kind == RangeKind::choice) {
-    if (!bounds.is_array() || bounds.empty()) fail(kind_field, "a non-empty array of values", bounds);
-    for (const auto& choice : bounds) range.choices.push_back(to_plain(choice));
+    if (!bounds.is_array() || bounds.empty()) reader.fail(kind_field, "a non-empty array of values", bounds);
+    range.choices.assign(bounds.begin(), bounds.end());
     return range;
   }
-  if (!bounds.is_array() || bounds.size() != 2) fail(kind_field, "[low, high]", bounds);
+  if (!bounds.is_array() || bounds.size() != 2) reader.fail(kind_field, "[low, high]", bounds);
   if (range.kind == RangeKind::int_uniform) {
-    range.int_low = integer(bounds[0], kind_field + "[0]");
-    range.int_high = integer(bounds[1], kind_field + "[1]");
-    if (range.int_low > range.int_high)
-      throw SweepError(kind_field, kind_field + " must have low <= high (got " + quote(to_plain(bounds)) + ")");
+    constexpr std::int64_t int64_max = std::numeric_limits<std::int64_t>::max();
+    const IntRange any_int64{std::numeric_limits<std::int64_t>::min(), std::nullopt};
+    range.int_low = reader.integer(bounds[0], index_path(kind_field, 0), any_int64, int64_max);
+    range.int_high = reader.integer(bounds[1], index_path(kind_field, 1), any_int64, int64_max);
+    if (range.int_low > range.int_high) bad_bounds("low <= high");
     return range;
   }
-  range.low = finite_number(bounds[0], kind_field + "[0]");
-  range.high = finite_number(bounds[1], kind_field + "[1]");
-  if (range.kind == RangeKind::log_uniform && !(range.low > 0.0))
-    throw SweepError(kind_field, kind_field + " must have 0 < low (got " + quote(to_plain(bounds)) + ")");
-  if (!(range.low < range.high))
-    throw SweepError(kind_field, kind_field + " must have low < high (got " + quote(to_plain(bounds)) + ")");
+  range.low = reader.number(bounds[0], index_path(kind_field, 0), Range{});
+  range.high = reader.number(bounds[1], index_path(kind_field, 1), Range{});
+  if (range.kind == RangeKind::log_uniform && !(range.low > 0.0)) bad_bounds("0 < low");
+  if (!(range.low < range.high)) bad_bounds("low < high");
   return range;
 }
 
 void parse_random(SweepSpec& spec, const ordered_json& random) {
-  check_members(random, "random", {"samples", "ranges"});
-  if (!random.contains("samples")) throw SweepError("random.samples", "random.samples is required (the number of points)");
-  if (!random.contains("ranges")) throw SweepError("random.ranges", "random.ranges is required");
-  const ordered_json& samples = random.at("samples");
-  const std::int64_t count = integer(samples, "random.samples");
-  if (count < 1 || count > kMaxSweepCells)
-    fail("random.samples", "between 1 and " + std::to_string(kMaxSweepCells), samples);
-  spec.samples = static_cast<int>(count);
-  const ordered_json& ranges = random.at("ranges");
+  const json plain = to_plain(random);
+  JsonReader reader(plain, "random", raise_sweep_error);
+  for (const char* key : {"samples", "ranges"}) (void)reader.find(key);
+  reader.finish(UnknownKeyHint::all);
+  const json& samples = reader.required("samples", "the number of points");
+  (void)reader.required("ranges");
+  spec.samples = static_cast<int>(
+      reader.integer(samples, "random.samples", between(1, kMaxSweepCells), std::numeric_limits<int>::max()));
+  const ordered_json& ranges = random.at("ranges");  // in the spec's order
   if (!ranges.is_object() || ranges.empty())
-    fail("random.ranges", "a non-empty object {\"key.path\": {\"uniform\": [low, high]}, ...}", ranges);
+    fail("random.ranges", "a non-empty object {\"key.path\": {\"uniform\": [low, high]}, ...}", to_plain(ranges));
   for (const auto& item : ranges.items()) {
-    const std::string field = "random.ranges." + item.key();
+    const std::string field = join_path("random.ranges", item.key());
     check_key(spec, item.key(), field, spec.keys);
-    spec.ranges.push_back(parse_range(item.value(), field));
+    spec.ranges.push_back(parse_range(to_plain(item.value()), field));
     spec.keys.push_back(item.key());
   }
 }
@@ -255,7 +188,8 @@ std::string cell_error_field(const SweepSpec& spec, const std::vector<std::size_
 
 std::string describe_values(const SweepSpec& spec, const std::vector<json>& values) {
   std::string text;
-  for (std::size_t k = 0; k < values.size(); ++k) text += (k ? ", " : "") + spec.keys[k] + "=" + quote(values[k]);
+  for (std::size_t k = 0; k < values.size(); ++k)
+    text += (k ? ", " : "") + spec.keys[k] + "=" + shortened_json(values[k]);
   return text;
 }
 
@@ -264,16 +198,20 @@ SweepCell make_cell(const SweepSpec& spec, int number, std::vector<json> values,
   SweepCell cell;
   cell.cell = number;
   cell.document = spec.base;
-  for (std::size_t k = 0; k < values.size(); ++k)
-    if (!set_path(cell.document, split_path(spec.keys[k]), values[k]))
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    const KeyPathWalk walk = walk_key_path(cell.document, split_key_path(spec.keys[k]));
+    if (!walk.reached)
       throw SweepError(cell_error_field(spec, grid_index, spec.keys[k]),
                        "cell " + std::to_string(number) + ": cannot set '" + spec.keys[k] +
-                           "' inside the base config's value; vary the enclosing key as a whole");
+                           "' inside the base config's value; vary the enclosing key as a whole",
+                       FieldErrorKind::conflict);
+    *walk.node = values[k];
+  }
   try {
     cell.config = parse_config(cell.document, spec.source);
   } catch (const ConfigError& e) {
     throw SweepError(cell_error_field(spec, grid_index, e.field()),
-                     "cell " + std::to_string(number) + " (" + describe_values(spec, values) + "): " + e.what());
+                     "cell " + std::to_string(number) + " (" + describe_values(spec, values) + "): " + e.what(), e.kind());
   }
   cell.values = std::move(values);
   return cell;
@@ -323,18 +261,6 @@ double read_exact_number(const json& value) {
 
 }  // namespace
 
-const char* to_string(RangeKind kind) {
-  switch (kind) {
-    case RangeKind::uniform: return "uniform";
-    case RangeKind::log_uniform: return "log_uniform";
-    case RangeKind::int_uniform: return "int_uniform";
-    case RangeKind::choice: return "choice";
-  }
-  return "uniform";
-}
-
-const char* to_string(CellStatus status) { return status == CellStatus::finished ? "finished" : "failed"; }
-
 RankMetric parse_rank_metric(const std::string& name, const std::string& field) {
   std::string names;
   for (const MetricField& metric : kMetrics) {
@@ -361,7 +287,7 @@ SweepSpec parse_sweep_spec(const nlohmann::json& base, SweepKind kind, const nlo
   try {
     spec.base_config = parse_config(spec.base, source);
   } catch (const ConfigError& e) {
-    throw SweepError(e.field().empty() ? "config" : "config." + e.field(), e.what());
+    throw SweepError(e.field().empty() ? "config" : "config." + e.field(), e.what(), e.kind());
   }
   if (kind == SweepKind::grid) parse_grid(spec, spec_json);
   else parse_random(spec, spec_json);
@@ -369,16 +295,19 @@ SweepSpec parse_sweep_spec(const nlohmann::json& base, SweepKind kind, const nlo
 }
 
 SweepSpec parse_sweep_request(const nlohmann::ordered_json& body, ConfigSource source) {
-  check_members(body, "", {"config", "grid", "random", "rank"});
-  const bool grid = body.contains("grid"), random = body.contains("random");
-  if (grid && random) throw SweepError("random", "grid and random are mutually exclusive");
-  if (!grid && !random) throw SweepError("", "a sweep needs \"grid\" or \"random\"");
+  const json plain = to_plain(body);
+  JsonReader request(plain, "", raise_sweep_error, "the sweep");
+  for (const char* key : {"config", "grid", "random", "rank"}) (void)request.find(key);
+  request.finish(UnknownKeyHint::all);
+  request.exclusive({"grid", "random"});
+  const bool grid = request.has("grid");
+  if (!grid && !request.has("random")) request.raise(FieldErrorKind::missing, "", "a sweep needs \"grid\" or \"random\"");
   RankMetric rank;
-  if (body.contains("rank")) {
-    if (!body.at("rank").is_string()) fail("rank", "a metric name", body.at("rank"));
-    rank = parse_rank_metric(body.at("rank").get<std::string>());
+  if (const json* name = request.find("rank")) {
+    if (!name->is_string()) request.fail("rank", "a metric name", *name);
+    rank = parse_rank_metric(name->get<std::string>());
   }
-  const json base = body.contains("config") ? to_plain(body.at("config")) : json::object();
+  const json base = plain.contains("config") ? plain.at("config") : json::object();
   return parse_sweep_spec(base, grid ? SweepKind::grid : SweepKind::random, body.at(grid ? "grid" : "random"), source,
                           rank);
 }

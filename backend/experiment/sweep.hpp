@@ -38,11 +38,13 @@
 ///   "rank"; "" for the body itself.
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "core/named_enum.hpp"
 #include "experiment/config.hpp"
 #include "experiment/config_json.hpp"
 #include "experiment/field_error.hpp"
@@ -61,11 +63,18 @@ inline constexpr int kMaxSweepCells = 10000;
 inline constexpr std::uint64_t kSweepSeedStream = 0x7377656570ULL;
 
 enum class SweepKind { grid, random };
-enum class RangeKind { uniform, log_uniform, int_uniform, choice };
-enum class CellStatus { finished, failed };
 
-const char* to_string(RangeKind kind);   ///< "uniform", "log_uniform", "int_uniform", "choice"
-const char* to_string(CellStatus status);  ///< "finished", "failed"
+enum class RangeKind { uniform, log_uniform, int_uniform, choice };
+inline constexpr EnumName<RangeKind> kRangeKindNames[] = {{RangeKind::uniform, "uniform"},
+                                                          {RangeKind::log_uniform, "log_uniform"},
+                                                          {RangeKind::int_uniform, "int_uniform"},
+                                                          {RangeKind::choice, "choice"}};
+constexpr std::span<const EnumName<RangeKind>> enum_names(RangeKind) { return kRangeKindNames; }
+
+enum class CellStatus { finished, failed };
+inline constexpr EnumName<CellStatus> kCellStatusNames[] = {{CellStatus::finished, "finished"},
+                                                            {CellStatus::failed, "failed"}};
+constexpr std::span<const EnumName<CellStatus>> enum_names(CellStatus) { return kCellStatusNames; }
 
 /// A random-search range (see the header comment for the draws).
 struct SweepRange {
