@@ -55,7 +55,7 @@ inline constexpr std::array kRunColumns{
     RunColumn{"config", [](const Statement& row, int i, RunRecord& run) { run.config = json::parse(row.text(i)); }},
     RunColumn{"status",
               [](const Statement& row, int i, RunRecord& run) {
-                run.status = parse_run_status(row.text(i)).value_or(RunStatus::interrupted);
+                run.status = enum_from_name<RunStatus>(row.text(i)).value_or(RunStatus::interrupted);
               }},
     RunColumn{"error", [](const Statement& row, int i, RunRecord& run) { run.error = row.text(i); }},
     RunColumn{"created", [](const Statement& row, int i, RunRecord& run) { run.created = row.text(i); }},
@@ -92,8 +92,7 @@ inline constexpr std::array kSweepColumns{
 };
 
 inline Phase parse_phase(const std::string& name) {
-  for (const Phase phase : {Phase::wake, Phase::prune, Phase::optimize, Phase::validate})
-    if (name == phase_name(phase)) return phase;
+  if (const std::optional<Phase> phase = enum_from_name<Phase>(name)) return *phase;
   throw SqliteError("unknown phase '" + name + "' in the curves table");
 }
 
