@@ -51,10 +51,11 @@ struct Field {
 /// Where the parser is, for error messages.
 struct Location {
   const std::string& source;
+  const std::string& field;
   int line;
 
   [[noreturn]] void fail(int column, const std::string& message) const {
-    throw CsvError(source, line, column, message);
+    throw CsvError(source, line, column, message, field);
   }
 };
 
@@ -166,6 +167,9 @@ constexpr double kSineLow = 0.0;
 constexpr double kSineHigh = 14.0;
 constexpr double kSineNoiseVariance = 0.1;
 
+/// The field of the CsvErrors of load_trial_data: the config key that names the data.
+constexpr char kDatasetField[] = "dataset";
+
 /// A table together with the name it goes by in messages.
 struct SourcedTable {
   Table table;
@@ -176,12 +180,12 @@ struct SourcedTable {
 SourcedTable named_table(const std::string& name, const std::string& field, const DatasetLookup& lookup) {
   if (name == "nelson") {
     const std::string path = (std::filesystem::path(builtin_dataset_dir()) / "nelson.csv").string();
-    return {read_csv_file(path), path};
+    return {read_csv_file(path, {}, kDatasetField), path};
   }
   if (lookup) {
     if (auto text = lookup(name)) {
       std::string source = "upload '" + name + "'";
-      return {parse_csv(*text, source), source};
+      return {parse_csv(*text, source, {}, kDatasetField), source};
     }
   }
   throw ConfigError(field, "unknown dataset '" + name + "'; built-ins are sine, nelson" +
@@ -194,8 +198,9 @@ Data test_table_data(const SourcedTable& test, Eigen::Index train_columns, int o
   if (columns != train_columns)
     throw CsvError(test.source, 1, 0,
                    "the test data has " + std::to_string(columns) + " columns, the training data " +
-                       std::to_string(train_columns));
-  return table_to_data(test.table, outputs, test.source);
+                       std::to_string(train_columns),
+                   kDatasetField);
+  return table_to_data(test.table, outputs, test.source, kDatasetField);
 }
 
 /// Holds out round(fraction·N) rows (at least 1, leaving at least 1) chosen by Rng(seed);
@@ -218,16 +223,16 @@ void hold_out(Data& train, Data& test, double fraction, std::uint64_t seed) {
 
 }  // namespace
 
-CsvError::CsvError(std::string source, int line, int column, const std::string& message)
-    : std::runtime_error(located_message(source, line, column, message)),
+CsvError::CsvError(std::string source, int line, int column, const std::string& message, std::string field)
+    : FieldError(std::move(field), located_message(source, line, column, message)),
       source_(std::move(source)),
       message_(message),
       line_(line),
       column_(column) {}
 
-Table parse_csv(const std::string& text, const std::string& source, const CsvLimits& limits) {
+Table parse_csv(const std::string& text, const std::string& source, const CsvLimits& limits, const std::string& field) {
   if (text.size() > limits.max_bytes)
-    throw CsvError(source, 0, 0, "larger than " + std::to_string(limits.max_bytes) + " bytes");
+    throw CsvError(source, 0, 0, "larger than " + std::to_string(limits.max_bytes) + " bytes", field);
   std::string_view rest(text);
   if (rest.starts_with(kBom)) rest.remove_prefix(std::strlen(kBom));
 
@@ -243,7 +248,7 @@ Table parse_csv(const std::string& text, const std::string& source, const CsvLim
     std::string_view line = rest.substr(0, newline);
     rest.remove_prefix(newline == std::string_view::npos ? rest.size() : newline + 1);
     if (line.ends_with('\r')) line.remove_suffix(1);
-    const Location where{source, line_number};
+    const Location where{source, field, line_number};
     if (line.size() > limits.max_line_length)
       where.fail(0, "line longer than " + std::to_string(limits.max_line_length) + " bytes");
     if (trim(line).empty()) {
@@ -251,7 +256,7 @@ Table parse_csv(const std::string& text, const std::string& source, const CsvLim
       continue;
     }
     if (first_blank != 0)
-      Location{source, first_blank}.fail(0, "blank line (only blank lines at the end are allowed)");
+      Location{source, field, first_blank}.fail(0, "blank line (only blank lines at the end are allowed)");
 
     std::vector<Field> fields = split_fields(line, where, limits.max_columns);
     if (table.columns.empty()) {
@@ -266,8 +271,8 @@ Table parse_csv(const std::string& text, const std::string& source, const CsvLim
     if (++rows > limits.max_rows) where.fail(0, "more than " + std::to_string(limits.max_rows) + " data rows");
     for (std::size_t c = 0; c < expected; ++c) values.push_back(parse_number(fields[c], where, table.columns[c]));
   }
-  if (table.columns.empty()) throw CsvError(source, 1, 0, "the file is empty (expected a header row)");
-  if (rows == 0) throw CsvError(source, header_line + 1, 0, "no data rows after the header");
+  if (table.columns.empty()) throw CsvError(source, 1, 0, "the file is empty (expected a header row)", field);
+  if (rows == 0) throw CsvError(source, header_line + 1, 0, "no data rows after the header", field);
 
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   table.values = Eigen::Map<const RowMajor>(values.data(), static_cast<Eigen::Index>(rows),
@@ -275,11 +280,11 @@ Table parse_csv(const std::string& text, const std::string& source, const CsvLim
   return table;
 }
 
-Table read_csv_file(const std::string& path, const CsvLimits& limits) {
+Table read_csv_file(const std::string& path, const CsvLimits& limits, const std::string& field) {
   std::error_code error;
-  if (std::filesystem::is_directory(path, error)) throw CsvError(path, 0, 0, "cannot open: it is a directory");
+  if (std::filesystem::is_directory(path, error)) throw CsvError(path, 0, 0, "cannot open: it is a directory", field);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw CsvError(path, 0, 0, std::string("cannot open: ") + std::strerror(errno));
+  if (!in) throw CsvError(path, 0, 0, std::string("cannot open: ") + std::strerror(errno), field);
   // Read in chunks and stop one byte past the limit, so that parse_csv reports an over-size file
   // without the whole of it being read.
   std::string text;
@@ -288,16 +293,17 @@ Table read_csv_file(const std::string& path, const CsvLimits& limits) {
     in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
     text.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
   }
-  if (in.bad()) throw CsvError(path, 0, 0, "cannot read the file");
-  return parse_csv(text, path, limits);
+  if (in.bad()) throw CsvError(path, 0, 0, "cannot read the file", field);
+  return parse_csv(text, path, limits, field);
 }
 
-Data table_to_data(const Table& table, int outputs, const std::string& source) {
+Data table_to_data(const Table& table, int outputs, const std::string& source, const std::string& field) {
   const auto columns = static_cast<int>(table.values.cols());
   if (outputs < 1 || outputs >= columns)
     throw CsvError(source, 0, 0,
                    "outputs = " + std::to_string(outputs) + " must be at least 1 and less than the " +
-                       std::to_string(columns) + " columns (at least one input)");
+                       std::to_string(columns) + " columns (at least one input)",
+                   field);
   return {table.values.leftCols(columns - outputs), table.values.rightCols(outputs)};
 }
 
@@ -346,9 +352,9 @@ TrialData load_trial_data(const DatasetSpec& spec, std::uint64_t seed, const Dat
   } else {
     if (spec.path.empty() && spec.name.empty()) throw ConfigError("dataset", "no dataset given (name or path)");
     const SourcedTable train = spec.path.empty() ? named_table(spec.name, "dataset.name", lookup)
-                                                 : SourcedTable{read_csv_file(spec.path), spec.path};
+                                                 : SourcedTable{read_csv_file(spec.path, {}, kDatasetField), spec.path};
     result.name = spec.path.empty() ? spec.name : spec.path;
-    result.train = table_to_data(train.table, spec.outputs, train.source);
+    result.train = table_to_data(train.table, spec.outputs, train.source, kDatasetField);
     const auto split = train.table.columns.begin() + result.train.input_dim();
     result.input_names.assign(train.table.columns.begin(), split);
     result.output_names.assign(split, train.table.columns.end());
@@ -358,7 +364,7 @@ TrialData load_trial_data(const DatasetSpec& spec, std::uint64_t seed, const Dat
   if (!spec.test_name.empty()) {
     result.test = test_table_data(named_table(spec.test_name, "dataset.test", lookup), columns, spec.outputs);
   } else if (!spec.test_path.empty()) {
-    result.test = test_table_data({read_csv_file(spec.test_path), spec.test_path}, columns, spec.outputs);
+    result.test = test_table_data({read_csv_file(spec.test_path, {}, kDatasetField), spec.test_path}, columns, spec.outputs);
   } else if (spec.test_fraction) {
     hold_out(result.train, result.test, *spec.test_fraction, seed);
   } else {

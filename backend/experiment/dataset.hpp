@@ -10,15 +10,18 @@
 
 #include "core/types.hpp"
 #include "experiment/config.hpp"
+#include "experiment/field_error.hpp"
 
 namespace wsmoe {
 
 /// A CSV that cannot be read: names the file (or upload), line and column (1-based; 0 = not applicable).
 /// `column` counts fields, not characters. what() reads "source:line:column: message"
-/// ("source:line: message" without a column, "source: message" without a line).
-class CsvError : public std::runtime_error {
+/// ("source:line: message" without a column, "source: message" without a line). Its `field` is what
+/// the caller calls the CSV ("body" for an upload, "dataset" for a config's data, "outputs" for a
+/// number of outputs that does not fit it; "" when nobody named it).
+class CsvError : public FieldError {
  public:
-  CsvError(std::string source, int line, int column, const std::string& message);
+  CsvError(std::string source, int line, int column, const std::string& message, std::string field = "");
   [[nodiscard]] const std::string& source() const { return source_; }
   [[nodiscard]] int line() const { return line_; }
   [[nodiscard]] int column() const { return column_; }
@@ -57,13 +60,14 @@ struct Table {
 /// not "nan", "inf", hex or a value beyond the range of a double; an underflow
 /// such as "1e-400" gives 0 as strtod does). Blank
 /// lines at the end are ignored, blank lines elsewhere are an error. At least
-/// one data row is required.
-Table parse_csv(const std::string& text, const std::string& source, const CsvLimits& limits = {});
+/// one data row is required. Errors are CsvErrors on `field`.
+Table parse_csv(const std::string& text, const std::string& source, const CsvLimits& limits = {},
+                const std::string& field = "");
 /// Reads and parses a file.
-Table read_csv_file(const std::string& path, const CsvLimits& limits = {});
+Table read_csv_file(const std::string& path, const CsvLimits& limits = {}, const std::string& field = "");
 /// Splits a table into inputs and the last `outputs` columns as targets.
-/// Throws CsvError (line 0) unless 1 ≤ outputs < number of columns.
-Data table_to_data(const Table& table, int outputs, const std::string& source);
+/// Throws CsvError (line 0) on `field`, the one that gave `outputs`, unless 1 ≤ outputs < number of columns.
+Data table_to_data(const Table& table, int outputs, const std::string& source, const std::string& field = "outputs");
 
 /// The rows `rows` of `data`, in that order.
 Data select_rows(const Data& data, const std::vector<int>& rows);
@@ -88,7 +92,7 @@ using DatasetLookup = std::function<std::optional<std::string>(const std::string
 std::string builtin_dataset_dir();
 
 /// Resolves a DatasetSpec to the data of one trial (the seed matters for sine and test_fraction).
-/// Throws ConfigError for an unknown name, CsvError for a bad file.
+/// Throws ConfigError for an unknown name, CsvError on field "dataset" for a bad file.
 TrialData load_trial_data(const DatasetSpec& spec, std::uint64_t seed, const DatasetLookup& lookup);
 
 }  // namespace wsmoe

@@ -3,6 +3,7 @@
 /// ("gates[2].covariance"); empty for the document as a whole.
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace wsmoe {
 
@@ -20,6 +21,11 @@ class FieldError : public std::runtime_error {
       : std::runtime_error(message), field_(std::move(field)), kind_(kind) {}
   [[nodiscard]] const std::string& field() const { return field_; }
   [[nodiscard]] FieldErrorKind kind() const { return kind_; }
+  /// The field as a document that holds this one at `parent` names it: "online.window" under "config"
+  /// is "config.online.window" ("" becomes "config"). For code that catches, renames and rethrows.
+  void nest_under(std::string_view parent) {
+    field_ = std::string(parent) + (field_.empty() ? "" : "." + field_);
+  }
 
  private:
   std::string field_;

@@ -4,8 +4,8 @@
 #include <cctype>
 #include <iostream>
 
-#include "experiment/config_json.hpp"
-#include "experiment/sweep.hpp"
+#include "experiment/dataset.hpp"
+#include "experiment/field_error.hpp"
 #include "server/executor.hpp"
 #include "server/http_util.hpp"
 
@@ -26,9 +26,16 @@ std::string bearer_token(const httplib::Request& req) {
   return token;
 }
 
-/// The field of a FieldError, none for the document as a whole.
-std::optional<std::string> field_of(const FieldError& error) {
-  return error.field().empty() ? std::nullopt : std::optional<std::string>(error.field());
+/// Bad input as a 400 {"error", "field"} (field null for the document as a whole), with a CSV's
+/// "line" and "column".
+void send_field_error(httplib::Response& res, const FieldError& error) {
+  const auto field = error.field().empty() ? std::nullopt : std::optional<std::string>(error.field());
+  nlohmann::json body = error_body(error.what(), field);
+  if (const auto* csv = dynamic_cast<const CsvError*>(&error)) {
+    body["line"] = csv->line();
+    body["column"] = csv->column();
+  }
+  send_json(res, 400, body);
 }
 
 }  // namespace
@@ -88,10 +95,8 @@ void Router::dispatch(const httplib::Request& req, httplib::Response& res) const
     found->handler(req, res, captures);
   } catch (const ApiError& e) {
     send_error(res, e.status(), e.what(), e.field());
-  } catch (const ConfigError& e) {
-    send_error(res, 400, e.what(), field_of(e));
-  } catch (const SweepError& e) {
-    send_error(res, 400, e.what(), field_of(e));
+  } catch (const FieldError& e) {
+    send_field_error(res, e);
   } catch (const QueueFull& e) {
     send_error(res, 429, e.what());
   } catch (const std::exception& e) {

@@ -4,8 +4,9 @@
 /// - with a token set, every /api path but the open routes (/api/health) needs
 ///   `Authorization: Bearer <token>` (compared in constant time; never read from the URL): 401;
 /// - a path no route knows: 404; a known path with another method: 405 with `Allow`;
-/// - exceptions become JSON errors: ApiError its status, ConfigError 400 naming the
-///   key, SweepError 400 naming the spec's field, QueueFull 429, anything else 500 (a bug).
+/// - exceptions become JSON errors: ApiError its status; every FieldError (ConfigError, SweepError,
+///   CsvError, ModelFormatError) 400 naming its field, a CsvError its line and column too;
+///   QueueFull 429; anything else 500 (a bug).
 #include <functional>
 #include <regex>
 #include <string>

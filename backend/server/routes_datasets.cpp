@@ -85,22 +85,12 @@ void upload_dataset(ServerContext& context, const httplib::Request& req, httplib
   DatasetRecord dataset;
   dataset.name = name;
   dataset.outputs = static_cast<int>(outputs);
-  try {
-    CsvLimits limits = context.options.csv;
-    limits.max_bytes = context.options.max_upload_bytes;
-    const Table table = parse_csv(req.body, source, limits);
-    (void)table_to_data(table, dataset.outputs, source);
-    dataset.rows = table.values.rows();
-    dataset.columns = table.columns;
-  } catch (const CsvError& e) {
-    // table_to_data's complaint (line 0) is about outputs; the parser's about the body.
-    const bool about_outputs = e.line() == 0 && e.message().find("outputs") != std::string::npos;
-    json body = error_body(e.what(), about_outputs ? "outputs" : "body");
-    body["line"] = e.line();
-    body["column"] = e.column();
-    send_json(res, 400, body);
-    return;
-  }
+  CsvLimits limits = context.options.csv;
+  limits.max_bytes = context.options.max_upload_bytes;
+  const Table table = parse_csv(req.body, source, limits, "body");
+  (void)table_to_data(table, dataset.outputs, source);  // a CsvError on field "outputs"
+  dataset.rows = table.values.rows();
+  dataset.columns = table.columns;
   dataset.csv = req.body;
   if (!context.store.add_dataset(dataset)) throw ApiError(409, "a dataset named '" + name + "' exists", "name");
   auto stored = context.store.dataset(name, false);

@@ -62,12 +62,8 @@ namespace {
 /// Loads trial 0's data, so that an unknown dataset, a bad outputs count, or days / split_column /
 /// em.experts / an init_model that do not fit the data are a 400 now, not a failed run.
 void check_dataset(const ServerContext& context, const RunConfig& config, const std::optional<SavedModel>& init_model) {
-  try {
-    check_data_fits(config, load_trial_data(config.dataset, config.seed, context.lookup),
-                    init_model ? &init_model->model : nullptr);
-  } catch (const CsvError& e) {
-    throw ApiError(400, e.what(), "dataset");
-  }
+  check_data_fits(config, load_trial_data(config.dataset, config.seed, context.lookup),
+                  init_model ? &init_model->model : nullptr);
 }
 
 /// Validates a config document and queues it; answers 202 with the new id.

@@ -17,17 +17,16 @@ using nlohmann::ordered_json;
 
 // ---- starting sweeps ----------------------------------------------------------
 
-/// An ApiError or ConfigError about a key of a config, as an error about that key of the spec's `config`.
+/// An error about a key of a config, as an error about that key of the spec's `config`.
 template <class Action>
 auto in_base_config(Action action) {
   try {
     return action();
   } catch (const ApiError& e) {
     throw ApiError(e.status(), e.what(), "config" + (e.field() ? "." + *e.field() : std::string()));
-  } catch (const ConfigError& e) {
-    throw ApiError(400, e.what(), "config" + (e.field().empty() ? std::string() : "." + e.field()));
-  } catch (const CsvError& e) {
-    throw ApiError(400, e.what(), "config.dataset");
+  } catch (FieldError& e) {
+    e.nest_under("config");
+    throw;
   }
 }
 

@@ -155,3 +155,24 @@ TEST_CASE("read_csv_file reports a missing file or a directory at line 0") {
     CHECK(e.message().starts_with("cannot open"));
   }
 }
+
+TEST_CASE("a CsvError is a FieldError on the field its caller names") {
+  const auto field_of = [](const auto& read) -> std::string {
+    try {
+      read();
+    } catch (const FieldError& e) {
+      CHECK(e.kind() == FieldErrorKind::invalid);
+      return e.field();
+    }
+    FAIL("accepted");
+    return "";
+  };
+  CHECK(field_of([] { (void)parse_csv("a,b\n1,x\n", "data.csv"); }).empty());
+  CHECK(field_of([] { (void)parse_csv("a,b\n1,x\n", "upload 'd'", {}, "body"); }) == "body");
+  CHECK(field_of([] { (void)parse_csv("a,b\n", "upload 'd'", {}, "body"); }) == "body");
+  CHECK(field_of([] { (void)parse_csv("a,b\n1,2\n", "upload 'd'", CsvLimits{.max_bytes = 4}, "body"); }) == "body");
+  CHECK(field_of([] { (void)read_csv_file("/nonexistent/wsmoe/none.csv", {}, "dataset"); }) == "dataset");
+  const Table table = parse_csv("a,b\n1,2\n", "t.csv");
+  CHECK(field_of([&] { (void)table_to_data(table, 2, "t.csv"); }) == "outputs");
+  CHECK(field_of([&] { (void)table_to_data(table, 0, "t.csv", "dataset"); }) == "dataset");
+}

@@ -19,7 +19,7 @@ std::optional<ConfigError> failure(const json& c, ConfigSource source) {
   } catch (const ConfigError& e) {
     return e;
   } catch (const CsvError& e) {
-    return ConfigError("dataset", e.what());  // a test set whose columns do not match: REST says "dataset"
+    return ConfigError(e.field(), e.what());  // a test set whose columns do not match: the data of "dataset"
   }
   return std::nullopt;
 }

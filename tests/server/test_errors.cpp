@@ -1,6 +1,7 @@
 // Every error answer is JSON {"error": message, "field": path or null} with the
-// status DESIGN.md §8 names: 409 and 413 (with small limits) here; 400, 401, 404 and 405 in the
-// hostile-input tables (tests/hostile), 429 in test_queue, 503 in test_events.
+// status DESIGN.md §8 names: 409 and 413 (with small limits) here, and that a CSV's error carries its
+// line and column whichever route met it; 400, 401, 404 and 405 in the hostile-input tables
+// (tests/hostile), 429 in test_queue, 503 in test_events.
 #include "server_fixture.hpp"
 
 using namespace wsmoe::test;
@@ -29,6 +30,21 @@ TEST_CASE("error statuses and shapes") {
     wait_for_status(client, running, {"cancelled"});
     expect_error(client.Post(run + "/cancel"), 409);
     expect_error(client.Get(run + "/model.json"), 409);
+  }
+  SUBCASE("400: a CSV's error names its field, line and column at every route") {
+    const auto csv_error = [](const httplib::Result& result, const std::string& field, int line, int column) {
+      CHECK(expect_error(result, 400) == field);
+      const json body = json::parse(result->body);
+      CHECK(body.at("line") == line);
+      CHECK(body.at("column") == column);
+    };
+    csv_error(client.Post("/api/datasets?name=ragged", "a,b\n1,2\n3\n", "text/csv"), "body", 3, 2);
+    csv_error(client.Post("/api/datasets?name=wide&outputs=2", "a,b\n1,2\n", "text/csv"), "outputs", 0, 0);
+    const json nelson_outputs = {{"dataset", {{"name", "nelson"}, {"outputs", 3}}}};
+    csv_error(post("/api/runs", nelson_outputs.dump()), "dataset", 0, 0);
+    csv_error(post("/api/runs", json{{"dataset", {{"name", "sine"}, {"test", "nelson"}}}}.dump()), "dataset", 1, 0);
+    csv_error(post("/api/sweeps", json{{"config", nelson_outputs}, {"grid", {{"days", {1}}}}}.dump()),
+              "config.dataset", 0, 0);
   }
   SUBCASE("413: bodies over the limits") {
     const std::string big_json = R"({"seed": 1, "pad": ")" + std::string(5000, 'x') + R"("})";
