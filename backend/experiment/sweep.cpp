@@ -143,12 +143,12 @@ void parse_random(SweepSpec& spec, const ordered_json& random) {
   const json& samples = reader.required("samples", "the number of points");
   (void)reader.required("ranges");
   spec.samples = static_cast<int>(
-      reader.integer(samples, "random.samples", between(1, kMaxSweepCells), std::numeric_limits<int>::max()));
+      reader.integer(samples, reader.path("samples"), between(1, kMaxSweepCells), std::numeric_limits<int>::max()));
   const ordered_json& ranges = random.at("ranges");  // in the spec's order
   if (!ranges.is_object() || ranges.empty())
-    fail("random.ranges", "a non-empty object {\"key.path\": {\"uniform\": [low, high]}, ...}", to_plain(ranges));
+    fail(reader.path("ranges"), "a non-empty object {\"key.path\": {\"uniform\": [low, high]}, ...}", to_plain(ranges));
   for (const auto& item : ranges.items()) {
-    const std::string field = join_path("random.ranges", item.key());
+    const std::string field = join_path(reader.path("ranges"), item.key());
     check_key(spec, item.key(), field, spec.keys);
     spec.ranges.push_back(parse_range(to_plain(item.value()), field));
     spec.keys.push_back(item.key());
