@@ -22,9 +22,11 @@ for stage in "${stages[@]}"; do
       configure_asan
       cmake --build build-asan -j"$(nproc)"
       # docker_dockerfile checks the release binary's packaging (its libraries, OpenMP's among them), not code.
+      # cli_golden_outputs compares with figures the release build (GCC, -O2) wrote: clang at -O1 rounds
+      # differently, and EM carries a last-bit difference into the third digit over a run.
       ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1 \
       UBSAN_OPTIONS=print_stacktrace=1 \
-        ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^docker_'
+        ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^(docker_|cli_golden_outputs$)'
       ;;
     tsan)
       configure_sanitized build-tsan thread

@@ -102,6 +102,8 @@ class JsonReader {
  public:
   /// Raises unless `object` is a JSON object. `document` names the object at path "" in messages.
   JsonReader(const nlohmann::json& object, std::string path, Raise raise_error, std::string document = "the config");
+  /// The reader keeps a reference to `object`: a temporary would dangle after the constructor.
+  JsonReader(nlohmann::json&& object, std::string path, Raise raise_error, std::string document = "the config") = delete;
 
   /// The dotted path of `key` in this object.
   [[nodiscard]] std::string path(std::string_view key) const { return join_path(path_, key); }

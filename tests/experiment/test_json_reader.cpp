@@ -147,14 +147,17 @@ TEST_CASE("required keys raise kind missing; a document that is not an object is
   CHECK(raised(json::object(), [](JsonReader& r) { (void)r.required("day"); }).message == "section.day is required");
 
   try {
-    JsonReader reader(json::array(), "", raise_test_error, "the model");
+    const json array = json::array();
+    JsonReader reader(array, "", raise_test_error, "the model");
     FAIL("an array was read as an object");
   } catch (const TestError& e) {
     CHECK(e.field().empty());
     CHECK(std::string(e.what()) == "the model must be an object (got an array)");
   }
-  CHECK_THROWS_WITH_AS(JsonReader(json(3), "", raise_test_error), "the config must be an object (got 3)", TestError);
-  CHECK_THROWS_WITH_AS(JsonReader(json(nullptr), "gates[2]", raise_test_error),
+  const json three = 3;
+  const json null = nullptr;
+  CHECK_THROWS_WITH_AS(JsonReader(three, "", raise_test_error), "the config must be an object (got 3)", TestError);
+  CHECK_THROWS_WITH_AS(JsonReader(null, "gates[2]", raise_test_error),
                        "gates[2] must be an object (got null)", TestError);
 }
 
@@ -172,7 +175,8 @@ TEST_CASE("unknown keys: kind unknown_key, with the nearest known key or the lis
   CHECK(raised({{"colour", 3}}, read_window).message == "unknown key 'section.colour'");
 
   try {
-    JsonReader reader({{"sample", 1}}, "random", raise_test_error);
+    const json random = {{"sample", 1}};
+    JsonReader reader(random, "random", raise_test_error);
     (void)reader.find("samples");
     (void)reader.find("ranges");
     reader.finish(UnknownKeyHint::all);
@@ -183,7 +187,8 @@ TEST_CASE("unknown keys: kind unknown_key, with the nearest known key or the lis
     CHECK(std::string(e.what()) == "unknown key 'random.sample'; random takes samples or ranges");
   }
   try {
-    JsonReader reader({{"grids", 1}}, "", raise_test_error, "the sweep");
+    const json sweep = {{"grids", 1}};
+    JsonReader reader(sweep, "", raise_test_error, "the sweep");
     for (const char* key : {"config", "grid", "random", "rank"}) (void)reader.find(key);
     reader.finish(UnknownKeyHint::all);
     FAIL("an unknown key was accepted");
