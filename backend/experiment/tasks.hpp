@@ -38,6 +38,10 @@ struct BuiltinTask {
   int train_rows = 0;                ///< a generated task's training points in a run
   TestSetMaker test_set = nullptr;   ///< nullptr: a run tests on its training points
   bool dataset = true;               ///< offered as a run's `dataset` (and listed by the server)
+  /// The input column of the task's data (train and test) that labels each row's day (a motion
+  /// primitive, an episode): removed from the inputs, it gives the days of `split: column` as a CSV's
+  /// `dataset.day_column` does. Empty: the task has no day column.
+  std::string day_column{};
 };
 
 /// Every built-in task, the datasets first in the order the server lists them.
