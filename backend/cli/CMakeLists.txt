@@ -1,7 +1,7 @@
 # The `wsmoe` command line, built at build/wsmoe.
 find_package(CLI11 REQUIRED)
 add_library(wsmoe_cli_commands STATIC bench.cpp commands.cpp healthcheck.cpp input.cpp progress.cpp schema.cpp serve.cpp
-            sweep.cpp)
+            suite.cpp sweep.cpp)
 target_include_directories(wsmoe_cli_commands PUBLIC ${PROJECT_SOURCE_DIR}/backend)
 target_link_libraries(wsmoe_cli_commands PUBLIC wsmoe_experiment CLI11::CLI11 PRIVATE wsmoe_server wsmoe_flags)
 # `wsmoe sweep` under mpirun: MPI stays in sweep_mpi.cpp.

@@ -23,6 +23,7 @@
 #include "core/trust_region.hpp"
 #include "experiment/presets.hpp"
 #include "experiment/reproduce.hpp"
+#include "experiment/suite.hpp"
 #include "experiment/runner.hpp"
 #include "experiment/tasks.hpp"
 #include "experiment/version.hpp"
@@ -214,12 +215,10 @@ EmFigure measure_em(const EmCase& c, int repeat) {
 
 // ---- reproduce --------------------------------------------------------------------------------------
 
-/// `wsmoe reproduce --table all` (10 trials each) without printing.
-Timing reproduce_timing(int threads) {
+/// The presets' trials (10 each) in one pool, as `wsmoe reproduce` and `wsmoe suite` run them, without printing.
+Timing presets_timing(const std::vector<Preset>& presets, int threads) {
   const Stopwatch watch;
-  std::vector<RunJob> jobs;
-  for (const Preset& preset : presets_for_table("all")) jobs.push_back({preset_config(preset, 10, threads), {}});
-  run_experiments(jobs, threads);
+  run_experiments(preset_jobs(presets, 10, threads), threads);
   return watch.elapsed();
 }
 
@@ -308,7 +307,7 @@ Section reproduce_section(int repeat) {
   Section s;
   json seconds = json::object(), cpu = json::object();
   for (const int threads : {1, 2}) {
-    const Timing t = median_timing(repeat, [&] { return reproduce_timing(threads); });
+    const Timing t = median_timing(repeat, [&] { return presets_timing(presets_for_table("all"), threads); });
     seconds["threads" + std::to_string(threads)] = t.wall;
     cpu["threads" + std::to_string(threads)] = t.cpu;
   }
@@ -321,19 +320,36 @@ Section reproduce_section(int repeat) {
   return s;
 }
 
+/// The whole suite once (it takes tens of seconds), on every thread.
+Section suite_section(int /*repeat*/) {
+  Section s;
+  const Timing t = presets_timing(suite_presets(), 0);
+  s.lines.push_back("suite (" + std::to_string(suite_presets().size()) + " runs, 10 trials each, one timing), " +
+                    std::to_string(available_threads()) + " thread(s): " + fixed(t.wall, 2) + " s (CPU " +
+                    fixed(t.cpu, 2) + " s)");
+  s.keys["suite_s"] = t.wall;
+  s.keys["suite_cpu_s"] = t.cpu;
+  return s;
+}
+
+/// The sections, in the order they run; --only names one.
+struct NamedSection {
+  const char* name;
+  Section (*measure)(int repeat);
+};
+constexpr NamedSection kSections[] = {
+    {"online", online_section}, {"em", em_section}, {"reproduce", reproduce_section}, {"suite", suite_section}};
+
 int bench_command(const BenchArgs& args) {
   json out = json::object();
   std::vector<std::string> lines;
-  auto run = [&](const std::string& name, Section (*section)(int)) {
-    if (args.only != "all" && args.only != name) return;
-    if (!args.json) std::cerr << "  measuring " << name << "...\n";
-    const Section s = section(args.repeat);
+  for (const NamedSection& section : kSections) {
+    if (args.only != "all" && args.only != section.name) continue;
+    if (!args.json) std::cerr << "  measuring " << section.name << "...\n";
+    const Section s = section.measure(args.repeat);
     out.update(s.keys);
     lines.insert(lines.end(), s.lines.begin(), s.lines.end());
-  };
-  run("online", online_section);
-  run("em", em_section);
-  run("reproduce", reproduce_section);
+  }
   out["build"] = build_json();
   out["repeat"] = args.repeat;
   if (args.json) {
@@ -357,8 +373,12 @@ void register_bench_command(CLI::App& app, std::function<int()>& dispatch) {
   bench->add_flag("--json", args.json, "print one JSON object (its keys: docs/performance.md)");
   bench->add_option("--repeat", args.repeat, "timed runs per figure (the median is reported)")
       ->default_val(5)->check(CLI::Range(1, 100));
-  bench->add_option("--only", args.only, "online, em, reproduce or all")
-      ->default_val("all")->check(CLI::IsMember({"online", "em", "reproduce", "all"}));
+  std::vector<std::string> choices;
+  for (const NamedSection& section : kSections) choices.emplace_back(section.name);
+  choices.emplace_back("all");
+  std::string help;
+  for (const std::string& choice : choices) help += (help.empty() ? "" : ", ") + choice;
+  bench->add_option("--only", args.only, help)->default_val("all")->check(CLI::IsMember(choices));
 }
 
 }  // namespace wsmoe::cli

@@ -103,19 +103,22 @@ int predict_command(const PredictArgs& args) {
   });
 }
 
+namespace {
+/// reproduce's --table values: the thesis' tables, then "all".
+std::string table_choices() {
+  std::string joined;
+  for (const std::string& table : preset_tables()) joined += table + ", ";
+  return joined + "all";
+}
+}  // namespace
+
 int reproduce_command(const ReproduceArgs& args) {
   return guarded([&] {
     const std::vector<Preset> presets = presets_for_table(args.table);
-    if (presets.empty()) throw InputError("--table must be one of 6.1, 6.2, 6.3, 6.4, 6.5, all (got '" + args.table + "')");
+    if (presets.empty()) throw InputError("--table must be one of " + table_choices() + " (got '" + args.table + "')");
     // Every preset's trials in one pool (run_experiments), so that no thread waits for a preset's last trial.
-    std::vector<RunJob> jobs;
-    int trials = 0, trial_days = 0;
-    for (const Preset& preset : presets) {
-      jobs.push_back({preset_config(preset, args.trials, args.threads), {}});
-      trials += jobs.back().config.trials;
-      trial_days += jobs.back().config.trials * effective_days(jobs.back().config);
-    }
-    ProgressLine progress("reproduce", trials, trial_days);
+    std::vector<RunJob> jobs = preset_jobs(presets, args.trials, args.threads);
+    ProgressLine progress("reproduce", static_cast<int>(presets.size()) * args.trials, trial_days(jobs));
     for (RunJob& job : jobs) job.options.listener = &progress;
     const auto start = std::chrono::steady_clock::now();
     const std::vector<RunResult> runs = run_experiments(jobs, args.threads);
@@ -159,7 +162,7 @@ void register_commands(CLI::App& app, std::function<int()>& dispatch) {
 
   CLI::App* reproduce = app.add_subcommand("reproduce", "Run the thesis' Tables 6.1-6.5 and check its claims");
   ReproduceArgs& reproduce_args = command_args<ReproduceArgs>(*reproduce, dispatch, reproduce_command);
-  reproduce->add_option("--table", reproduce_args.table, "6.1, 6.2, 6.3, 6.4, 6.5 or all")->default_val("all");
+  reproduce->add_option("--table", reproduce_args.table, table_choices())->default_val("all");
   reproduce->add_option("--trials", reproduce_args.trials, "trials per configuration")
       ->default_val(reproduce_args.trials)->check(schema_range("trials"));
   reproduce->add_option("--threads", reproduce_args.threads, "threads (0 = all cores)")
@@ -171,6 +174,7 @@ void register_commands(CLI::App& app, std::function<int()>& dispatch) {
   register_sweep_command(app, dispatch);
   register_bench_command(app, dispatch);
   register_schema_command(app, dispatch);
+  register_suite_command(app, dispatch);
 }
 
 }  // namespace wsmoe::cli

@@ -72,6 +72,8 @@ void register_healthcheck_command(CLI::App& app, std::function<int()>& dispatch)
 void register_sweep_command(CLI::App& app, std::function<int()>& dispatch);
 /// Adds `bench` (bench.cpp).
 void register_bench_command(CLI::App& app, std::function<int()>& dispatch);
+/// Adds `suite` (suite.cpp).
+void register_suite_command(CLI::App& app, std::function<int()>& dispatch);
 /// Adds `schema` (schema.cpp).
 void register_schema_command(CLI::App& app, std::function<int()>& dispatch);
 

@@ -52,7 +52,7 @@ int guarded(const std::function<int()>& action, std::ostream& err) {
     return action();
   } catch (const ConfigError& e) {
     err << "error: config" << (e.field().empty() ? "" : " key '" + e.field() + "'") << ": " << e.what() << "\n";
-  } catch (const CsvError& e) {
+  } catch (const FieldError& e) {  // a CSV's, a model file's or a sweep spec's: what() names the place
     err << "error: " << e.what() << "\n";
   } catch (const InputError& e) {
     err << "error: " << e.what() << "\n";

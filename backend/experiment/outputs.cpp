@@ -46,6 +46,18 @@ std::string retention_csv(const RunResult& run) {
   return csv.text();
 }
 
+std::string output_errors_csv(const RunResult& run) {
+  CsvWriter csv({"trial", "output", "rmse", "nmse"});
+  for (const TrialResult& t : run.trials)
+    for (Eigen::Index m = 0; m < t.test.output_dim(); ++m) {
+      const double mse = (t.predictions.col(m) - t.test.targets.col(m)).squaredNorm() / static_cast<double>(t.test.size());
+      const double nmse = t.continual.output_nmse(m);
+      csv.cell(t.trial).cell(run.output_names.at(static_cast<std::size_t>(m))).cell(std::sqrt(mse));
+      csv.cell(std::isfinite(nmse) ? format_number(nmse) : std::string()).end_row();
+    }
+  return csv.text();
+}
+
 std::string predictions_csv(const RunResult& run) {
   std::vector<std::string> header = run.input_names;
   header.insert(header.end(), run.output_names.begin(), run.output_names.end());
@@ -89,7 +101,7 @@ std::string snapshot_file_name(const SnapshotRecord& s) {
 
 const std::vector<std::string>& run_file_names() {
   static const std::vector<std::string> names{"config.json",   "summary.csv",     "trials.csv", "curves.csv",
-                                              "retention.csv", "predictions.csv", "model.json"};
+                                              "retention.csv", "predictions.csv", "model.json", "output_errors.csv"};
   return names;
 }
 
@@ -103,6 +115,7 @@ std::string run_file(const RunResult& run, const std::string& name) {
   if (name == "retention.csv") return retention_csv(run);
   if (name == "predictions.csv") return predictions_csv(run);
   if (name == "model.json") return best_model_json(run).dump(2) + "\n";
+  if (name == "output_errors.csv") return output_errors_csv(run);
   throw std::out_of_range("no run file named '" + name + "'");
 }
 

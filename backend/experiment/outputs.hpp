@@ -4,7 +4,9 @@
 ///   summary.csv     the columns of summary_fields()
 ///   trials.csv      the columns of trial_fields()
 ///   curves.csv      trial, step, day, phase, iteration, model_size, ll, rmse, accepted
-///   retention.csv   trial, after_day, region_day, rmse
+///   retention.csv   trial, after_day, region_day, rmse (R[after_day][region_day], continual_metrics.hpp)
+///   output_errors.csv trial, output, rmse, nmse: each output's test RMSE and normalised MSE (empty when the
+///                   output's test targets do not vary)
 ///   predictions.csv the test inputs, targets and the best trial's predictions (pred_<target>)
 ///   model.json      the best trial's final model
 ///   config.json     {"config": resolved config, "version", "commit"}
@@ -25,6 +27,7 @@ std::string trials_csv(const RunResult& run);
 std::string curves_csv(const RunResult& run);
 std::string retention_csv(const RunResult& run);
 std::string predictions_csv(const RunResult& run);
+std::string output_errors_csv(const RunResult& run);
 nlohmann::json best_model_json(const RunResult& run);
 nlohmann::json config_file_json(const RunConfig& config);
 nlohmann::json snapshot_json(const SnapshotRecord& snapshot, const std::optional<Standardizer>& standardizer);

@@ -13,6 +13,18 @@ json nelson_online() {
           {"p_init", 200.0},               {"window", 25.0},         {"forgetting_factor", 0.95}};
 }
 
+}  // namespace
+
+json thesis_wake_sleep_keys(bool bounds) {
+  return {{"method", "wake_sleep"},
+          {"online", {{"splitting_threshold", 1e-60}}},
+          {"pruning", {{"threshold", 1e-6}}},
+          {"optimization", {{"bounds", bounds}, {"iterations", 40}}},
+          {"validation", {{"tolerance", 0.05}, {"data", "test"}}}};
+}
+
+namespace {
+
 std::vector<Preset> build_presets() {
   std::vector<Preset> p;
   const double thresholds[] = {1e-50, 1e-60, 1e-100};
@@ -50,13 +62,10 @@ std::vector<Preset> build_presets() {
   // Table 6.4: wake-sleep (threshold 1e-60, pruning 1e-6, tolerance 0.05, validation on the test set),
   // with the online-only baselines on the same splits and plain EM over 4 days beside it.
   auto wake_sleep = [](int days, bool bounds) {
-    return json{{"dataset", "sine"},
-                {"method", "wake_sleep"},
-                {"days", days},
-                {"online", {{"splitting_threshold", 1e-60}}},
-                {"pruning", {{"threshold", 1e-6}}},
-                {"optimization", {{"bounds", bounds}, {"iterations", 40}}},
-                {"validation", {{"tolerance", 0.05}, {"data", "test"}}}};
+    json config = thesis_wake_sleep_keys(bounds);
+    config["dataset"] = "sine";
+    config["days"] = days;
+    return config;
   };
   p.push_back({"table-6.4-1day-bounds-off", "Wake-sleep, 1 day, bounds off", "6.4", wake_sleep(1, false),
                PublishedFigures{25, 80.85, 80.90, 0.0118, 0.0102}});
@@ -104,6 +113,13 @@ std::vector<Preset> build_presets() {
 const std::vector<Preset>& thesis_presets() {
   static const std::vector<Preset> presets = build_presets();
   return presets;
+}
+
+std::vector<std::string> preset_tables() {
+  std::vector<std::string> tables;
+  for (const auto& preset : thesis_presets())
+    if (tables.empty() || tables.back() != preset.table) tables.push_back(preset.table);
+  return tables;
 }
 
 std::vector<Preset> presets_for_table(const std::string& table) {

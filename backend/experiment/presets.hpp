@@ -25,8 +25,14 @@ struct Preset {
   std::optional<PublishedFigures> published;
 };
 
+/// The keys of Table 6.4's wake-sleep rows (threshold 1e-60, pruning 1e-6, 40 iterations, tolerance 0.05,
+/// validation on the test set; KL bounds on or off), without their dataset and days.
+nlohmann::json thesis_wake_sleep_keys(bool bounds);
+
 /// Every preset, in table order.
 const std::vector<Preset>& thesis_presets();
+/// The tables of thesis_presets(), in order ("6.1" … "6.5").
+std::vector<std::string> preset_tables();
 /// The presets of one table ("6.1" … "6.5") or of all ("all"); empty for an unknown table.
 std::vector<Preset> presets_for_table(const std::string& table);
 

@@ -52,6 +52,18 @@ RunConfig preset_config(const Preset& preset, int trials, int threads) {
   return parse_config(document, ConfigSource::cli);
 }
 
+std::vector<RunJob> preset_jobs(const std::vector<Preset>& presets, int trials, int threads) {
+  std::vector<RunJob> jobs;
+  for (const Preset& preset : presets) jobs.push_back({preset_config(preset, trials, threads), {}});
+  return jobs;
+}
+
+int trial_days(const std::vector<RunJob>& jobs) {
+  int total = 0;
+  for (const RunJob& job : jobs) total += job.config.trials * effective_days(job.config);
+  return total;
+}
+
 std::vector<ClaimVerdict> evaluate_claims(const std::vector<ReproducedRow>& rows) {
   const RowIndex index(rows);
   std::vector<ClaimVerdict> claims;

@@ -25,6 +25,10 @@ struct ClaimVerdict {
 
 /// The run config of a preset with `trials` trials on `threads` threads (0 = all cores), as `wsmoe reproduce` runs it.
 RunConfig preset_config(const Preset& preset, int trials, int threads);
+/// A job of run_experiments per preset (preset_config); and the number of trial-days jobs learn between
+/// them (Σ trials × days), for a progress display.
+std::vector<RunJob> preset_jobs(const std::vector<Preset>& presets, int trials, int threads);
+int trial_days(const std::vector<RunJob>& jobs);
 
 /// Claims 1–6 from the rows that were run (a claim whose presets are missing is not evaluated).
 std::vector<ClaimVerdict> evaluate_claims(const std::vector<ReproducedRow>& rows);

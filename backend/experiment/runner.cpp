@@ -212,6 +212,7 @@ TrialResult run_trial(const RunConfig& config, const RunOptions& options, int tr
   result.model_size = result.model.size();
   result.evaluation = evaluate_original(result.model, standardizer, data.test);
   result.predictions = predict_original(result.model, standardizer, data.test.inputs);
+  result.continual = continual_figures(result.retention, result.predictions, data.test.targets);
   const std::string fault = "trial " + std::to_string(trial) + ", the final model: ";
   if (const auto part = non_finite_part(result.model))
     throw NumericalFault(fault + *part + " is not finite; the run cannot go on");
@@ -277,6 +278,18 @@ Summary summarize(const RunConfig& config, const std::string& dataset_name, cons
   s.ll_best = l.best_max, s.ll_avg = l.mean, s.ll_std = l.std;
   s.rmse_best = r.best_min, s.rmse_avg = r.mean, s.rmse_std = r.std;
   s.mse_best = e.best_min, s.mse_avg = e.mean, s.mse_std = e.std;
+  const auto defined_mean = [&](std::optional<double> ContinualFigures::*figure) -> std::optional<double> {
+    std::vector<double> values;
+    for (const auto& t : trials)
+      if (const std::optional<double>& v = t.continual.*figure) values.push_back(*v);
+    if (values.empty()) return std::nullopt;
+    return moments(values).mean;
+  };
+  s.bwt_avg = defined_mean(&ContinualFigures::bwt);
+  s.bwt_rel_avg = defined_mean(&ContinualFigures::bwt_rel);
+  s.learning_avg = defined_mean(&ContinualFigures::learning);
+  s.nmse_avg = defined_mean(&ContinualFigures::nmse);
+  s.nmse_max_avg = defined_mean(&ContinualFigures::nmse_max);
   return s;
 }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/learner.hpp"
+#include "experiment/continual_metrics.hpp"
 #include "experiment/config.hpp"
 #include "experiment/dataset.hpp"
 #include "experiment/model_json.hpp"
@@ -23,14 +24,6 @@ struct CurveRow {
   int trial = 0;
   int step = 0;  ///< per-trial counter from 0
   CurvePoint point;
-};
-
-/// A row of retention.csv: RMSE on the test points in `region_day`'s range of the split column.
-struct RetentionRow {
-  int trial = 0;
-  int after_day = 1;
-  int region_day = 1;
-  double rmse = 0.0;
 };
 
 /// A per-cycle model of a night (wsmoe run --snapshots).
@@ -49,6 +42,7 @@ struct TrialResult {
   std::uint64_t seed = 0;
   int model_size = 0;
   Evaluation evaluation;  ///< on the test set, original units
+  ContinualFigures continual;  ///< from `retention` and `predictions` (continual_metrics.hpp)
   double seconds = 0.0;
   Model model;
   std::optional<Standardizer> standardizer;
@@ -72,6 +66,8 @@ struct Summary {
   double rmse_best = 0.0, rmse_avg = 0.0, rmse_std = 0.0;  ///< best = min
   double mse_best = 0.0, mse_avg = 0.0, mse_std = 0.0;     ///< best = min
   double seconds = 0.0;
+  /// Means over the trials where the figure is defined (continual_metrics.hpp); nullopt where none is.
+  std::optional<double> bwt_avg, bwt_rel_avg, learning_avg, nmse_avg, nmse_max_avg;
 };
 
 struct RunResult {

@@ -1,6 +1,7 @@
 #include "experiment/summary_fields.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <type_traits>
 
 #include "experiment/number_text.hpp"
@@ -24,10 +25,11 @@ struct member_value<T Row::*> {
 template <class Member>
 using member_value_t = typename member_value<Member>::type;
 
-/// A value as a CSV cell: text as it is, booleans 1/0, numbers as format_number.
+/// A value as a CSV cell: text as it is, booleans 1/0, numbers as format_number, an undefined one empty.
 template <class T>
 std::string cell_text(const T& value) {
-  if constexpr (std::is_same_v<T, std::string>) return value;
+  if constexpr (std::is_same_v<T, std::optional<double>>) return value ? format_number(*value) : std::string();
+  else if constexpr (std::is_same_v<T, std::string>) return value;
   else if constexpr (std::is_same_v<T, bool>) return value ? "1" : "0";
   else if constexpr (std::is_same_v<T, double>) return format_number(value);
   else return std::to_string(value);
@@ -35,7 +37,8 @@ std::string cell_text(const T& value) {
 
 template <class T>
 json cell_json(const T& value) {
-  if constexpr (std::is_same_v<T, double>) return number_to_json(value);
+  if constexpr (std::is_same_v<T, std::optional<double>>) return value ? number_to_json(*value) : json(nullptr);
+  else if constexpr (std::is_same_v<T, double>) return number_to_json(value);
   else return json(value);
 }
 
@@ -43,7 +46,7 @@ template <class T>
 const char* type_name() {
   if constexpr (std::is_same_v<T, std::string>) return "text";
   else if constexpr (std::is_same_v<T, bool>) return "boolean";
-  else if constexpr (std::is_same_v<T, double>) return "number";
+  else if constexpr (std::is_same_v<T, double> || std::is_same_v<T, std::optional<double>>) return "number";
   else return "integer";
 }
 
@@ -58,6 +61,8 @@ decltype(auto) with_value(const TrialResult& trial, const TrialField& field, F&&
   return std::visit(
       [&](auto member) -> decltype(auto) {
         if constexpr (std::is_same_v<decltype(member), double Evaluation::*>) return f(trial.evaluation.*member);
+        else if constexpr (std::is_same_v<decltype(member), std::optional<double> ContinualFigures::*>)
+          return f(trial.continual.*member);
         else return f(trial.*member);
       },
       field.member);
@@ -145,6 +150,24 @@ const std::vector<SummaryField>& summary_fields() {
        .title = "Standard deviation of the test MSE over trials", .metric_order = 10},
       {.name = "seconds", .member = &Summary::seconds, .better = B::lower, .label = "seconds",
        .title = "Wall-clock seconds the run took", .metric_order = 11},
+      {.name = "bwt_avg", .member = &Summary::bwt_avg, .better = B::lower, .label = "backward transfer, mean",
+       .title = "Mean over i < T of R[T][i] − R[i][i]: how much earlier days' RMSE rose by the end "
+                "(positive: forgotten); empty for one day",
+       .column = {10, "bwt", "Forgetting"}, .metric_order = 12},
+      {.name = "bwt_rel_avg", .member = &Summary::bwt_rel_avg, .better = B::lower,
+       .label = "relative backward transfer, mean",
+       .title = "Mean over i < T of (R[T][i] − R[i][i]) / R[i][i]: bwt relative to each day's own RMSE",
+       .column = {11, "bwt rel", "Forgetting"}, .metric_order = 13},
+      {.name = "learning_avg", .member = &Summary::learning_avg, .better = B::lower, .label = "learning RMSE, mean",
+       .title = "Mean over days of R[i][i]: each day's test RMSE right after it was learned",
+       .column = {12, "learning", "Forgetting"}, .metric_order = 14},
+      {.name = "nmse_avg", .member = &Summary::nmse_avg, .better = B::lower, .label = "normalised MSE, mean",
+       .title = "Each output's MSE over its test variance, averaged over outputs and trials (1: as good as the mean)",
+       .column = {13, "avg", "nMSE"}, .metric_order = 15},
+      {.name = "nmse_max_avg", .member = &Summary::nmse_max_avg, .better = B::lower,
+       .label = "worst output's normalised MSE, mean",
+       .title = "The worst output's normalised MSE, averaged over trials",
+       .column = {14, "worst", "nMSE"}, .metric_order = 16},
   };
   return fields;
 }
@@ -165,6 +188,8 @@ std::vector<const SummaryField*> metric_fields() {
 }
 
 double summary_number(const Summary& summary, const SummaryField& field) {
+  if (const auto* optional = std::get_if<std::optional<double> Summary::*>(&field.member))
+    return (summary.**optional).value_or(std::numeric_limits<double>::quiet_NaN());
   return summary.*std::get<double Summary::*>(field.member);
 }
 
@@ -180,12 +205,18 @@ json summary_to_json(const Summary& summary) { return object_of(summary, summary
 Summary summary_from_json(const json& document) {
   Summary summary;
   for (const SummaryField& field : summary_fields()) {
-    const json& value = document.at(std::string(field.name));
+    const std::string name(field.name);
     std::visit(
         [&](auto member) {
           using T = member_value_t<decltype(member)>;
-          if constexpr (std::is_same_v<T, double>) summary.*member = number_from_json(value);
-          else summary.*member = value.get<T>();
+          if constexpr (std::is_same_v<T, std::optional<double>>) {
+            const auto found = document.find(name);  // absent from documents older than the field
+            if (found != document.end() && !found->is_null()) summary.*member = number_from_json(*found);
+          } else if constexpr (std::is_same_v<T, double>) {
+            summary.*member = number_from_json(document.at(name));
+          } else {
+            summary.*member = document.at(name).get<T>();
+          }
         },
         field.member);
   }
@@ -218,6 +249,9 @@ const std::vector<TrialField>& trial_fields() {
       {"trial", &TrialResult::trial},       {"seed", &TrialResult::seed},  {"model_size", &TrialResult::model_size},
       {"ll", &Evaluation::log_likelihood}, {"rmse", &Evaluation::rmse},   {"mse", &Evaluation::mse},
       {"seconds", &TrialResult::seconds},
+      {"bwt", &ContinualFigures::bwt},     {"bwt_rel", &ContinualFigures::bwt_rel},
+      {"learning", &ContinualFigures::learning},
+      {"nmse", &ContinualFigures::nmse},   {"nmse_max", &ContinualFigures::nmse_max},
   };
   return fields;
 }

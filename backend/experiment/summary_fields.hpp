@@ -6,8 +6,11 @@
 /// files; a new field is appended as one more entry, and existing columns never move.
 /// A field's format follows from its member's type: text as it is, integers in decimal, booleans 1/0 in CSV
 /// and true/false in JSON, doubles as format_number in CSV and number_to_json in JSON (number_text.hpp:
-/// "nan", "inf", "-inf" for the ones that are not finite).
+/// "nan", "inf", "-inf" for the ones that are not finite). An optional double is a figure that can be
+/// undefined (bwt of a one-day run): an empty CSV cell and JSON null then, and a document written before
+/// the field existed reads as undefined.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -24,7 +27,8 @@ enum class Better { none, lower, higher };
 const char* to_string(Better better);  ///< "none", "lower", "higher"
 
 /// Where a summary field's value lives; its type is the member's.
-using SummaryMember = std::variant<std::string Summary::*, int Summary::*, bool Summary::*, double Summary::*>;
+using SummaryMember = std::variant<std::string Summary::*, int Summary::*, bool Summary::*, double Summary::*,
+                                   std::optional<double> Summary::*>;
 
 /// A column of the dashboard's summary table.
 struct TableColumn {
@@ -55,7 +59,7 @@ const std::vector<SummaryField>& summary_fields();
 const SummaryField* find_summary_field(std::string_view name);
 /// The metrics (the fields with a `better`) in metric_order.
 std::vector<const SummaryField*> metric_fields();
-/// A metric's value (std::bad_variant_access for a field that is not a number).
+/// A metric's value, NaN when undefined (std::bad_variant_access for a field that is not a number).
 double summary_number(const Summary& summary, const SummaryField& field);
 
 /// The summary.csv columns, and one summary's cells as summary.csv writes them (sweep.csv reuses both).
@@ -71,7 +75,7 @@ nlohmann::json summary_fields_json();
 
 /// Where a trial field's value lives: a member of the trial or of its test-set evaluation.
 using TrialMember = std::variant<int TrialResult::*, std::uint64_t TrialResult::*, double TrialResult::*,
-                                 double Evaluation::*>;
+                                 double Evaluation::*, std::optional<double> ContinualFigures::*>;
 
 struct TrialField {
   std::string_view name;  ///< the trials.csv column and JSON key

@@ -269,8 +269,8 @@ SweepSpec parse_sweep_request(const nlohmann::ordered_json& body, ConfigSource s
     rank = parse_rank_metric(name->get<std::string>());
   }
   const json base = plain.contains("config") ? plain.at("config") : json::object();
-  return parse_sweep_spec(base, grid ? SweepKind::grid : SweepKind::random, body.at(grid ? "grid" : "random"), source,
-                          rank);
+  const SweepKind kind = grid ? SweepKind::grid : SweepKind::random;
+  return parse_sweep_spec(base, kind, body.at(to_string(kind)), source, rank);
 }
 
 std::vector<SweepCell> expand_sweep(const SweepSpec& spec) {
@@ -377,7 +377,10 @@ nlohmann::json sweep_row_to_json(const SweepRow& row) {
 SweepRow sweep_row_from_json(const nlohmann::json& document) {
   SweepRow row;
   row.cell = document.at("cell").get<int>();
-  row.status = document.at("status").get<std::string>() == "finished" ? CellStatus::finished : CellStatus::failed;
+  const std::string status = document.at("status").get<std::string>();
+  const std::optional<CellStatus> parsed = enum_from_name<CellStatus>(status);
+  if (!parsed) throw std::invalid_argument("a stored sweep row has an unknown status '" + status + "'");
+  row.status = *parsed;
   row.message = document.at("message").get<std::string>();
   if (const json& summary = document.at("summary"); !summary.is_null()) row.summary = summary_from_json(summary);
   return row;

@@ -63,6 +63,8 @@ inline constexpr int kMaxSweepCells = 10000;
 inline constexpr std::uint64_t kSweepSeedStream = 0x7377656570ULL;
 
 enum class SweepKind { grid, random };
+inline constexpr EnumName<SweepKind> kSweepKindNames[] = {{SweepKind::grid, "grid"}, {SweepKind::random, "random"}};
+constexpr std::span<const EnumName<SweepKind>> enum_names(SweepKind) { return kSweepKindNames; }
 
 enum class RangeKind { uniform, log_uniform, int_uniform, choice };
 inline constexpr EnumName<RangeKind> kRangeKindNames[] = {{RangeKind::uniform, "uniform"},

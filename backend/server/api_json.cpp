@@ -136,7 +136,7 @@ json sweep_to_json(const SweepView& view, bool with_cells) {
               {"started", text_or_null(started)},
               {"finished", text_or_null(finished)},
               {"spec", view.body},
-              {"kind", view.spec.kind == SweepKind::grid ? "grid" : "random"},
+              {"kind", to_string(view.spec.kind)},
               {"keys", view.spec.keys},
               {"rank", view.spec.rank.name},
               {"rank_order", view.spec.rank.descending ? "descending" : "ascending"},

@@ -5,6 +5,7 @@
 
 #include "experiment/config_schema.hpp"
 #include "experiment/presets.hpp"
+#include "experiment/suite.hpp"
 #include "experiment/summary_fields.hpp"
 #include "experiment/version.hpp"
 #include "server/http_util.hpp"
@@ -64,6 +65,7 @@ void add_general_routes(Router& router, ServerContext& context) {
   router.add("GET", "/api/presets", [](const httplib::Request&, httplib::Response& res, const Router::Captures&) {
     json presets = json::array();
     for (const Preset& preset : thesis_presets()) presets.push_back(preset_to_json(preset));
+    for (const Preset& preset : suite_presets()) presets.push_back(preset_to_json(preset));
     send_json(res, 200, presets);
   });
 

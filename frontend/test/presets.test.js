@@ -24,6 +24,11 @@ test('a run is the preset whose every key it has, the most specific one winning'
   assert.equal(presetFor(presets, resolved({ days: 4, optimization: { bounds: false, iterations: 40 } })).name, 'table-6.4-4days-bounds-off');
   assert.equal(presetFor(presets, resolved({ days: 3 })), null);
   assert.equal(presetFor([], resolved({})), null);
+  // A suite row that spells out the split keys matches a Table 6.4 run too: the thesis' preset wins.
+  const suiteRow = { name: 'suite-sine-4-wake_sleep_thesis', title: 'sine, 4 days: wake-sleep', table: 'suite',
+    config: { dataset: 'sine', days: 4, split: 'contiguous', method: 'wake_sleep' }, published: null };
+  assert.equal(presetFor([suiteRow, ...presets], resolved({ days: 4, split: 'contiguous' })).name, 'table-6.4-4days');
+  assert.equal(presetFor([suiteRow], resolved({ days: 4, split: 'contiguous' })).name, 'suite-sine-4-wake_sleep_thesis');
   // A dataset named in a preset matches the same name in the {name, …} form of a resolved config.
   assert.equal(presetFor(presets, resolved({ dataset: { name: 'nelson', outputs: 1 }, method: 'online' })).name, 'table-6.5-nelson');
   assert.equal(presetFor(presets, resolved({ dataset: { name: 'plane', outputs: 1 }, method: 'online' })), null);

@@ -219,10 +219,15 @@ test('the metric menus list the summary fields that have a better, in their orde
     ['ll_std', 'test log likelihood, standard deviation'],
     ['mse_std', 'MSE, standard deviation'],
     ['seconds', 'seconds'],
+    ['bwt_avg', 'backward transfer, mean'],
+    ['bwt_rel_avg', 'relative backward transfer, mean'],
+    ['learning_avg', 'learning RMSE, mean'],
+    ['nmse_avg', 'normalised MSE, mean'],
+    ['nmse_max_avg', "worst output's normalised MSE, mean"],
   ]);
   assert.equal(isDescending('ll_best', SUMMARY_FIELDS), true);
   assert.equal(isDescending('seconds', SUMMARY_FIELDS), false);
   assert.equal(metricLabel('ll_best', SUMMARY_FIELDS), 'test log likelihood, best trial');
-  assert.equal(metricLabel('bwt', SUMMARY_FIELDS), 'bwt', 'a metric the list lacks goes by its name');
+  assert.equal(metricLabel('fwt', SUMMARY_FIELDS), 'fwt', 'a metric the list lacks goes by its name');
   assert.equal(metricLabel('rmse_avg', []), 'rmse_avg');
 });

@@ -19,12 +19,17 @@ TEST_CASE("wsmoe run writes every output file with the contract's columns") {
   REQUIRE_MESSAGE(result.status == 0, result.err);
   CHECK(result.out.find("RMSE") != std::string::npos);
   for (const char* name : {"config.json", "summary.csv", "trials.csv", "curves.csv", "retention.csv",
-                           "predictions.csv", "model.json"})
+                           "predictions.csv", "model.json", "output_errors.csv"})
     CHECK_MESSAGE(std::filesystem::exists(dir.path() / "out" / name), name);
   CHECK(lines(slurp(dir.path() / "out/summary.csv")).at(0) ==
         "dataset,method,days,bounds,splitting_threshold,trials,model_size_avg,ll_best,ll_avg,ll_std,rmse_best,"
-        "rmse_avg,rmse_std,mse_best,mse_avg,mse_std,seconds");
-  CHECK(lines(slurp(dir.path() / "out/trials.csv")).at(0) == "trial,seed,model_size,ll,rmse,mse,seconds");
+        "rmse_avg,rmse_std,mse_best,mse_avg,mse_std,seconds,bwt_avg,bwt_rel_avg,learning_avg,nmse_avg,nmse_max_avg");
+  CHECK(lines(slurp(dir.path() / "out/trials.csv")).at(0) ==
+        "trial,seed,model_size,ll,rmse,mse,seconds,bwt,bwt_rel,learning,nmse,nmse_max");
+  const auto errors = lines(slurp(dir.path() / "out/output_errors.csv"));
+  CHECK(errors.at(0) == "trial,output,rmse,nmse");
+  CHECK(errors.size() == 3);  // 2 trials, 1 output
+  CHECK(errors.at(1).starts_with("0,y,"));
   CHECK(lines(slurp(dir.path() / "out/trials.csv")).size() == 3);
   const auto curves = lines(slurp(dir.path() / "out/curves.csv"));
   CHECK(curves.at(0) == "trial,step,day,phase,iteration,model_size,ll,rmse,accepted");

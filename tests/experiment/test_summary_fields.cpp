@@ -43,8 +43,10 @@ TEST_CASE("the columns of summary.csv and trials.csv, in the documented order") 
   CHECK(summary_columns() == std::vector<std::string>{"dataset", "method", "days", "bounds", "splitting_threshold",
                                                       "trials", "model_size_avg", "ll_best", "ll_avg", "ll_std",
                                                       "rmse_best", "rmse_avg", "rmse_std", "mse_best", "mse_avg",
-                                                      "mse_std", "seconds"});
-  CHECK(trial_columns() == std::vector<std::string>{"trial", "seed", "model_size", "ll", "rmse", "mse", "seconds"});
+                                                      "mse_std", "seconds", "bwt_avg", "bwt_rel_avg", "learning_avg",
+                                                      "nmse_avg", "nmse_max_avg"});
+  CHECK(trial_columns() == std::vector<std::string>{"trial", "seed", "model_size", "ll", "rmse", "mse", "seconds", "bwt",
+                                                    "bwt_rel", "learning", "nmse", "nmse_max"});
 }
 
 TEST_CASE("the summary table is consistent: metrics are numbers with a place, columns have headings") {
@@ -56,7 +58,9 @@ TEST_CASE("the summary table is consistent: metrics are numbers with a place, co
     CHECK_FALSE(f.label.empty());
     CHECK_FALSE(f.title.empty());
     const bool metric = f.better != Better::none;
-    if (metric) CHECK(std::holds_alternative<double Summary::*>(f.member));
+    if (metric)
+      CHECK((std::holds_alternative<double Summary::*>(f.member) ||
+             std::holds_alternative<std::optional<double> Summary::*>(f.member)));
     CHECK(metric == (f.metric_order > 0));
     if (metric) CHECK(orders.insert(f.metric_order).second);
     CHECK(f.column.heading.empty() == (f.column.position == 0));
@@ -68,7 +72,7 @@ TEST_CASE("the summary table is consistent: metrics are numbers with a place, co
   CHECK(*positions.rbegin() == static_cast<int>(positions.size()));
   // The metrics in menu order; rmse_avg, the default rank, first.
   const auto metrics = metric_fields();
-  REQUIRE(metrics.size() == 11);
+  REQUIRE(metrics.size() == 16);
   CHECK(metrics.front()->name == RankMetric{}.name);
   CHECK(find_summary_field("ll_avg")->better == Better::higher);
   CHECK(find_summary_field("rmse_std")->better == Better::lower);
@@ -78,7 +82,8 @@ TEST_CASE("the summary table is consistent: metrics are numbers with a place, co
 TEST_CASE("a summary's cells: text as it is, booleans 1/0, numbers as format_number, non-finite as nan/inf/-inf") {
   CHECK(summary_cells(sample_summary()) ==
         std::vector<std::string>{"sine", "wake_sleep", "4", "0", "1e-60", "3", "21.5", "40.25", "-inf", "0.5",
-                                 "0.0625", "0.30000000000000004", "inf", "0.00390625", "0.125", "nan", "1.5"});
+                                 "0.0625", "0.30000000000000004", "inf", "0.00390625", "0.125", "nan", "1.5",
+                                 "", "", "", "", ""});  // the continual-learning figures: undefined, empty
   TrialResult trial;
   trial.trial = 2;
   trial.seed = 18446744073709551615ULL;
@@ -86,9 +91,11 @@ TEST_CASE("a summary's cells: text as it is, booleans 1/0, numbers as format_num
   trial.evaluation = {-kInf, 0.25, 0.0625};
   trial.seconds = 0.5;
   CHECK(trial_cells(trial) ==
-        std::vector<std::string>{"2", "18446744073709551615", "7", "-inf", "0.25", "0.0625", "0.5"});
+        std::vector<std::string>{"2", "18446744073709551615", "7", "-inf", "0.25", "0.0625", "0.5", "", "", "", "", ""});
   CHECK(trial_to_json(trial) == json::parse(R"({"trial": 2, "seed": 18446744073709551615, "model_size": 7,
-                                                "ll": "-inf", "rmse": 0.25, "mse": 0.0625, "seconds": 0.5})"));
+                                                "ll": "-inf", "rmse": 0.25, "mse": 0.0625, "seconds": 0.5,
+                                                "bwt": null, "bwt_rel": null, "learning": null, "nmse": null,
+                                                "nmse_max": null})"));
 }
 
 TEST_CASE("a summary as JSON: every field, non-finite numbers as strings, read back exactly") {

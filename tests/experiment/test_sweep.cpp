@@ -195,10 +195,11 @@ TEST_CASE("a cell runs like run_experiment; a cell the data rejects is a failed 
   REQUIRE(csv.size() == 3);
   CHECK(csv[0] ==
         "cell,param.days,dataset,method,days,bounds,splitting_threshold,trials,model_size_avg,ll_best,ll_avg,ll_std,"
-        "rmse_best,rmse_avg,rmse_std,mse_best,mse_avg,mse_std,seconds,status,message");
+        "rmse_best,rmse_avg,rmse_std,mse_best,mse_avg,mse_std,seconds,bwt_avg,bwt_rel_avg,learning_avg,nmse_avg,"
+        "nmse_max_avg,status,message");
   CHECK(csv[1].rfind("1,2,sine,wake_sleep,2,1,1e-60,1,", 0) == 0);
   CHECK(csv[1].ends_with(",finished,"));
-  CHECK(csv[2].rfind("2,100000,,,,,,,,,,,,,,,,,,failed,", 0) == 0);
+  CHECK(csv[2].rfind("2,100000,,,,,,,,,,,,,,,,,,,,,,,failed,", 0) == 0);
 
   const auto ranked = rank_rows({bad.row, good.row}, parse_rank_metric("ll_avg"));
   REQUIRE(ranked.size() == 1);

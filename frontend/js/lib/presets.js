@@ -21,10 +21,18 @@ function size(config) {
   return Object.values(config).reduce((n, x) => n + (x !== null && typeof x === 'object' ? size(x) : 1), 0);
 }
 
-/** The preset a run's config is: of those whose every key matches, the most specific (most keys); null for none. */
+/** The table of the continual-learning suite's presets (docs/continual.md). */
+export const SUITE_TABLE = 'suite';
+
+/**
+ * The preset a run's config is: of those whose every key matches, the most specific (most keys), a
+ * thesis table's before the suite's (a suite row spells out keys a thesis preset leaves at their
+ * defaults, so the same run matches both); null for none.
+ */
 export function presetFor(presets, config) {
   const candidates = presets.filter((p) => matches(p.config, config));
-  candidates.sort((a, b) => size(b.config) - size(a.config));
+  const suite = (p) => (p.table === SUITE_TABLE ? 1 : 0);
+  candidates.sort((a, b) => suite(a) - suite(b) || size(b.config) - size(a.config));
   return candidates[0] ?? null;
 }
 
@@ -41,6 +49,6 @@ export function summaryRow(run, presets) {
     summary: run.summary,
     trials: run.config.trials,
     published: preset?.published ?? null,
-    publishedLabel: preset ? `Table ${preset.table}` : '',
+    publishedLabel: preset && preset.table !== SUITE_TABLE ? `Table ${preset.table}` : '',
   };
 }
