@@ -7,11 +7,16 @@
 ///   sine   (thesis §6)   x ~ U(0, 14), y = sin x + N(0, 0.1) (variance 0.1); tested on 200 points evenly
 ///                        spaced on [0, 14], both ends included, against the noise-free sin x.
 ///   nelson (thesis Table 6.5) NIST StRD "Nelson", datasets/nelson.csv; tested on its training points.
-///   cross  (the 2-D cross function of the LWPR literature) x ~ U(−1, 1)²,
-///          y = max(e^(−10x1²), e^(−50x2²), 1.25 e^(−5(x1²+x2²))) + N(0, 0.1²).
-///   d8     x ~ U(−1, 1)^8, y = sin πx1 + x2x3 + 0.5x8 + N(0, 0.1²).
-/// cross and d8 are `wsmoe bench`'s tasks; issue #13 offers them as datasets (with their days and test
-/// sets), until then `dataset` is false and runs do not know them.
+///   cross  (the 2-D cross function of the LWPR literature) 1000 points, x ~ U(−1, 1)²,
+///          y = max(e^(−10x1²), e^(−50x2²), 1.25 e^(−5(x1²+x2²))) + N(0, 0.1²); tested on the noise-free
+///          41 × 41 grid on [−1, 1]², both ends included.
+///   arm2, arm3 (arm_dynamics.hpp) the inverse dynamics τ = M(q) q̈ + C(q, q̇) q̇ + g(q) of a planar 2- and
+///          3-link arm, 2000 states from 5 motion primitives, τ + N(0, 0.05²); the last input
+///          column `primitive` (1..5) is the day column; tested on 200 noise-free states per primitive.
+///   d8     2000 points, x ~ U(−1, 1)^8, y = sin πx1 + x2x3 + 0.5x8 + N(0, 0.1²); tested on 1000
+///          noise-free points from a fixed seed.
+/// Their constants and days are in datasets/README.md. cross and d8 are also `wsmoe bench`'s tasks (the
+/// bench draws its own numbers of points).
 #include <cstdint>
 #include <string>
 #include <string_view>

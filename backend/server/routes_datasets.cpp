@@ -22,16 +22,23 @@ void check_name(const std::string& name) {
                    "name");
 }
 
+/// The spec that loads a built-in: a generated task has its own number of outputs.
+DatasetSpec builtin_spec(const BuiltinTask& task) {
+  DatasetSpec spec;
+  spec.name = task.name;
+  if (task.generate != nullptr) spec.outputs = static_cast<int>(task.output_names.size());
+  return spec;
+}
+
 /// A built-in's description: its entry in the task table and its data from seed 1.
 json describe_builtin(const BuiltinTask& task) {
+  const DatasetSpec spec = builtin_spec(task);
   json description = {{"name", task.name},
                       {"builtin", true},
                       {"title", task.title},
                       {"description", task.description},
-                      {"outputs", DatasetSpec{}.outputs}};
+                      {"outputs", spec.outputs}};
   try {
-    DatasetSpec spec;
-    spec.name = task.name;
     const TrialData data = load_trial_data(spec, 1, {});
     std::vector<std::string> columns = data.input_names;
     columns.insert(columns.end(), data.output_names.begin(), data.output_names.end());
@@ -103,6 +110,7 @@ void get_dataset(ServerContext& context, const httplib::Request& req, httplib::R
   spec.name = name;
   json description;
   if (const BuiltinTask* task = find_builtin_dataset(name)) {
+    spec = builtin_spec(*task);
     description = builtin_to_json(context, *task);
   } else {
     const auto stored = context.store.dataset(name, false);

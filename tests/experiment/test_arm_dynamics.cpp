@@ -8,6 +8,7 @@
 
 #include "core/rng.hpp"
 #include "experiment/arm_dynamics.hpp"
+#include "experiment/tasks.hpp"
 
 using namespace wsmoe;
 
@@ -133,6 +134,31 @@ TEST_CASE("inverse dynamics: arm2 is the textbook 2-link closed form of datasets
                                    m12 * qdd(0) + m22 * qdd(1) + h * qd(0) * qd(0) + gravity2);
     check_torques(inverse_dynamics(arm, q, qd, qdd), expected, 1e-12);
   }
+}
+
+TEST_CASE("arm tasks: columns q, qd, qdd, primitive and torques; the table's arm2 and arm3 are these tasks") {
+  CHECK(arm_input_names(two_link_arm_task()) ==
+        std::vector<std::string>{"q1", "q2", "qd1", "qd2", "qdd1", "qdd2", "primitive"});
+  CHECK(arm_output_names(two_link_arm_task()) == std::vector<std::string>{"tau1", "tau2"});
+  CHECK(arm_input_names(three_link_arm_task()).size() == 10);
+  CHECK(arm_output_names(three_link_arm_task()) == std::vector<std::string>{"tau1", "tau2", "tau3"});
+  const struct {
+    const char* name;
+    const ArmTask* task;
+  } entries[] = {{"arm2", &two_link_arm_task()}, {"arm3", &three_link_arm_task()}};
+  for (const auto& entry : entries) {
+    CAPTURE(entry.name);
+    const BuiltinTask& builtin = builtin_task(entry.name);
+    CHECK(builtin.dataset);
+    CHECK(builtin.day_column == kPrimitiveColumn);
+    CHECK(builtin.input_names == arm_input_names(*entry.task));
+    CHECK(builtin.output_names == arm_output_names(*entry.task));
+    CHECK(builtin.generate(20, 5).inputs == arm_task_points(*entry.task, 20, 5).inputs);
+    CHECK(builtin.test_set().targets == arm_task_test_set(*entry.task).targets);
+    CHECK(entry.task->primitives.size() == 5);
+  }
+  CHECK(builtin_task("arm2").train_rows == 2000);
+  CHECK(builtin_task("arm3").train_rows == 2000);
 }
 
 TEST_CASE("arm tasks: training rows cycle through the primitives, lie on each primitive's sinusoids, "

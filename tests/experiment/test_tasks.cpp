@@ -13,7 +13,7 @@
 
 using namespace wsmoe;
 
-TEST_CASE("the table: unique names, sine and nelson the datasets, each task's columns and source") {
+TEST_CASE("the table: unique names, every task a dataset, each task's columns, source and day column") {
   std::set<std::string> names;
   for (const BuiltinTask& task : builtin_tasks()) {
     CAPTURE(task.name);
@@ -26,16 +26,23 @@ TEST_CASE("the table: unique names, sine and nelson the datasets, each task's co
       CHECK(!task.output_names.empty());
     }
     if (task.dataset && task.generate != nullptr) CHECK(task.train_rows > 0);
+    // A generated task's day column is its last input column.
+    if (!task.day_column.empty()) CHECK(task.input_names.back() == task.day_column);
     CHECK(find_builtin_task(task.name) == &task);
   }
   std::vector<std::string> datasets;
   for (const BuiltinTask* task : builtin_datasets()) datasets.push_back(task->name);
-  CHECK(datasets == std::vector<std::string>{"sine", "nelson"});
+  CHECK(datasets == std::vector<std::string>{"sine", "nelson", "cross", "arm2", "arm3", "d8"});
   CHECK(find_builtin_task("nope") == nullptr);
   CHECK_THROWS_AS(builtin_task("nope"), std::out_of_range);
   CHECK(builtin_task("nelson").csv_file == "nelson.csv");
   CHECK(builtin_task("cross").input_names.size() == 2);
   CHECK(builtin_task("d8").input_names.size() == 8);
+  CHECK(builtin_task("cross").train_rows == 1000);
+  CHECK(builtin_task("d8").train_rows == 2000);
+  CHECK(builtin_task("cross").day_column.empty());  // days along x1, as `split: contiguous` cuts them
+  CHECK(builtin_task("d8").day_column.empty());
+  CHECK(builtin_task("sine").day_column.empty());
 }
 
 TEST_CASE("sine: the points of seeds 1 and 7 are those the runs have always used") {
@@ -120,5 +127,66 @@ TEST_CASE("cross and d8: inputs on [-1, 1), targets their equation plus noise of
     CHECK(std::abs(noise.mean()) < 0.005);
     CHECK(std::sqrt(noise.squaredNorm() / static_cast<double>(noise.size())) == doctest::Approx(0.1).epsilon(0.03));
     CHECK(noise.cwiseAbs().maxCoeff() < 0.6);
+  }
+}
+
+TEST_CASE("cross: tested on the noise-free 41 x 41 grid on [-1, 1]^2, x2 varying fastest") {
+  const BuiltinTask& task = builtin_task("cross");
+  const Data test = task.test_set();
+  REQUIRE(test.size() == 41 * 41);
+  const auto point = [&test](int i, int j) { return test.inputs.row(41 * i + j); };
+  const auto value = [&test](int i, int j) { return test.targets(41 * i + j, 0); };
+  CHECK(point(0, 0) == Eigen::RowVector2d(-1.0, -1.0));
+  CHECK(point(0, 40) == Eigen::RowVector2d(-1.0, 1.0));
+  CHECK(point(40, 0) == Eigen::RowVector2d(1.0, -1.0));
+  CHECK(point(40, 40) == Eigen::RowVector2d(1.0, 1.0));
+  CHECK(point(0, 1)(1) == doctest::Approx(-0.95).epsilon(1e-15));
+  CHECK(point(1, 0)(0) == doctest::Approx(-0.95).epsilon(1e-15));
+  CHECK(point(20, 20).norm() < 1e-15);
+  // By hand, each of the three terms winning somewhere: e^(-10 x1^2) is a ridge along x2, e^(-50 x2^2) one
+  // along x1, 1.25 e^(-5 (x1^2 + x2^2)) the bump in the middle.
+  CHECK(value(20, 20) == doctest::Approx(1.25).epsilon(1e-13));                     // (0, 0)
+  CHECK(value(40, 40) == doctest::Approx(1.25 * std::exp(-10.0)).epsilon(1e-13));   // (1, 1)
+  CHECK(value(24, 24) == doctest::Approx(1.25 * std::exp(-0.4)).epsilon(1e-13));    // (0.2, 0.2)
+  CHECK(value(30, 40) == doctest::Approx(std::exp(-2.5)).epsilon(1e-13));           // (0.5, 1)
+  CHECK(value(40, 22) == doctest::Approx(std::exp(-0.5)).epsilon(1e-13));           // (1, 0.1)
+  for (Eigen::Index n = 0; n < test.size(); ++n) {
+    const double x1 = test.inputs(n, 0), x2 = test.inputs(n, 1);
+    CHECK(test.targets(n, 0) == doctest::Approx(std::max({std::exp(-10 * x1 * x1), std::exp(-50 * x2 * x2),
+                                                          1.25 * std::exp(-5 * (x1 * x1 + x2 * x2))}))
+                                    .epsilon(1e-13));
+  }
+  CHECK(task.test_set().targets == test.targets);
+}
+
+TEST_CASE("d8: tested on 1000 noise-free points on [-1, 1)^8, the same for every trial") {
+  const BuiltinTask& task = builtin_task("d8");
+  const Data test = task.test_set();
+  REQUIRE(test.size() == 1000);
+  CHECK(test.inputs.minCoeff() >= -1.0);
+  CHECK(test.inputs.maxCoeff() < 1.0);
+  CHECK(std::abs(test.inputs.mean()) < 0.03);  // 8000 uniform draws: standard error 0.0065
+  for (Eigen::Index n = 0; n < test.size(); ++n) {
+    const auto x = test.inputs.row(n);
+    CHECK(test.targets(n, 0) == doctest::Approx(std::sin(std::numbers::pi * x(0)) + x(1) * x(2) + 0.5 * x(7)).epsilon(1e-13));
+  }
+  CHECK(task.test_set().inputs == test.inputs);
+  CHECK(task.generate(1000, 1).inputs != test.inputs);
+}
+
+TEST_CASE("every generated dataset: its train_rows points from the trial's seed and its own test set") {
+  for (const BuiltinTask* task : builtin_datasets()) {
+    if (task->generate == nullptr) continue;
+    CAPTURE(task->name);
+    REQUIRE(static_cast<bool>(task->test_set));
+    const TrialData one = generated_task_data(*task, 1);
+    const TrialData two = generated_task_data(*task, 2);
+    CHECK(one.train.size() == task->train_rows);
+    CHECK(one.train.inputs != two.train.inputs);
+    CHECK(one.test.inputs == two.test.inputs);
+    CHECK(one.test.targets == two.test.targets);
+    CHECK(one.input_names == task->input_names);
+    CHECK(one.test.input_dim() == one.train.input_dim());
+    CHECK(one.test.output_dim() == one.train.output_dim());
   }
 }

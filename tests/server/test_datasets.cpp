@@ -24,7 +24,10 @@ TEST_CASE("built-in datasets") {
   TestServer server(test_options(dir.str()));
   httplib::Client client = server.client();
   const json list = body_of(client.Get("/api/datasets"));
-  REQUIRE(list.size() == 2);
+  REQUIRE(list.size() == 6);
+  std::vector<std::string> names;
+  for (const json& builtin : list) names.push_back(builtin.at("name"));
+  CHECK(names == std::vector<std::string>{"sine", "nelson", "cross", "arm2", "arm3", "d8"});
   CHECK(list[0].at("name") == "sine");
   CHECK(list[0].at("builtin") == true);
   CHECK(list[0].at("rows") == 560);
@@ -35,9 +38,18 @@ TEST_CASE("built-in datasets") {
     const wsmoe::BuiltinTask& task = wsmoe::builtin_task(builtin.at("name").get<std::string>());
     CHECK(builtin.at("title") == task.title);
     CHECK(builtin.at("description") == task.description);
+    CHECK(!builtin.contains("error"));
+    if (task.generate != nullptr) {
+      CHECK(builtin.at("outputs") == task.output_names.size());
+      CHECK(builtin.at("rows") == task.train_rows);
+    }
   }
   CHECK(list[0].at("title") == "sine — sin(x) + noise (thesis §6)");
-  CHECK(client.Get("/api/datasets/cross")->status == 404);  // in the table, not yet a dataset
+  const json arm2 = body_of(client.Get("/api/datasets/arm2"));  // two outputs without being told
+  CHECK(arm2.at("output_names") == json{"tau1", "tau2"});
+  CHECK(arm2.at("train").at("targets").size() == 2000);
+  CHECK(arm2.at("train").at("targets")[0].size() == 2);
+  CHECK(arm2.at("test").at("targets").size() == 1000);
 
   const json sine = body_of(client.Get("/api/datasets/sine"));
   CHECK(sine.at("seed") == 1);
@@ -70,8 +82,8 @@ TEST_CASE("uploading, listing, reading and deleting a dataset") {
 
   CHECK(client.Post("/api/datasets?name=lines.v1&outputs=2", two_output_csv(), "text/csv")->status == 409);
   const json list = body_of(client.Get("/api/datasets"));
-  REQUIRE(list.size() == 3);
-  CHECK(list[2].at("name") == "lines.v1");
+  REQUIRE(list.size() == 7);
+  CHECK(list[6].at("name") == "lines.v1");
 
   const json points = body_of(client.Get("/api/datasets/lines.v1"));
   CHECK(points.at("output_names") == json{"y", "z"});
@@ -86,7 +98,7 @@ TEST_CASE("uploading, listing, reading and deleting a dataset") {
 
   CHECK(client.Delete("/api/datasets/lines.v1")->status == 204);
   CHECK(client.Get("/api/datasets/lines.v1")->status == 404);
-  CHECK(body_of(client.Get("/api/datasets")).size() == 2);
+  CHECK(body_of(client.Get("/api/datasets")).size() == 6);
   // The run keeps its results; a retry would now name a missing dataset.
   CHECK(client.Get("/api/runs/" + std::to_string(id) + "/summary.csv")->status == 200);
 }
@@ -126,7 +138,7 @@ TEST_CASE("uploads that are refused") {
   CHECK(field(upload("?name=d", "")) == "body");
   CHECK(field(upload("?name=d", "a,b\n")) == "body");
   CHECK(field(upload("?name=d", "a,b\n1,nan\n")) == "body");
-  CHECK(body_of(client.Get("/api/datasets")).size() == 2);
+  CHECK(body_of(client.Get("/api/datasets")).size() == 6);
 
   // Accepted: BOM, CRLF, quoted fields.
   CHECK(upload("?name=crlf", "\xEF\xBB\xBF\"a\",b\r\n1,2\r\n3,4\r\n")->status == 201);
