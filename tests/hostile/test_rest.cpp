@@ -1,6 +1,7 @@
 // Hostile requests over REST: the tables of cases/rest.json, config.json (POST /api/runs) and csv.json
 // (POST /api/datasets), each answered with its status and, for an error, {"error", "field"} naming the
 // field (a CSV's line and column too). Nothing a refused request carries is queued or stored.
+#include "experiment/tasks.hpp"
 #include "hostile_cases.hpp"
 #include "server/server_fixture.hpp"
 
@@ -75,7 +76,7 @@ TEST_CASE("every hostile request of rest.json is answered with its status and fi
     for (const json& name : absent) CHECK_MESSAGE(!result->has_header(name.get<std::string>()), name);
   }
   CHECK(total_runs(open_client) == 1);  // none of them started a run
-  CHECK(body_of(open_client.Get("/api/datasets")).size() == 2);  // nor stored a dataset
+  CHECK(body_of(open_client.Get("/api/datasets")).size() == wsmoe::builtin_datasets().size());  // nor stored a dataset
 }
 
 TEST_CASE("every hostile config of config.json is a 400 at POST /api/runs naming its key") {
@@ -128,5 +129,5 @@ TEST_CASE("every hostile CSV of csv.json is refused at upload with its line and 
     CHECK(error.starts_with(located("upload '" + name + "'", c)));
     CHECK(contains(error, c.at("message").get<std::string>()));
   }
-  CHECK(body_of(client.Get("/api/datasets")).size() == static_cast<std::size_t>(2 + stored));
+  CHECK(body_of(client.Get("/api/datasets")).size() == wsmoe::builtin_datasets().size() + static_cast<std::size_t>(stored));
 }
