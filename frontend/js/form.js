@@ -9,8 +9,9 @@ import { el, clear } from './dom.js';
 import { buildField, idFor } from './form-fields.js';
 import { SweepFields } from './sweep-form.js';
 import { sweepErrorTarget } from './lib/sweep.js';
+import { presetGroups } from './lib/presets.js';
 
-const PRESET_HINT = 'The configurations of the thesis’ Tables 6.1–6.5';
+const PRESET_HINT = 'The configurations of the thesis’ Tables 6.1–6.5 and of the continual-learning suite (task × method)';
 
 export class RunForm {
   /**
@@ -214,16 +215,8 @@ export class RunForm {
     const current = select.value;
     clear(select);
     select.append(el('option', { value: '' }, 'Defaults (thesis sine set-up)'));
-    const byTable = new Map();
-    for (const p of presets) {
-      const table = p.table ?? '';
-      if (!byTable.has(table)) byTable.set(table, []);
-      byTable.get(table).push(p);
-    }
-    for (const [table, list] of byTable) {
-      const group = el('optgroup', { label: table ? `Table ${table}` : 'Other' });
-      for (const p of list) group.append(el('option', { value: p.name }, p.title ?? p.name));
-      select.append(group);
+    for (const { label, presets: list } of presetGroups(presets)) {
+      select.append(el('optgroup', { label }, ...list.map((p) => el('option', { value: p.name, title: p.name }, p.title ?? p.name))));
     }
     if ([...select.options].some((o) => o.value === current)) select.value = current;
   }

@@ -1,6 +1,6 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { presetFor, summaryRow } from '../js/lib/presets.js';
+import { presetFor, summaryRow, presetGroups, suitePair, suitePairsFor, SUITE_GROUP } from '../js/lib/presets.js';
 
 const presets = [
   { name: 'table-6.1-1e-50', title: 'Online, threshold 1e-50', table: '6.1',
@@ -45,4 +45,57 @@ test('a run\u2019s summary row carries its preset\u2019s title and the thesis\u2
   assert.equal(plain.sublabel, '');
   assert.equal(plain.published, null);
   assert.equal(plain.publishedLabel, '');
+});
+
+/** Suite presets as GET /api/presets serves them (backend/experiment/suite.cpp): task-major, no published. */
+const suite = (task, taskTitle, data, method, methodTitle, keys) => ({
+  name: `suite-${task}-${method}`, title: `${taskTitle}: ${methodTitle}`, table: 'suite', config: { ...data, ...keys }, published: null,
+});
+const SINE4 = { dataset: 'sine', days: 4, split: 'contiguous', split_column: 0 };
+const SINE10 = { dataset: 'sine', days: 10, split: 'contiguous', split_column: 0 };
+const SUITE = [
+  suite('sine-4', 'sine, 4 contiguous days along x', SINE4, 'online', 'online learning only, days in order (default profile)', { profile: 'default', method: 'online' }),
+  suite('sine-4', 'sine, 4 contiguous days along x', SINE4, 'archiving', 'wake-sleep keeping every day\u2019s data (Table 6.4\u2019s keys, thesis profile): a ceiling with storage',
+    { profile: 'thesis', method: 'wake_sleep', archiving: true }),
+  suite('sine-4', 'sine, 4 contiguous days along x', { dataset: 'sine' }, 'iid', 'online learning over all days\u2019 points shuffled together as one day (no shift)',
+    { profile: 'default', method: 'online', order: 'shuffled' }),
+  suite('sine-10', 'sine, 10 contiguous days along x', SINE10, 'online', 'online learning only, days in order (default profile)', { profile: 'default', method: 'online' }),
+  suite('sine-10', 'sine, 10 contiguous days along x', { dataset: 'sine' }, 'iid', 'online learning over all days\u2019 points shuffled together as one day (no shift)',
+    { profile: 'default', method: 'online', order: 'shuffled' }),
+];
+
+test('the preset menu groups the thesis\u2019 tables and the suite apart, in the served order', () => {
+  const groups = presetGroups([...presets, ...SUITE, { name: 'loose', title: 'Loose' }]);
+  assert.deepEqual(groups.map((g) => [g.label, g.presets.map((p) => p.name)]), [
+    ['Table 6.1', ['table-6.1-1e-50']],
+    ['Table 6.4', ['table-6.4-4days', 'table-6.4-4days-bounds-off']],
+    ['Table 6.5', ['table-6.5-nelson']],
+    [SUITE_GROUP, SUITE.map((p) => p.name)],
+    ['Other', ['loose']],
+  ]);
+  assert.equal(SUITE_GROUP, 'Suite: task \u00d7 method');
+  assert.deepEqual(presetGroups([]), []);
+});
+
+test('a suite preset\u2019s task and method come from its name and title', () => {
+  assert.deepEqual(suitePair(SUITE[1]), {
+    task: 'sine-4', method: 'archiving', taskTitle: 'sine, 4 contiguous days along x',
+    methodTitle: 'wake-sleep keeping every day\u2019s data (Table 6.4\u2019s keys, thesis profile): a ceiling with storage',
+  });
+  assert.deepEqual(suitePair({ ...SUITE[0], name: 'suite-arm2-wake_sleep_thesis', title: 'arm2' }),
+    { task: 'arm2', method: 'wake_sleep_thesis', taskTitle: 'arm2', methodTitle: '' });
+  assert.equal(suitePair(presets[0]), null);
+  assert.equal(suitePair({ ...SUITE[0], name: 'suite-online' }), null);
+  assert.equal(suitePair({ ...SUITE[0], name: 'suite-sine-' }), null);
+  assert.equal(suitePair(null), null);
+});
+
+test('a run is every suite pair whose config it is, thesis presets aside', () => {
+  const pairs = (config) => suitePairsFor([...presets, ...SUITE], config).map((p) => `${p.task}/${p.method}`);
+  assert.deepEqual(pairs(resolved({ method: 'online', days: 4, split: 'contiguous', split_column: 0, profile: 'default' })), ['sine-4/online']);
+  // archiving is wake-sleep plus a key: the more specific row.
+  assert.deepEqual(pairs(resolved({ days: 4, split: 'contiguous', split_column: 0, profile: 'thesis', archiving: true })), ['sine-4/archiving']);
+  // A one-day row is the same config on every slab task of its data.
+  assert.deepEqual(pairs(resolved({ method: 'online', order: 'shuffled', profile: 'default' })), ['sine-4/iid', 'sine-10/iid']);
+  assert.deepEqual(pairs(resolved({ method: 'online', days: 3, split: 'contiguous', split_column: 0, profile: 'default' })), []);
 });

@@ -1,5 +1,7 @@
-// The thesis presets of GET /api/presets beside a run: which preset a run's config is, and the
-// summary table's row of a run with that preset's published figures beneath. Pure (unit tested).
+// The presets of GET /api/presets (the thesis' tables, then the continual-learning suite's (task, method)
+// pairs) beside a run: the preset menu's groups, which preset a run's config is, a suite preset's task and
+// method, and the summary table's row of a run with that preset's published figures beneath. Pure (unit
+// tested).
 
 import { describeConfig } from './config.js';
 
@@ -24,6 +26,46 @@ function size(config) {
 /** The table of the continual-learning suite's presets (docs/continual.md). */
 export const SUITE_TABLE = 'suite';
 
+/** The preset menu's group of the suite's presets. */
+export const SUITE_GROUP = 'Suite: task × method';
+
+/**
+ * The preset menu's groups, in the order the server lists the presets: one per thesis table
+ * ("Table 6.1", …), the suite's apart ("Suite: task × method"), presets without a table as "Other".
+ * @returns {{label: string, presets: object[]}[]}
+ */
+export function presetGroups(presets) {
+  const groups = new Map();
+  for (const p of presets) {
+    const label = p.table === SUITE_TABLE ? SUITE_GROUP : p.table ? `Table ${p.table}` : 'Other';
+    if (!groups.has(label)) groups.set(label, { label, presets: [] });
+    groups.get(label).presets.push(p);
+  }
+  return [...groups.values()];
+}
+
+/**
+ * The task and method row of a suite preset, from its name `suite-<task>-<method>` (a task's name may
+ * hold a hyphen, a method row's does not) and its title `<task's title>: <method's title>`; null for
+ * any other preset.
+ * @returns {{task, method, taskTitle, methodTitle} | null}
+ */
+export function suitePair(preset) {
+  const prefix = `${SUITE_TABLE}-`;
+  if (preset?.table !== SUITE_TABLE || !preset.name.startsWith(prefix)) return null;
+  const rest = preset.name.slice(prefix.length);
+  const cut = rest.lastIndexOf('-');
+  if (cut <= 0 || cut === rest.length - 1) return null;
+  const title = preset.title ?? '';
+  const colon = title.indexOf(': ');
+  return {
+    task: rest.slice(0, cut),
+    method: rest.slice(cut + 1),
+    taskTitle: colon < 0 ? title : title.slice(0, colon),
+    methodTitle: colon < 0 ? '' : title.slice(colon + 2),
+  };
+}
+
 /**
  * The preset a run's config is: of those whose every key matches, the most specific (most keys), a
  * thesis table's before the suite's (a suite row spells out keys a thesis preset leaves at their
@@ -34,6 +76,18 @@ export function presetFor(presets, config) {
   const suite = (p) => (p.table === SUITE_TABLE ? 1 : 0);
   candidates.sort((a, b) => suite(a) - suite(b) || size(b.config) - size(a.config));
   return candidates[0] ?? null;
+}
+
+/**
+ * The suite's (task, method) pairs a run's config is (suitePair of each): the most specific suite presets
+ * whose every key matches — several when their configs are one, as a one-day method row's (`iid`,
+ * `em_all`) on each slab task of the same data. A thesis preset does not hide them: a Table 6.4 run is
+ * also the suite's `wake_sleep_thesis` row of its task. Empty for none.
+ */
+export function suitePairsFor(presets, config) {
+  const candidates = presets.filter((p) => p.table === SUITE_TABLE && matches(p.config, config));
+  const most = Math.max(0, ...candidates.map((p) => size(p.config)));
+  return candidates.filter((p) => size(p.config) === most).map(suitePair).filter(Boolean);
 }
 
 /**
