@@ -7,7 +7,7 @@ import { summaryFields } from './api.js';
 import { el, clear } from './dom.js';
 import { describeConfig } from './lib/config.js';
 import { describeSweep, describeCell, cellMetric, metricLabel } from './lib/sweep.js';
-import { formatMetric } from './lib/sci.js';
+import { formatFigure } from './lib/figures.js';
 
 const ACTIVE = new Set(['queued', 'running']);
 const RETRYABLE = new Set(['failed', 'cancelled', 'interrupted']);
@@ -182,7 +182,7 @@ export class RunList {
     const fraction = Math.min(1, Math.max(0, sweep.progress?.fraction ?? 0));
     const percent = Math.round(fraction * 100);
     row.title.textContent = `Sweep #${sweep.id} ${describeSweep(sweep)}`;
-    const best = sweep.best ? `best: cell ${sweep.best.cell}, ${sweep.rank} ${formatMetric(sweep.best.value)}` : '';
+    const best = sweep.best ? `best: cell ${sweep.best.cell}, ${sweep.rank} ${formatFigure(sweep.rank, sweep.best.value)}` : '';
     const failed = sweep.progress?.failed ? `${sweep.progress.failed} failed` : '';
     row.meta.textContent = [formatTime(sweep.created), best, failed].filter(Boolean).join(' · ');
     row.status.textContent = sweep.status;
@@ -208,7 +208,7 @@ export class RunList {
       const metric = cellMetric(cell, sweep.rank);
       const open = el('button', { type: 'button', class: 'run-select', 'data-testid': 'sweep-cell', 'data-run-id': String(cell.run) },
         el('span', { class: 'run-title' }, `cell ${cell.cell} · ${describeCell(cell, sweep.keys ?? [])}`),
-        el('span', { class: 'run-meta' }, `run #${cell.run}${metric === null ? '' : ` · ${metricLabel(sweep.rank, fields)} ${formatMetric(metric)}`}`));
+        el('span', { class: 'run-meta' }, `run #${cell.run}${metric === null ? '' : ` · ${metricLabel(sweep.rank, fields)} ${formatFigure(sweep.rank, metric)}`}`));
       open.addEventListener('click', () => this.hooks.onSelect?.(cell.run));
       row.cells.append(el('li', { class: `sweep-cell${cell.run === this.selectedId ? ' selected' : ''}`, 'data-status': cell.status },
         open, el('span', { class: `badge status-${cell.status}` }, cell.status)));

@@ -8,6 +8,7 @@
 import { summaryFields } from './api.js';
 import { el, clear } from './dom.js';
 import { formatMetric } from './lib/sci.js';
+import { formatFigure } from './lib/figures.js';
 
 /**
  * The table's columns out of the summary fields: the fields it shows, left to right, and the first
@@ -63,7 +64,7 @@ export async function renderSummary(table, rows, { caption } = {}) {
     for (const c of columns) {
       const value = s[c.name];
       tr.append(el('td', { 'data-key': c.name, 'data-value': value === null || value === undefined ? '' : String(value), title: value === null || value === undefined ? '' : String(value) },
-        formatMetric(value, c.digits)));
+        formatFigure(c.name, value, c.digits)));
     }
     body.append(tr);
     if (row.published) {

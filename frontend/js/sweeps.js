@@ -7,7 +7,7 @@ import { el, clear } from './dom.js';
 import { loadChart } from './charts/base.js';
 import { SweepChart } from './charts/sweep.js';
 import { metricChoices, metricLabel, rankCells, cellMetric, describeSweep, valueText } from './lib/sweep.js';
-import { formatMetric } from './lib/sci.js';
+import { formatFigure } from './lib/figures.js';
 
 const POLL_MS = 1500;
 const ACTIVE = new Set(['queued', 'running']);
@@ -154,7 +154,7 @@ export class SweepPanel {
       body.append(el('tr', { 'data-cell': String(cell.cell), 'data-status': cell.status },
         el('td', {}, value === null ? '—' : String(rank)), el('td', {}, String(cell.cell)),
         ...keys.map((k) => el('td', {}, valueText(cell.values?.[k]))),
-        el('td', { 'data-value': value === null ? '' : String(value) }, formatMetric(value)),
+        el('td', { 'data-value': value === null ? '' : String(value) }, formatFigure(metric, value)),
         el('td', { title: cell.error ?? '' }, cell.status), el('td', {}, open)));
     }
     table.append(body);

@@ -4,7 +4,8 @@
 
 import { axis, recordPoints, setEmpty, ACCENT, DANGER, withAlpha } from './base.js';
 import { sweepPoints, metricLabel, rankCells, cellMetric } from '../lib/sweep.js';
-import { formatNumber, formatMetric } from '../lib/sci.js';
+import { formatNumber } from '../lib/sci.js';
+import { formatFigure } from '../lib/figures.js';
 
 export class SweepChart {
   /**
@@ -41,7 +42,7 @@ export class SweepChart {
 
   tooltip(point) {
     const x = this.labels.length ? this.labels[point.x] : formatNumber(point.x);
-    return `cell ${point.cell}: ${this.key}=${x} → ${this.metric} ${formatMetric(point.y)} (click: open run #${point.run})`;
+    return `cell ${point.cell}: ${this.key}=${x} → ${this.metric} ${formatFigure(this.metric, point.y)} (click: open run #${point.run})`;
   }
 
   /**
