@@ -2,7 +2,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import {
   parseCsv, normalizePoint, CurveStore, metricSeries, dayBoundaries, rejectedNights, sizeByDay, meanSeries,
-  retentionSeries, toNumber, byPhase,
+  retentionSeries, retentionAxis, toNumber, byPhase,
 } from '../js/lib/curves.js';
 
 const CSV = `trial,step,day,phase,iteration,model_size,ll,rmse,accepted
@@ -91,4 +91,21 @@ test('retention rows become one series per region day', () => {
   assert.equal(mean.length, 2);
   assert.ok(Math.abs(mean[0].points[1].y - 0.3) < 1e-12);
   assert.ok(Math.abs(mean[1].points[0].y - 0.2) < 1e-12);
+});
+
+test('the retention chart’s after-day axis spans the days drawn, a one-day run’s point in its middle', () => {
+  const { rows } = parseCsv(`trial,after_day,region_day,rmse
+0,1,1,0.1
+0,2,1,0.2
+0,2,2,0.15
+0,3,1,0.3
+0,3,2,0.2
+0,3,3,0.1
+`);
+  assert.deepEqual(retentionAxis(retentionSeries(rows, 0)), { min: 0.5, max: 3.5, days: 3 });
+  assert.deepEqual(retentionAxis([{ region: 1, points: [{ x: 1, y: 0.1 }] }]), { min: 0.5, max: 1.5, days: 1 });
+  // A run continued from a model carries on the day numbering.
+  assert.deepEqual(retentionAxis([{ region: 5, points: [{ x: 5, y: 0.1 }, { x: 6, y: 0.2 }] }]), { min: 4.5, max: 6.5, days: 2 });
+  assert.equal(retentionAxis([]), null);
+  assert.equal(retentionAxis(retentionSeries(rows, 7)), null);
 });

@@ -1,19 +1,25 @@
-// Chart 6: retention — the RMSE on each earlier day's region after each
-// night (retention.csv, once the run has finished), one line per region day.
+// Chart 6: retention — R[t][i], the RMSE on day i's test rows after day t (after its night when the
+// method sleeps; retention.csv, once the run has finished): one line per day i over t, its first point
+// R[i][i] (the day when it was new, what `learning` averages) drawn as a diamond, so a line's rise is
+// what `bwt` measures.
 
 import { axis, colour, resizeDatasets, recordPoints, setEmpty } from './base.js';
-import { retentionSeries } from '../lib/curves.js';
+import { retentionSeries, retentionAxis } from '../lib/curves.js';
+
+const NOTE = 'One line per day i: its RMSE R[t][i] after each later day t; the diamond is R[i][i], the day when it was new. A rising line is forgetting (bwt).';
+const ONE_DAY_NOTE = 'One day: only R[1][1], the day’s RMSE when it was learned (bwt needs two days).';
 
 export class RetentionChart {
   constructor(canvas, Chart) {
+    this.note = canvas.closest('.chart-card')?.querySelector('.legend-note') ?? null;
     this.chart = new Chart(canvas, {
       type: 'scatter',
       data: { datasets: [] },
       options: {
         parsing: false,
         scales: {
-          x: axis('after night of day', { ticks: { stepSize: 1, precision: 0 } }),
-          y: axis('RMSE on the region of day', { beginAtZero: true }),
+          x: axis('after day t', { ticks: { stepSize: 1, precision: 0 } }),
+          y: axis('RMSE on day i’s test rows', { beginAtZero: true }),
         },
         plugins: { tooltip: { callbacks: { label: (ctx) => `${ctx.dataset.label}: RMSE ${ctx.parsed.y.toPrecision(4)} after day ${ctx.parsed.x}` } } },
       },
@@ -24,20 +30,27 @@ export class RetentionChart {
   update(rows, trial, { status } = {}) {
     const chart = this.chart;
     const series = rows ? retentionSeries(rows, trial) : [];
-    resizeDatasets(chart, series.length, (k) => ({ data: [], showLine: true, pointRadius: 3, borderWidth: 2, borderColor: colour(k), backgroundColor: colour(k) }));
+    resizeDatasets(chart, series.length, () => ({ data: [], showLine: true, borderWidth: 2 }));
     series.forEach((s, k) => {
       const ds = chart.data.datasets[k];
+      const learned = s.points.map((p) => p.x === s.region);
       ds.label = `day ${s.region}`;
       ds.data = s.points;
       ds.borderColor = colour(k);
       ds.backgroundColor = colour(k);
+      ds.pointStyle = learned.map((first) => (first ? 'rectRot' : 'circle'));
+      ds.pointRadius = learned.map((first) => (first ? 5 : 3));
     });
-    const days = Math.max(1, ...series.flatMap((s) => s.points.map((p) => p.x)));
-    chart.options.scales.x.min = 0.5;
-    chart.options.scales.x.max = days + 0.5;
+    const range = retentionAxis(series) ?? { min: 0.5, max: 1.5, days: 0 };
+    chart.options.scales.x.min = range.min;
+    chart.options.scales.x.max = range.max;
+    if (this.note) {
+      this.note.hidden = range.days === 0;
+      this.note.textContent = range.days === 1 ? ONE_DAY_NOTE : NOTE;
+    }
     const n = recordPoints(chart);
     setEmpty(chart.canvas, n > 0 ? ''
-      : rows ? 'No retention rows (one day, or method em)'
+      : rows ? 'No retention rows (no day had test rows of its own)'
         : status === 'finished' ? 'Loading…' : 'Available when the run has finished');
     chart.update('none');
   }

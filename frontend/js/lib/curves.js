@@ -184,6 +184,17 @@ export function retentionSeries(rows, trial = null) {
   }));
 }
 
+/**
+ * The after-day axis of retention series (retentionSeries): half a day either side of the days drawn,
+ * so a one-day run's single point R[1][1] sits in the middle; null when there is none.
+ * @returns {{min: number, max: number, days: number} | null} days: how many after-days the rows hold
+ */
+export function retentionAxis(series) {
+  const days = [...new Set(series.flatMap((s) => s.points.map((p) => p.x)))].filter(Number.isFinite);
+  if (days.length === 0) return null;
+  return { min: Math.min(...days) - 0.5, max: Math.max(...days) + 0.5, days: days.length };
+}
+
 /** Splits curve points by phase: {wake: [...], prune: [...], optimize: [...], validate: [...]}. */
 export function byPhase(points) {
   const out = { wake: [], prune: [], optimize: [], validate: [] };
