@@ -1,11 +1,12 @@
 // The dashboard's wiring: the notice and the server status in the top bar, the token dialog, the
-// form, the runs panel, the selected run's view, the sweep and compare views, and the start-up.
+// form, the runs panel, the selected run's view, the sweep, compare and results views, and the start-up.
 
 import { api, ApiError, setTokenAsker } from './api.js';
 import { RunForm } from './form.js';
 import { RunsPanel } from './runs-panel.js';
 import { RunView } from './run-view.js';
 import { CompareView } from './compare-view.js';
+import { ResultsView } from './results-view.js';
 import { SweepPanel } from './sweeps.js';
 import { TokenDialog } from './token-dialog.js';
 import { loadChart } from './charts/base.js';
@@ -51,6 +52,13 @@ const runView = new RunView({
 
 const compareView = new CompareView({ notify, presets: () => presets });
 
+const resultsView = new ResultsView({
+  notify,
+  presets: () => presets,
+  finishedRuns: () => runsPanel.runs.filter((r) => r.status === 'finished'),
+  openRun: (id) => runView.open(id),
+});
+
 const sweepPanel = new SweepPanel({ onOpenRun: (id) => runView.open(id), onEnded: () => runsPanel.refresh(), notify });
 
 function openSweep(id) {
@@ -64,6 +72,7 @@ const runsPanel = new RunsPanel({
   openRun: (id) => runView.open(id),
   openSweep,
   compare: (ids) => compareView.open(ids),
+  results: (ids) => resultsView.open(ids),
   deleting: ({ run, sweep }) => {
     // Stop following it first: its stream ends with the deletion.
     if (run !== undefined && runView.id === run) runView.close();
@@ -156,6 +165,7 @@ function start() {
   loadChart().then((Chart) => {
     runView.setChart(Chart);
     compareView.setChart(Chart);
+    resultsView.setChart(Chart);
   }).catch((error) => {
     notify('Charts are unavailable: frontend/vendor/chart.umd.js is missing. Run `npm ci && npm run vendor` in frontend/ and rebuild.');
     console.warn('wsmoe: Chart.js did not load', error);

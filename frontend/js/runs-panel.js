@@ -1,6 +1,6 @@
 // The runs panel: the list of runs and sweeps (runs.js RunList) polled every POLL_MS, its cancel,
 // retry and delete buttons (deleting asks for a second click), the cells of unfolded sweeps, the
-// compare toolbar, and the server status in the top bar.
+// compare and results toolbar, and the server status in the top bar.
 
 import { api, ApiError } from './api.js';
 import { RunList } from './runs.js';
@@ -12,7 +12,7 @@ const CONFIRM_MS = 4000;
 
 export class RunsPanel {
   /**
-   * @param {{notify(text, kind), serverStatus(text, ok), openRun(id), openSweep(id), compare(ids),
+   * @param {{notify(text, kind), serverStatus(text, ok), openRun(id), openSweep(id), compare(ids), results(ids),
    *          deleting(what: {run} | {sweep}), refreshed(runs)}} hooks
    *   deleting: a run or sweep is about to be deleted (stop showing it); refreshed: the runs outside any sweep, polled.
    */
@@ -42,6 +42,7 @@ export class RunsPanel {
       }, `Delete sweep #${id}`),
     });
     $('compare-button').addEventListener('click', () => hooks.compare(this.list.comparedIds()));
+    $('results-button').addEventListener('click', () => hooks.results(this.list.comparedIds()));
     $('refresh-runs').addEventListener('click', () => this.refresh());
   }
 
