@@ -44,8 +44,9 @@ export class ResultsView {
       this.hooks.notify(`Results: ${error.message}`);
       return;
     }
-    $('results-sub').textContent = `${ids.length > 0 ? 'The ticked runs' : 'Every finished run'}: ${this.runs.length}`
-      + `${this.runs.some((r) => !r.summary) ? ` (${this.runs.filter((r) => !r.summary).length} without a summary yet, left out)` : ''}`;
+    const pending = this.runs.filter((r) => !r.summary).length;
+    $('results-sub').textContent = `${ids.length > 0 ? 'The ticked runs' : 'Every finished run in the list'}: ${this.runs.length}`
+      + (pending > 0 ? ` (${pending} without a summary yet, left out)` : '');
     await this.render();
   }
 
