@@ -11,6 +11,7 @@
 
 #include "experiment/config_json.hpp"
 #include "experiment/number_text.hpp"
+#include "experiment/tasks.hpp"
 
 // The entries name only the members they set (designated initializers); the others keep their member
 // defaults on purpose, which GCC's -Wmissing-field-initializers would report for every entry.
@@ -128,6 +129,13 @@ void read_children(JsonReader& reader, const std::string& parent, RunConfig& con
     if (key.written_by_parent && key.section() == parent) key.read(reader, config, source);
 }
 
+/// The number of outputs `dataset.outputs` defaults to for the dataset named `name`: a generated
+/// built-in task's own (arm2: 2), else 1.
+int default_outputs(const std::string& name) {
+  const BuiltinTask* task = find_builtin_dataset(name);
+  return task != nullptr && task->generate != nullptr ? static_cast<int>(task->output_names.size()) : 1;
+}
+
 void read_dataset(JsonReader& top, RunConfig& config, ConfigSource source) {
   const json* value = top.find("dataset");
   if (value == nullptr) return;
@@ -140,6 +148,7 @@ void read_dataset(JsonReader& top, RunConfig& config, ConfigSource source) {
     } else {
       spec.name = std::move(text);
     }
+    spec.outputs = default_outputs(spec.name);
     return;
   }
   if (!value->is_object()) top.fail("dataset", "a name or an object", *value);
@@ -148,12 +157,13 @@ void read_dataset(JsonReader& top, RunConfig& config, ConfigSource source) {
   reader.exclusive({"test", "test_path", "test_fraction"});
   read_children(reader, "dataset", config, source);
   if (!spec.path.empty()) spec.name.clear();
+  if (!reader.has("outputs")) spec.outputs = default_outputs(spec.name);
   reader.finish();
 }
 
 json dataset_to_json(const DatasetSpec& spec) {
   const bool name_only = spec.path.empty() && spec.test_name.empty() && spec.test_path.empty() &&
-                         !spec.test_fraction && spec.outputs == 1;
+                         !spec.test_fraction && spec.outputs == default_outputs(spec.name);
   // A name that reads as a path on the command line keeps the object form.
   if (name_only && !looks_like_path(spec.name)) return spec.name;
   json object = json::object();
@@ -254,9 +264,10 @@ std::vector<ConfigKey> build_keys() {
 
   ConfigKey dataset{.path = "dataset",
                     .type = KeyType::dataset,
-                    .meaning = "built-in `sine`, `nelson`, or an uploaded name; CLI also a CSV path",
+                    .meaning = "a built-in task (" + builtin_dataset_names() +
+                               ") or an uploaded name; CLI also a CSV path",
                     .allowed = "name, or object (below)",
-                    .ui = with_testid(ui("Dataset", "common", "dataset", "Built-in sine and Nelson, or an uploaded CSV"),
+                    .ui = with_testid(ui("Dataset", "common", "dataset", "A built-in task or an uploaded CSV"),
                                       "dataset")};
   dataset.read = read_dataset;
   dataset.value = [](const RunConfig& c) -> json { return dataset_to_json(c.dataset); };
@@ -301,7 +312,7 @@ std::vector<ConfigKey> build_keys() {
   keys.push_back(child(std::move(test_fraction)));
   keys.push_back(child(integer(
       "dataset.outputs", [](auto& c) -> auto& { return c.dataset.outputs; }, from(1),
-      "the number of target columns, the last ones of the CSV",
+      "the number of target columns, the last ones of the CSV (a generated task: its own number)",
       ui("Outputs", "data", "int", "Target columns: the last ones of the CSV"))));
 
   keys.push_back(enumeration(

@@ -189,9 +189,7 @@ SourcedTable named_table(const std::string& name, const std::string& field, cons
       return {parse_csv(*text, source, {}, kDatasetField), source};
     }
   }
-  std::string builtins;
-  for (const BuiltinTask* task : builtin_datasets()) builtins += (builtins.empty() ? "" : ", ") + task->name;
-  throw ConfigError(field, "unknown dataset '" + name + "'; built-ins are " + builtins +
+  throw ConfigError(field, "unknown dataset '" + name + "'; built-ins are " + builtin_dataset_names() +
                                (lookup ? ", and no uploaded dataset has that name" : ""));
 }
 

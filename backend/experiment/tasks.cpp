@@ -207,6 +207,12 @@ std::vector<const BuiltinTask*> builtin_datasets() {
   return datasets;
 }
 
+std::string builtin_dataset_names() {
+  std::string names;
+  for (const BuiltinTask* task : builtin_datasets()) names += (names.empty() ? "" : ", ") + task->name;
+  return names;
+}
+
 const BuiltinTask* find_builtin_dataset(std::string_view name) {
   const BuiltinTask* task = find_builtin_task(name);
   return task != nullptr && task->dataset ? task : nullptr;

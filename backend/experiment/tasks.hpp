@@ -57,6 +57,8 @@ const BuiltinTask* find_builtin_task(std::string_view name);
 const BuiltinTask& builtin_task(std::string_view name);
 /// The built-in tasks offered as datasets (dataset true), in table order.
 std::vector<const BuiltinTask*> builtin_datasets();
+/// The names of builtin_datasets(), joined with ", " (for messages and the schema's text).
+std::string builtin_dataset_names();
 /// The built-in task offered as the dataset `name`; nullptr when there is none.
 const BuiltinTask* find_builtin_dataset(std::string_view name);
 
