@@ -62,7 +62,8 @@ int run_command(const RunArgs& args) {
     if (!document.is_object()) throw InputError(args.config_path + ": the config must be an object");
     for (const auto& assignment : args.overrides) apply_override(document, assignment);
     if (!args.init_model_path.empty()) document["init_model"] = args.init_model_path;
-    const RunConfig config = parse_config(document, ConfigSource::cli);
+    // Days left to the data are counted first, so that the progress line knows how many there are.
+    const RunConfig config = resolve_days(parse_config(document, ConfigSource::cli), {});
     RunOptions options;
     options.snapshots = args.snapshots;
     if (config.init_model) options.init_model = read_model_file(config.init_model->path, config.online.p_init);

@@ -14,9 +14,11 @@ inline constexpr EnumName<MethodKind> kMethodKindNames[] = {
     {MethodKind::wake_sleep, "wake_sleep"}, {MethodKind::online, "online"}, {MethodKind::em, "em"}};
 constexpr std::span<const EnumName<MethodKind>> enum_names(MethodKind) { return kMethodKindNames; }
 
-enum class SplitMode { contiguous, random };
-inline constexpr EnumName<SplitMode> kSplitModeNames[] = {{SplitMode::contiguous, "contiguous"},
-                                                          {SplitMode::random, "random"}};
+/// How the training data is cut into days (splits.hpp): along `split_column`, at random, or by the day
+/// column's values (`column`, docs/experiments.md "Days").
+enum class SplitMode { contiguous, random, column };
+inline constexpr EnumName<SplitMode> kSplitModeNames[] = {
+    {SplitMode::contiguous, "contiguous"}, {SplitMode::random, "random"}, {SplitMode::column, "column"}};
 constexpr std::span<const EnumName<SplitMode>> enum_names(SplitMode) { return kSplitModeNames; }
 
 /// The set of defaults a config starts from (config_schema.hpp): `thesis` is the option structs' defaults.
@@ -32,6 +34,9 @@ struct DatasetSpec {
   std::string test_path;              ///< CLI only: test CSV
   std::optional<double> test_fraction;  ///< hold out this fraction of the training rows as the test set
   int outputs = 1;                    ///< number of target columns (the last ones)
+  /// The header name of the column that labels each row's day: neither input nor output (empty: none,
+  /// or the built-in task's own). Its values are the days of `split: column`.
+  std::string day_column;
 };
 
 /// `init_model`: a model.json path (CLI) or a finished run and trial (REST).
@@ -48,7 +53,9 @@ struct RunConfig {
   int trials = 10;
   std::uint64_t seed = 1;
   int threads = 0;  ///< 0 = all cores
-  int days = 1;
+  /// Day-night cycles. Empty only with `split: column` and no `days` in the document: as many days as
+  /// the data has, until resolve_days / with_data_days (runner.hpp) give it that number.
+  std::optional<int> days = 1;
   SplitMode split = SplitMode::contiguous;
   int split_column = 0;
   int epochs = 1;

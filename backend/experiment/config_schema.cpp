@@ -153,7 +153,7 @@ void read_dataset(JsonReader& top, RunConfig& config, ConfigSource source) {
 
 json dataset_to_json(const DatasetSpec& spec) {
   const bool name_only = spec.path.empty() && spec.test_name.empty() && spec.test_path.empty() &&
-                         !spec.test_fraction && spec.outputs == 1;
+                         !spec.test_fraction && spec.outputs == 1 && spec.day_column.empty();
   // A name that reads as a path on the command line keeps the object form.
   if (name_only && !looks_like_path(spec.name)) return spec.name;
   json object = json::object();
@@ -163,6 +163,7 @@ json dataset_to_json(const DatasetSpec& spec) {
   if (!spec.test_path.empty()) object["test_path"] = spec.test_path;
   if (spec.test_fraction) object["test_fraction"] = *spec.test_fraction;
   object["outputs"] = spec.outputs;
+  if (!spec.day_column.empty()) object["day_column"] = spec.day_column;
   return object;
 }
 
@@ -217,6 +218,48 @@ ConfigKey em_gate_variance() {
   key.value = [](const RunConfig& config) -> json {
     if (const auto* rule = std::get_if<GateVarianceRule>(&config.em.gate_variance)) return to_string(*rule);
     return std::get<double>(config.em.gate_variance);
+  };
+  return key;
+}
+
+/// days: an integer; with `split: column` also absent or null, left to the data (config.hpp's
+/// RunConfig::days). The `split` key, read after it, decides what a null means.
+int read_days(const JsonReader& top, const json& value) {
+  return static_cast<int>(top.integer(value, "days", between(1, ConfigLimits::max_days), ConfigLimits::max_days));
+}
+
+ConfigKey days_key() {
+  ConfigKey key{.path = "days",
+                .type = KeyType::integer,
+                .meaning = "day-night cycles (`online`, `wake_sleep`); at most the number of training samples; with "
+                           "`split: column` absent (as many as the day column has values) or that number",
+                .integer_range = between(1, ConfigLimits::max_days),
+                .ui = with_testid(for_methods(ui("Days", "common", "int", "Day-night cycles"), kDayMethods), "days")};
+  key.read = [](JsonReader& top, RunConfig& config, ConfigSource) {
+    const json* value = top.find("days");
+    if (value != nullptr && !value->is_null()) config.days = read_days(top, *value);
+  };
+  key.value = [](const RunConfig& config) { return config.days ? json(*config.days) : json(); };
+  return key;
+}
+
+/// split: `column` without `days` (absent or null) takes as many days as the data has; any other split
+/// refuses a null `days`.
+ConfigKey split_key() {
+  ConfigKey key = enumeration(
+      "split", [](auto& c) -> auto& { return c.split; },
+      "how training data is cut into days: sorted along `split_column`, at random, or one day per value of "
+      "`dataset.day_column` in ascending order",
+      with_testid(for_methods(labelled(ui("Split into days", "common", "enum"),
+                                       {{"contiguous", "Contiguous"}, {"random", "Random"}, {"column", "By the day column"}}),
+                              kDayMethods),
+                  "split"));
+  key.read = [](JsonReader& top, RunConfig& config, ConfigSource) {
+    top.read_enum("split", config.split);
+    const json* days = top.find("days");
+    const bool null_days = days != nullptr && days->is_null();
+    if (config.split == SplitMode::column && (days == nullptr || null_days)) config.days.reset();
+    if (config.split != SplitMode::column && null_days) (void)read_days(top, *days);  // raises: not an integer
   };
   return key;
 }
@@ -303,6 +346,13 @@ std::vector<ConfigKey> build_keys() {
       "dataset.outputs", [](auto& c) -> auto& { return c.dataset.outputs; }, from(1),
       "the number of target columns, the last ones of the CSV",
       ui("Outputs", "data", "int", "Target columns: the last ones of the CSV"))));
+  ConfigKey day_column{.path = "dataset.day_column", .type = KeyType::string,
+                       .meaning = "the header name of the column that labels each row's day, neither input nor "
+                                  "output (default: the built-in task's own, if any); the days of `split: column`",
+                       .allowed = "a column name"};
+  day_column.read = [](JsonReader& r, RunConfig& c, ConfigSource) { r.read_string("day_column", c.dataset.day_column); };
+  day_column.value = [](const RunConfig& c) { return text_or_null(c.dataset.day_column); };
+  keys.push_back(child(std::move(day_column)));
 
   keys.push_back(enumeration(
       "method", [](auto& c) -> auto& { return c.method; }, "docs/design.md §5",
@@ -320,16 +370,8 @@ std::vector<ConfigKey> build_keys() {
       "threads", [](auto& c) -> auto& { return c.threads; }, between(0, ConfigLimits::max_threads),
       "OpenMP threads across trials (0 = all cores); results do not depend on it",
       ui("Threads", "data", "int", "0 = all cores; results do not depend on it")));
-  keys.push_back(integer(
-      "days", [](auto& c) -> auto& { return c.days; }, between(1, ConfigLimits::max_days),
-      "day-night cycles (`online`, `wake_sleep`); at most the number of training samples",
-      with_testid(for_methods(ui("Days", "common", "int", "Day-night cycles"), kDayMethods), "days")));
-  keys.push_back(enumeration(
-      "split", [](auto& c) -> auto& { return c.split; }, "how training data is cut into days",
-      with_testid(for_methods(labelled(ui("Split into days", "common", "enum"),
-                                       {{"contiguous", "Contiguous"}, {"random", "Random"}}),
-                              kDayMethods),
-                  "split")));
+  keys.push_back(days_key());
+  keys.push_back(split_key());
   keys.push_back(integer(
       "split_column", [](auto& c) -> auto& { return c.split_column; }, from(0),
       "the input column that `contiguous`, `order: sorted` and retention use",

@@ -8,11 +8,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <system_error>
 #include <unordered_map>
 
 #include "core/rng.hpp"
 #include "experiment/config_json.hpp"
+#include "experiment/number_text.hpp"
 
 namespace wsmoe {
 namespace {
@@ -54,8 +56,9 @@ struct Location {
   const std::string& field;
   int line;
 
-  [[noreturn]] void fail(int column, const std::string& message) const {
-    throw CsvError(source, line, column, message, field);
+  /// `column_name`: the header name of the column, when the error is about one of its cells.
+  [[noreturn]] void fail(int column, const std::string& message, const std::string& column_name = "") const {
+    throw CsvError(source, line, column, message, field, column_name);
   }
 };
 
@@ -124,21 +127,22 @@ double parse_number(const Field& field, const Location& where, const std::string
   const std::string_view text = trim(field.text);
   const std::string shown = shown_text(field.text);
   const std::string in_column = " (column " + shown_text(column_name) + ")";
-  if (text.empty()) where.fail(field.column, "empty cell" + in_column);
+  if (text.empty()) where.fail(field.column, "empty cell" + in_column, column_name);
   std::string_view digits = text;
   if (digits.size() > 1 && digits.front() == '+' && digits[1] != '-' && digits[1] != '+') digits.remove_prefix(1);
   const char* const digits_end = digits.data() + digits.size();
   double value = 0.0;
   const auto [end, error] = std::from_chars(digits.data(), digits_end, value);
   if (end != digits_end || (error != std::errc{} && error != std::errc::result_out_of_range))
-    where.fail(field.column, shown + " is not a number" + in_column);
+    where.fail(field.column, shown + " is not a number" + in_column, column_name);
   if (error == std::errc::result_out_of_range) {
     // from_chars leaves `value` alone on over- and underflow; strtod tells them apart:
     // an underflow gives a subnormal or zero, which is kept, an overflow ±HUGE_VAL.
     value = std::strtod(std::string(digits).c_str(), nullptr);
-    if (!std::isfinite(value)) where.fail(field.column, shown + " is out of the range of a double" + in_column);
+    if (!std::isfinite(value))
+      where.fail(field.column, shown + " is out of the range of a double" + in_column, column_name);
   }
-  if (!std::isfinite(value)) where.fail(field.column, shown + " is not a finite number" + in_column);
+  if (!std::isfinite(value)) where.fail(field.column, shown + " is not a finite number" + in_column, column_name);
   return value;
 }
 
@@ -164,12 +168,47 @@ constexpr char kBom[] = "\xEF\xBB\xBF";
 
 /// The field of the CsvErrors of load_trial_data: the config key that names the data.
 constexpr char kDatasetField[] = "dataset";
+/// The field of the errors about the data's day column.
+constexpr char kDayColumnField[] = "dataset.day_column";
 
 /// A table together with the name it goes by in messages.
 struct SourcedTable {
   Table table;
   std::string source;
 };
+
+/// 'a', 'b', 'c': column names for a message.
+std::string listed_names(const std::vector<std::string>& names) {
+  std::string text;
+  for (const std::string& name : names) text += (text.empty() ? "" : ", ") + shown_text(name);
+  return text;
+}
+
+/// Column `j` of `values`, which loses it.
+std::vector<double> remove_column(Matrix& values, Eigen::Index j) {
+  std::vector<double> column(static_cast<std::size_t>(values.rows()));
+  for (Eigen::Index n = 0; n < values.rows(); ++n) column[static_cast<std::size_t>(n)] = values(n, j);
+  const Eigen::Index right = values.cols() - j - 1;
+  Matrix rest(values.rows(), values.cols() - 1);
+  rest.leftCols(j) = values.leftCols(j);
+  rest.rightCols(right) = values.rightCols(right);
+  values = std::move(rest);
+  return column;
+}
+
+/// The table `read` gives; an error about a cell of the day column is one on dataset.day_column.
+template <class Read>
+SourcedTable read_with_day_column(Read read, const std::string& day_column) {
+  try {
+    return read();
+  } catch (const CsvError& e) {
+    throw as_day_column_error(e, day_column, kDayColumnField);
+  }
+}
+
+SourcedTable file_table(const std::string& path, const std::string& day_column) {
+  return read_with_day_column([&] { return SourcedTable{read_csv_file(path, {}, kDatasetField), path}; }, day_column);
+}
 
 /// "one output" or "N outputs": a generated task's fixed number of outputs, for messages.
 std::string count_of_outputs(const BuiltinTask& task) {
@@ -178,15 +217,15 @@ std::string count_of_outputs(const BuiltinTask& task) {
 }
 
 /// A named CSV dataset: a built-in CSV (nelson) or an uploaded one. `field` is the config key for errors.
-SourcedTable named_table(const std::string& name, const std::string& field, const DatasetLookup& lookup) {
-  if (const BuiltinTask* task = find_builtin_dataset(name); task != nullptr && !task->csv_file.empty()) {
-    const std::string path = (std::filesystem::path(builtin_dataset_dir()) / task->csv_file).string();
-    return {read_csv_file(path, {}, kDatasetField), path};
-  }
+SourcedTable named_table(const std::string& name, const std::string& field, const DatasetLookup& lookup,
+                         const std::string& day_column) {
+  if (const BuiltinTask* task = find_builtin_dataset(name); task != nullptr && !task->csv_file.empty())
+    return file_table((std::filesystem::path(builtin_dataset_dir()) / task->csv_file).string(), day_column);
   if (lookup) {
     if (auto text = lookup(name)) {
       std::string source = "upload '" + name + "'";
-      return {parse_csv(*text, source, {}, kDatasetField), source};
+      return read_with_day_column([&] { return SourcedTable{parse_csv(*text, source, {}, kDatasetField), source}; },
+                                  day_column);
     }
   }
   std::string builtins;
@@ -195,41 +234,115 @@ SourcedTable named_table(const std::string& name, const std::string& field, cons
                                (lookup ? ", and no uploaded dataset has that name" : ""));
 }
 
-/// The test table of a spec given by name or path, checked against the training column count.
-Data test_table_data(const SourcedTable& test, Eigen::Index train_columns, int outputs) {
-  const auto columns = static_cast<Eigen::Index>(test.table.columns.size());
+/// Checks that every test row's day has training rows; `fail(row, message)` raises about test row `row`.
+template <class Fail>
+void check_test_days(const TrialData& data, Fail fail) {
+  const std::vector<double> days = distinct_days(data.train_days);
+  for (std::size_t n = 0; n < data.test_days.size(); ++n) {
+    const double day = data.test_days[n];
+    if (!std::binary_search(days.begin(), days.end(), day))
+      fail(n, "day " + format_number(day) + " (day column " + shown_text(data.day_column) +
+                  ") has test rows but no training rows");
+  }
+}
+
+/// Sets the test set of `data` from a test table given by name or path: its columns must be as many as
+/// the training data's (`train_columns`, the day column included), and it must have the day column.
+void set_test_table(TrialData& data, SourcedTable test, Eigen::Index train_columns, int outputs) {
+  const std::vector<std::string>& names = test.table.columns;
+  const auto day = std::find(names.begin(), names.end(), data.day_column);
+  if (!data.day_column.empty() && day == names.end())
+    throw CsvError(test.source, 1, 0,
+                   "the test data has no day column " + shown_text(data.day_column) +
+                       " (dataset.day_column) and the training data has: retention is measured on each day's own "
+                       "test rows",
+                   kDayColumnField);
+  const int day_field = static_cast<int>(day - names.begin()) + 1;
+  const auto columns = static_cast<Eigen::Index>(names.size());
   if (columns != train_columns)
     throw CsvError(test.source, 1, 0,
                    "the test data has " + std::to_string(columns) + " columns, the training data " +
                        std::to_string(train_columns),
                    kDatasetField);
-  return table_to_data(test.table, outputs, test.source, kDatasetField);
+  if (!data.day_column.empty())
+    data.test_days = take_day_column(test.table, data.day_column, outputs, test.source, kDayColumnField);
+  data.test = table_to_data(test.table, outputs, test.source, kDatasetField);
+  check_test_days(data, [&](std::size_t row, const std::string& message) {
+    throw CsvError(test.source, static_cast<int>(row) + 2, day_field, message, kDayColumnField);  // line 1: header
+  });
 }
 
-/// Holds out round(fraction·N) rows (at least 1, leaving at least 1) chosen by Rng(seed);
-/// both parts keep the original row order.
-void hold_out(Data& train, Data& test, double fraction, std::uint64_t seed) {
-  const auto n = static_cast<int>(train.size());
+/// Holds out round(fraction·n) rows of each group of n rows (at least 1, leaving at least 1) chosen by
+/// Rng(seed); both parts keep the original row order. The groups are the days when the data has a day
+/// column, else all the rows.
+void hold_out(TrialData& data, double fraction, const std::string& source, std::uint64_t seed) {
+  const auto n = static_cast<int>(data.train.size());
   if (!(fraction > 0.0 && fraction < 1.0))
     throw ConfigError("dataset.test_fraction", "test_fraction must lie strictly between 0 and 1");
   if (n < 2) throw ConfigError("dataset.test_fraction", "test_fraction needs at least 2 training rows");
-  const int n_test = std::clamp(static_cast<int>(std::lround(fraction * n)), 1, n - 1);
+  std::vector<std::vector<int>> groups;
+  if (data.day_column.empty()) {
+    groups.emplace_back(static_cast<std::size_t>(n));
+    std::iota(groups.front().begin(), groups.front().end(), 0);
+  } else {
+    groups = rows_by_day(data.train_days);
+  }
   Rng rng(seed);
-  std::vector<int> order = rng.permutation(n);
-  std::vector<int> test_rows(order.begin(), order.begin() + n_test);
-  std::vector<int> train_rows(order.begin() + n_test, order.end());
+  std::vector<int> test_rows, train_rows;
+  for (const std::vector<int>& rows : groups) {
+    const auto size = static_cast<int>(rows.size());
+    if (size < 2)
+      throw CsvError(source, 0, 0,
+                     "day " + format_number(data.train_days[static_cast<std::size_t>(rows.front())]) +
+                         " (day column " + shown_text(data.day_column) +
+                         ") has one row: test_fraction holds out rows of every day and leaves each day training "
+                         "rows, so every day needs at least 2",
+                     kDayColumnField);
+    const int n_test = std::clamp(static_cast<int>(std::lround(fraction * size)), 1, size - 1);
+    const std::vector<int> order = rng.permutation(size);
+    for (int i = 0; i < size; ++i)
+      (i < n_test ? test_rows : train_rows).push_back(rows[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])]);
+  }
   std::sort(test_rows.begin(), test_rows.end());
   std::sort(train_rows.begin(), train_rows.end());
-  test = select_rows(train, test_rows);
-  train = select_rows(train, train_rows);
+  const auto days_of = [&](const std::vector<int>& rows) {
+    std::vector<double> days;
+    if (!data.train_days.empty())
+      for (const int row : rows) days.push_back(data.train_days[static_cast<std::size_t>(row)]);
+    return days;
+  };
+  data.test = select_rows(data.train, test_rows);
+  data.test_days = days_of(test_rows);
+  data.train = select_rows(data.train, train_rows);
+  data.train_days = days_of(train_rows);
+}
+
+/// Takes a generated task's day column out of its training and default test inputs.
+void take_generated_day_column(TrialData& data, Data& test, const BuiltinTask& task) {
+  const std::vector<std::string>& names = data.input_names;
+  const auto found = std::find(names.begin(), names.end(), data.day_column);
+  if (found == names.end()) {
+    const bool output = std::ranges::find(data.output_names, data.day_column) != data.output_names.end();
+    throw ConfigError(kDayColumnField, task.name + ": " + shown_text(data.day_column) +
+                                           (output ? " is an output; the day column must be neither input nor output"
+                                                   : " is not one of its columns; its inputs are " + listed_names(names)));
+  }
+  const Eigen::Index j = found - names.begin();
+  data.train_days = remove_column(data.train.inputs, j);
+  data.test_days = remove_column(test.inputs, j);
+  data.input_names.erase(found);
+  if (data.input_names.empty())
+    throw ConfigError(kDayColumnField, task.name + ": with the day column taken out no input is left");
 }
 
 }  // namespace
 
-CsvError::CsvError(std::string source, int line, int column, const std::string& message, std::string field)
+CsvError::CsvError(std::string source, int line, int column, const std::string& message, std::string field,
+                   std::string column_name)
     : FieldError(std::move(field), located_message(source, line, column, message)),
       source_(std::move(source)),
       message_(message),
+      column_name_(std::move(column_name)),
       line_(line),
       column_(column) {}
 
@@ -310,6 +423,55 @@ Data table_to_data(const Table& table, int outputs, const std::string& source, c
   return {table.values.leftCols(columns - outputs), table.values.rightCols(outputs)};
 }
 
+std::vector<double> take_day_column(Table& table, const std::string& name, int outputs, const std::string& source,
+                                    const std::string& field) {
+  const auto found = std::find(table.columns.begin(), table.columns.end(), name);
+  if (found == table.columns.end())
+    throw CsvError(source, 1, 0,
+                   "no column " + shown_text(name) + " for the day column; the header has " + listed_names(table.columns),
+                   field);
+  const auto j = static_cast<int>(found - table.columns.begin());
+  const auto columns = static_cast<int>(table.columns.size());
+  const bool outputs_fit = outputs >= 1 && outputs < columns;  // else table_to_data says what is wrong
+  if (outputs_fit && j >= columns - outputs)
+    throw CsvError(source, 1, j + 1,
+                   "the day column " + shown_text(name) + " is one of the " + std::to_string(outputs) +
+                       " output column(s) (the last ones); it must be neither input nor output",
+                   field);
+  if (outputs_fit && columns - outputs < 2)
+    throw CsvError(source, 1, j + 1,
+                   "with the day column " + shown_text(name) + " taken out no input column is left", field);
+  table.columns.erase(found);
+  return remove_column(table.values, j);
+}
+
+CsvError as_day_column_error(const CsvError& error, const std::string& day_column, const std::string& field) {
+  if (day_column.empty() || error.column_name() != day_column) return error;
+  return {error.source(), error.line(), error.column(),
+          error.message() + "; the day column (" + std::string(kDayColumnField) + ") must hold a number in every row",
+          field, error.column_name()};
+}
+
+std::vector<double> distinct_days(const std::vector<double>& row_days) {
+  std::vector<double> days = row_days;
+  std::sort(days.begin(), days.end());
+  days.erase(std::unique(days.begin(), days.end()), days.end());
+  return days;
+}
+
+std::vector<std::vector<int>> rows_by_day(const std::vector<double>& row_days) {
+  std::vector<int> order(row_days.size());
+  std::iota(order.begin(), order.end(), 0);
+  const auto day = [&](int row) { return row_days[static_cast<std::size_t>(row)]; };
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return day(a) < day(b); });
+  std::vector<std::vector<int>> groups;
+  for (const int row : order) {
+    if (groups.empty() || day(groups.back().front()) != day(row)) groups.emplace_back();
+    groups.back().push_back(row);
+  }
+  return groups;
+}
+
 Data select_rows(const Data& data, const std::vector<int>& rows) {
   return {data.inputs(rows, Eigen::all), data.targets(rows, Eigen::all)};
 }
@@ -336,32 +498,56 @@ TrialData load_trial_data(const DatasetSpec& spec, std::uint64_t seed, const Dat
 
   TrialData result;
   std::optional<Data> default_test;  // a generated task's own test set; else test = train
+  std::vector<double> default_test_days;
   const BuiltinTask* builtin = spec.path.empty() ? find_builtin_dataset(spec.name) : nullptr;
+  const std::string day_column = !spec.day_column.empty() ? spec.day_column
+                                 : builtin != nullptr     ? builtin->day_column
+                                                          : std::string();
+  std::string source;              // what the training data's errors name
+  Eigen::Index columns = 0;        // the training data's, the day column included
   if (builtin != nullptr && builtin->generate != nullptr) {
     if (spec.outputs != static_cast<int>(builtin->output_names.size()))
       throw ConfigError("dataset.outputs", builtin->name + " has exactly " + count_of_outputs(*builtin));
     result = generated_task_data(*builtin, seed);
+    source = builtin->name;
+    columns = result.train.input_dim() + result.train.output_dim();
     default_test = std::move(result.test);
+    result.day_column = day_column;
+    if (!day_column.empty()) {
+      take_generated_day_column(result, *default_test, *builtin);
+      default_test_days = std::move(result.test_days);
+    }
   } else {
     if (spec.path.empty() && spec.name.empty()) throw ConfigError("dataset", "no dataset given (name or path)");
-    const SourcedTable train = spec.path.empty() ? named_table(spec.name, "dataset.name", lookup)
-                                                 : SourcedTable{read_csv_file(spec.path, {}, kDatasetField), spec.path};
+    SourcedTable train = spec.path.empty() ? named_table(spec.name, "dataset.name", lookup, day_column)
+                                           : file_table(spec.path, day_column);
     result.name = spec.path.empty() ? spec.name : spec.path;
+    source = train.source;
+    columns = static_cast<Eigen::Index>(train.table.columns.size());
+    result.day_column = day_column;
+    if (!day_column.empty())
+      result.train_days = take_day_column(train.table, day_column, spec.outputs, train.source, kDayColumnField);
     result.train = table_to_data(train.table, spec.outputs, train.source, kDatasetField);
     const auto split = train.table.columns.begin() + result.train.input_dim();
     result.input_names.assign(train.table.columns.begin(), split);
     result.output_names.assign(split, train.table.columns.end());
   }
 
-  const Eigen::Index columns = result.train.input_dim() + result.train.output_dim();
   if (!spec.test_name.empty()) {
-    result.test = test_table_data(named_table(spec.test_name, "dataset.test", lookup), columns, spec.outputs);
+    set_test_table(result, named_table(spec.test_name, "dataset.test", lookup, day_column), columns, spec.outputs);
   } else if (!spec.test_path.empty()) {
-    result.test = test_table_data({read_csv_file(spec.test_path, {}, kDatasetField), spec.test_path}, columns, spec.outputs);
+    set_test_table(result, file_table(spec.test_path, day_column), columns, spec.outputs);
   } else if (spec.test_fraction) {
-    hold_out(result.train, result.test, *spec.test_fraction, seed);
+    hold_out(result, *spec.test_fraction, source, seed);
+  } else if (default_test) {
+    result.test = std::move(*default_test);
+    result.test_days = std::move(default_test_days);
+    check_test_days(result, [&](std::size_t row, const std::string& message) {
+      throw ConfigError(kDayColumnField, source + ": test row " + std::to_string(row + 1) + ": " + message);
+    });
   } else {
-    result.test = default_test ? std::move(*default_test) : result.train;
+    result.test = result.train;
+    result.test_days = result.train_days;
   }
   return result;
 }

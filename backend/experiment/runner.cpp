@@ -34,15 +34,15 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 /// Collects one trial's curves, snapshots and retention and forwards them to the listener.
 class TrialObserver final : public Observer {
  public:
+  /// `regions`: for each day of the run, the rows of `test` its retention is measured on.
   TrialObserver(TrialResult& result, RunListener* listener, bool snapshots, const Standardizer* standardizer,
-                const Data& test, int split_column, std::vector<std::pair<double, double>> ranges)
+                const Data& test, std::vector<std::vector<Eigen::Index>> regions)
       : result_(result),
         listener_(listener),
         snapshots_(snapshots),
         standardizer_(standardizer),
         test_(test),
-        split_column_(split_column),
-        ranges_(std::move(ranges)) {}
+        regions_(std::move(regions)) {}
 
   void on_phase(int day, Phase phase) override {
     position_ = "day " + std::to_string(day) + ", " + to_string(phase);
@@ -88,24 +88,23 @@ class TrialObserver final : public Observer {
     if (const auto part = non_finite_part(model)) fail(where, *part + " is not finite");
   }
 
-  /// Retention after `day`: RMSE on the test points inside each day's range of the split column.
+  /// Retention after `day`: the RMSE on the test region of each day the run has learned so far. The
+  /// days are numbered as the model counts them: after an init_model of day d0 the run's first is d0+1.
   void record_retention(int day, const Model& model) {
-    const int regions = std::min<int>(day, static_cast<int>(ranges_.size()));
-    for (int region = 1; region <= regions; ++region) {
-      const auto [lo, hi] = ranges_[static_cast<std::size_t>(region - 1)];
-      std::vector<Eigen::Index> rows;
-      for (Eigen::Index n = 0; n < test_.size(); ++n) {
-        const double v = test_.inputs(n, split_column_);
-        if (v >= lo && v <= hi) rows.push_back(n);
-      }
+    ++days_learned_;
+    const int first_day = day - days_learned_ + 1;
+    const int regions = std::min<int>(days_learned_, static_cast<int>(regions_.size()));
+    for (int region = 0; region < regions; ++region) {
+      const std::vector<Eigen::Index>& rows = regions_[static_cast<std::size_t>(region)];
       if (rows.empty()) continue;
+      const int region_day = first_day + region;
       const Matrix inputs = test_.inputs(rows, Eigen::all);
       const Matrix targets = test_.targets(rows, Eigen::all);
       const double mse = mean_squared_error(predict_original(model, standardizer_, inputs), targets);
       if (!std::isfinite(mse))
-        fail("the end of day " + std::to_string(day), "the retention RMSE of day " + std::to_string(region) +
+        fail("the end of day " + std::to_string(day), "the retention RMSE of day " + std::to_string(region_day) +
                                                           "'s region is not finite");
-      result_.retention.push_back({result_.trial, day, region, std::sqrt(mse)});
+      result_.retention.push_back({result_.trial, day, region_day, std::sqrt(mse)});
     }
   }
 
@@ -115,8 +114,8 @@ class TrialObserver final : public Observer {
   bool snapshots_;
   const Standardizer* standardizer_;
   const Data& test_;
-  int split_column_;
-  std::vector<std::pair<double, double>> ranges_;
+  std::vector<std::vector<Eigen::Index>> regions_;
+  int days_learned_ = 0;  ///< days this run has ended so far
   std::string position_ = "the start";
 };
 
@@ -138,6 +137,22 @@ std::optional<std::string> non_finite_part(const Model& model) {
 
 void check_data_fits(const RunConfig& config, const TrialData& data, const Model* init_model) {
   const auto d = data.train.input_dim();
+  if (config.split == SplitMode::column) {
+    if (data.day_column.empty())
+      throw ConfigError("split", "split: column makes one day of each value of the data's day column, and '" +
+                                     data.name +
+                                     "' has none: set dataset.day_column to the header name of the column that "
+                                     "labels each row's day");
+    const std::size_t count = distinct_days(data.train_days).size();
+    if (config.days && static_cast<std::size_t>(*config.days) != count)
+      throw ConfigError("days",
+                        "days (" + std::to_string(*config.days) + ") disagrees with the day column '" +
+                            data.day_column + "' of '" + data.name + "', which has " + std::to_string(count) +
+                            " distinct values; leave days out to take them all",
+                        FieldErrorKind::conflict);
+  } else if (!config.days) {
+    throw ConfigError("days", "days may be left to the data only with split: column", FieldErrorKind::missing);
+  }
   if (init_model != nullptr && (init_model->input_dim() != d || init_model->output_dim() != data.train.output_dim()))
     throw ConfigError("init_model", "init_model: the model has " + std::to_string(init_model->input_dim()) +
                                         " input(s) and " + std::to_string(init_model->output_dim()) +
@@ -146,13 +161,32 @@ void check_data_fits(const RunConfig& config, const TrialData& data, const Model
   if (config.split_column < 0 || config.split_column >= d)
     throw ConfigError("split_column", "split_column " + std::to_string(config.split_column) + " is out of range: '" +
                                           data.name + "' has " + std::to_string(d) + " input column(s)");
-  if (config.method != MethodKind::em && config.days > data.train.size())
-    throw ConfigError("days", "days (" + std::to_string(config.days) + ") exceeds the number of training samples (" +
+  if (config.method != MethodKind::em && config.days && *config.days > data.train.size())
+    throw ConfigError("days", "days (" + std::to_string(*config.days) + ") exceeds the number of training samples (" +
                                   std::to_string(data.train.size()) + ")");
   if (config.method == MethodKind::em && config.em.experts > data.train.size())
     throw ConfigError("em.experts", "em.experts (" + std::to_string(config.em.experts) +
                                         ") exceeds the number of training samples (" +
                                         std::to_string(data.train.size()) + ")");
+}
+
+RunConfig with_data_days(RunConfig config, const TrialData& data) {
+  if (config.days || config.split != SplitMode::column || data.day_column.empty()) return config;
+  const std::size_t count = distinct_days(data.train_days).size();
+  if (count > static_cast<std::size_t>(ConfigLimits::max_days))
+    throw ConfigError("dataset.day_column", "the day column '" + data.day_column + "' of '" + data.name + "' has " +
+                                                std::to_string(count) + " distinct values, more than the " +
+                                                std::to_string(ConfigLimits::max_days) + " days a run may have");
+  config.days = static_cast<int>(count);
+  return config;
+}
+
+RunConfig resolve_days(const RunConfig& config, const DatasetLookup& lookup) {
+  if (config.days) return config;
+  const TrialData data = load_trial_data(config.dataset, config.seed, lookup);
+  RunConfig resolved = with_data_days(config, data);
+  check_data_fits(resolved, data);
+  return resolved;
 }
 
 namespace {
@@ -161,19 +195,42 @@ std::vector<std::pair<double, double>> column_range(const Data& data, int column
   return {{data.inputs.col(column).minCoeff(), data.inputs.col(column).maxCoeff()}};
 }
 
-TrialResult run_trial(const RunConfig& config, const RunOptions& options, int trial, RunResult* names) {
+/// For each day, the test rows its retention is measured on: those whose day value is the day's
+/// (`values`, split: column), otherwise those inside the day's range of the split column.
+std::vector<std::vector<Eigen::Index>> retention_regions(const TrialData& data, int split_column,
+                                                         const std::vector<std::pair<double, double>>& ranges,
+                                                         const std::vector<double>& values) {
+  std::vector<std::vector<Eigen::Index>> regions;
+  const Data& test = data.test;
+  for (std::size_t d = 0; d < std::max(ranges.size(), values.size()); ++d) {
+    std::vector<Eigen::Index>& rows = regions.emplace_back();
+    for (Eigen::Index n = 0; n < test.size(); ++n) {
+      const bool in_day = values.empty() ? test.inputs(n, split_column) >= ranges[d].first &&
+                                               test.inputs(n, split_column) <= ranges[d].second
+                                         : data.test_days[static_cast<std::size_t>(n)] == values[d];
+      if (in_day) rows.push_back(n);
+    }
+  }
+  return regions;
+}
+
+/// One trial of a run whose config is `run_config`; trial 0 records in `run` the dataset's names and the
+/// days its data gave (nullptr for the other trials).
+TrialResult run_trial(const RunConfig& run_config, const RunOptions& options, int trial, RunResult* run) {
   const auto start = std::chrono::steady_clock::now();
   TrialResult result;
   result.trial = trial;
-  result.seed = config.seed + static_cast<std::uint64_t>(trial);
+  result.seed = run_config.seed + static_cast<std::uint64_t>(trial);
   if (options.listener != nullptr) options.listener->on_trial_started(trial);
 
-  TrialData data = load_trial_data(config.dataset, result.seed, options.lookup);
+  TrialData data = load_trial_data(run_config.dataset, result.seed, options.lookup);
+  const RunConfig config = with_data_days(run_config, data);
   check_data_fits(config, data, options.init_model ? &options.init_model->model : nullptr);
-  if (names != nullptr) {
-    names->dataset_name = data.name;
-    names->input_names = data.input_names;
-    names->output_names = data.output_names;
+  if (run != nullptr) {
+    run->dataset_name = data.name;
+    run->input_names = data.input_names;
+    run->output_names = data.output_names;
+    run->config.days = config.days;
   }
   if (options.init_model && options.init_model->standardizer) result.standardizer = options.init_model->standardizer;
   else if (config.standardize) result.standardizer = Standardizer::fit(data.train);
@@ -185,10 +242,13 @@ TrialResult run_trial(const RunConfig& config, const RunOptions& options, int tr
   const std::uint64_t learner_seed = derive_seed(result.seed, kLearnerStream);
 
   const bool em = config.method == MethodKind::em;
-  const DaySplit split = em ? DaySplit{} : split_days(data.train, config.days, config.split, config.split_column,
-                                                      derive_seed(result.seed, kSplitStream));
+  const DaySplit split = em ? DaySplit{}
+                            : split_days(data.train, config.days.value(), config.split, config.split_column,
+                                         derive_seed(result.seed, kSplitStream), data.train_days);
   TrialObserver observer(result, options.listener, !em && options.snapshots, standardizer, data.test,
-                         config.split_column, em ? column_range(data.train, config.split_column) : split.ranges);
+                         retention_regions(data, config.split_column,
+                                           em ? column_range(data.train, config.split_column) : split.ranges,
+                                           split.values));
   try {
     if (em) {
       result.model = fit_em(to_model_units(data.train), em_options(config), learner_seed, evaluator, &observer);
@@ -244,7 +304,9 @@ Moments moments(const std::vector<double>& values) {
 
 }  // namespace
 
-int effective_days(const RunConfig& config) { return config.method == MethodKind::em ? 1 : config.days; }
+int effective_days(const RunConfig& config) {
+  return config.method == MethodKind::em ? 1 : config.days.value_or(0);
+}
 
 int best_trial(const std::vector<TrialResult>& trials) {
   int best = 0;
@@ -301,7 +363,7 @@ std::vector<RunResult> run_experiments(const std::vector<RunJob>& jobs, int thre
   const auto count = static_cast<int>(units.size());
   const int trial_threads = std::max(1, std::min(threads, count));
   [[maybe_unused]] const int inner_threads = trial_threads == 1 ? threads : 1;
-  // Trial 0 of each run also records the dataset's names; every unit writes only its own slots.
+  // Trial 0 of each run also records the dataset's names and days; every unit writes only its own slots.
 #ifdef WSMOE_HAVE_OPENMP
 #pragma omp parallel for schedule(dynamic, 1) num_threads(trial_threads)
 #endif

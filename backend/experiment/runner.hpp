@@ -25,7 +25,9 @@ struct CurveRow {
   CurvePoint point;
 };
 
-/// A row of retention.csv: RMSE on the test points in `region_day`'s range of the split column.
+/// A row of retention.csv: RMSE after day `after_day` on day `region_day`'s test points: those whose day
+/// column value is that day's (split: column), else those in that day's range of the split column.
+/// Both count the days as the model does, so a run from an init_model of day d0 has days d0+1, d0+2, ….
 struct RetentionRow {
   int trial = 0;
   int after_day = 1;
@@ -115,14 +117,27 @@ class NumericalFault : public std::runtime_error {
 /// What of `model` is not finite ("expert 3's beta"), or nothing when every parameter is finite.
 std::optional<std::string> non_finite_part(const Model& model);
 
-/// Checks that a trial's data fits the config (split_column, days ≤ N, em.experts ≤ N) and the
-/// init_model, when given, the data's inputs and outputs; throws ConfigError.
+/// Checks that a trial's data fits the config (split_column, days ≤ N, em.experts ≤ N; split: column
+/// needs a day column, and a `days` it has must be its number of distinct values) and the init_model,
+/// when given, the data's inputs and outputs; throws ConfigError. Days left to the data pass.
 void check_data_fits(const RunConfig& config, const TrialData& data, const Model* init_model = nullptr);
 
-/// Number of days a config runs (em: 1).
+/// `config` with `days` left to the data (split: column without days) set to the number of distinct
+/// day values of `data`'s training rows; any other config unchanged. Throws ConfigError on
+/// dataset.day_column when there are more than ConfigLimits::max_days.
+RunConfig with_data_days(RunConfig config, const TrialData& data);
+
+/// The config a run runs: with days left to the data, with_data_days of trial 0's data (loaded, and
+/// checked with check_data_fits); any other config as it is, without reading its data. Throws as
+/// load_trial_data and check_data_fits do. Trials resolve their own data's days too, so run_experiment
+/// needs no resolved config; what resolving first gives is the number of days before the run starts.
+RunConfig resolve_days(const RunConfig& config, const DatasetLookup& lookup);
+
+/// Number of days a config runs (em: 1; 0 while they are left to the data).
 int effective_days(const RunConfig& config);
 
-/// Runs every trial. Throws ConfigError / CsvError for bad input, Cancelled when the listener stops it,
+/// Runs every trial; the result's config has the days its data gave (with_data_days of trial 0's data).
+/// Throws ConfigError / CsvError for bad input, Cancelled when the listener stops it,
 /// NumericalFault when a trial's model or figures stop being finite (nothing non-finite reaches the
 /// listener or the result).
 RunResult run_experiment(const RunConfig& config, const RunOptions& options);

@@ -29,7 +29,8 @@ std::vector<int> day_order(const Data& train, SplitMode mode, int split_column, 
 
 }  // namespace
 
-DaySplit split_days(const Data& train, int days, SplitMode mode, int split_column, std::uint64_t seed) {
+DaySplit split_days(const Data& train, int days, SplitMode mode, int split_column, std::uint64_t seed,
+                    const std::vector<double>& row_days) {
   const auto n = static_cast<int>(train.size());
   if (days < 1) throw std::invalid_argument("days must be at least 1, got " + std::to_string(days));
   if (days > n)
@@ -39,15 +40,30 @@ DaySplit split_days(const Data& train, int days, SplitMode mode, int split_colum
     throw std::invalid_argument("split_column " + std::to_string(split_column) + " is out of range: the data has " +
                                 std::to_string(train.input_dim()) + " input columns");
 
-  const std::vector<int> order = day_order(train, mode, split_column, seed);
+  // Each day's rows, in the order the day presents them.
+  std::vector<std::vector<int>> day_rows;
   DaySplit split;
+  if (mode == SplitMode::column) {
+    if (row_days.size() != static_cast<std::size_t>(n))
+      throw std::invalid_argument("split column: " + std::to_string(row_days.size()) + " day values for " +
+                                  std::to_string(n) + " training samples");
+    day_rows = rows_by_day(row_days);
+    if (static_cast<int>(day_rows.size()) != days)
+      throw std::invalid_argument("split column: days is " + std::to_string(days) + ", the day column has " +
+                                  std::to_string(day_rows.size()) + " distinct values");
+    split.values = distinct_days(row_days);
+  } else {
+    const std::vector<int> order = day_order(train, mode, split_column, seed);
+    auto begin = order.begin();
+    for (int d = 0; d < days; ++d) {
+      const int size = n / days + (d < n % days ? 1 : 0);  // the first N mod days days get one more
+      day_rows.emplace_back(begin, begin + size);
+      begin += size;
+    }
+  }
   split.days.reserve(static_cast<std::size_t>(days));
   split.ranges.reserve(static_cast<std::size_t>(days));
-  auto begin = order.begin();
-  for (int d = 0; d < days; ++d) {
-    const int size = n / days + (d < n % days ? 1 : 0);  // the first N mod days days get one more
-    const std::vector<int> rows(begin, begin + size);
-    begin += size;
+  for (const std::vector<int>& rows : day_rows) {
     Data day = select_rows(train, rows);
     const auto column = day.inputs.col(split_column);
     split.ranges.emplace_back(column.minCoeff(), column.maxCoeff());

@@ -179,10 +179,12 @@ TEST_CASE("the served schema lists every key with its profiles' defaults and the
       }
     }
   }
-  // The dashboard shows every key but the CLI-only paths and init_model's parts.
+  // The dashboard shows every key but the CLI-only paths, init_model's parts and (until the dashboard
+  // takes it, issue 13 item 5) the day column.
   for (const ConfigKey& key : config_keys()) {
     CAPTURE(key.path);
-    const bool shown = !dataset_path_key(key) && key.path != "dataset.name" && key.section() != "init_model";
+    const bool shown = !dataset_path_key(key) && key.path != "dataset.name" && key.section() != "init_model" &&
+                       key.path != "dataset.day_column";
     CHECK(key.ui.has_value() == (shown || key.path == "init_model"));
   }
 }

@@ -95,7 +95,7 @@ TEST_CASE("random points lie in their ranges, follow the base seed and are repro
     CHECK(cell.values[1].get<double>() >= 0.1);
     CHECK(cell.values[1].get<double>() < 2.0);
     CHECK(cell.values[2].is_number_integer());
-    days.insert(cell.config.days);
+    days.insert(cell.config.days.value());
     tests.insert(cell.values[3].get<std::string>());
   }
   // Log-uniform: half the mass lies below the geometric midpoint 1e-70 (200 draws: 100 ± 3σ ≈ 21).
