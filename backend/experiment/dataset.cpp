@@ -1,3 +1,6 @@
+/// The CSV reader and the datasets built on it (dataset.hpp). Over 500 lines because it holds both: the
+/// parser, and the loading of training and test sets with their day column, which quote names and cells
+/// as the parser does (shown_text) and raise its CsvErrors.
 #include "experiment/dataset.hpp"
 
 #include <algorithm>

@@ -157,7 +157,8 @@ json sweep_to_json(const SweepView& view, bool with_cells) {
 json dataset_to_json(const DatasetRecord& dataset) {
   return {{"name", dataset.name},       {"builtin", false},           {"outputs", dataset.outputs},
           {"rows", dataset.rows},       {"columns", dataset.columns}, {"bytes", dataset.bytes},
-          {"created", dataset.created}};
+          {"created", dataset.created},
+          {"day_column", dataset.day_column.empty() ? json(nullptr) : json(dataset.day_column)}};
 }
 
 }  // namespace wsmoe::server

@@ -57,7 +57,8 @@ struct SweepView {
 /// values: {key: value}, progress, error, summary}] and ranked (the finished cells, best first).
 /// GET /api/sweeps lists them without cells and ranked.
 nlohmann::json sweep_to_json(const SweepView& view, bool with_cells);
-/// An uploaded dataset's description: {name, builtin: false, outputs, rows, columns, bytes, created}.
+/// An uploaded dataset's description: {name, builtin: false, outputs, rows, columns, bytes, created,
+/// day_column (null when it has none)}.
 nlohmann::json dataset_to_json(const DatasetRecord& dataset);
 
 }  // namespace wsmoe::server

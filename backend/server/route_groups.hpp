@@ -27,8 +27,9 @@ struct Page {
 };
 Page page_of(const httplib::Request& req);
 
-/// A config naming an uploaded dataset without `outputs` gets the upload's number of outputs.
-void apply_upload_outputs(nlohmann::json& document, const Store& store);
+/// A config naming an uploaded dataset takes the upload's number of outputs and day column for the ones
+/// its `dataset` does not give (`outputs`, `day_column`).
+void apply_upload_settings(nlohmann::json& document, const Store& store);
 /// The model a config's init_model names: a finished run's trial (ApiError 400/409 naming init_model.*).
 std::optional<SavedModel> resolve_init_model(const ServerContext& context, const RunConfig& config);
 /// The progress of a run: live while it runs, as stored otherwise.

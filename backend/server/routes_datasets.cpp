@@ -28,7 +28,8 @@ json describe_builtin(const BuiltinTask& task) {
                       {"builtin", true},
                       {"title", task.title},
                       {"description", task.description},
-                      {"outputs", DatasetSpec{}.outputs}};
+                      {"outputs", DatasetSpec{}.outputs},
+                      {"day_column", task.day_column.empty() ? json(nullptr) : json(task.day_column)}};
   try {
     DatasetSpec spec;
     spec.name = task.name;
@@ -49,8 +50,8 @@ json builtin_to_json(ServerContext& context, const BuiltinTask& task) {
   return context.builtin_descriptions.get(task.name, [&task] { return describe_builtin(task); });
 }
 
-/// {inputs: [[…]], targets: [[…]]}, at most `limit` rows.
-json points_to_json(const Data& data, std::int64_t limit) {
+/// {inputs: [[…]], targets: [[…]]}, at most `limit` rows, and each row's day when `days` gives them.
+json points_to_json(const Data& data, const std::vector<double>& days, std::int64_t limit) {
   const Eigen::Index rows = std::min<Eigen::Index>(data.size(), limit);
   json inputs = json::array(), targets = json::array();
   for (Eigen::Index n = 0; n < rows; ++n) {
@@ -60,8 +61,10 @@ json points_to_json(const Data& data, std::int64_t limit) {
     inputs.push_back(std::move(x));
     targets.push_back(std::move(y));
   }
-  return {{"inputs", std::move(inputs)}, {"targets", std::move(targets)}, {"rows", data.size()},
-          {"truncated", rows < data.size()}};
+  json points = {{"inputs", std::move(inputs)}, {"targets", std::move(targets)}, {"rows", data.size()},
+                 {"truncated", rows < data.size()}};
+  if (!days.empty()) points["days"] = std::vector<double>(days.begin(), days.begin() + rows);
+  return points;
 }
 
 void list_datasets(ServerContext& context, httplib::Response& res) {
@@ -85,12 +88,21 @@ void upload_dataset(ServerContext& context, const httplib::Request& req, httplib
   DatasetRecord dataset;
   dataset.name = name;
   dataset.outputs = static_cast<int>(outputs);
+  const bool has_day_column = req.has_param("day_column");
+  if (has_day_column) dataset.day_column = req.get_param_value("day_column");
   CsvLimits limits = context.options.csv;
   limits.max_bytes = context.options.max_upload_bytes;
-  const Table table = parse_csv(req.body, source, limits, "body");
-  (void)table_to_data(table, dataset.outputs, source);  // a CsvError on field "outputs"
+  Table table = [&] {
+    try {
+      return parse_csv(req.body, source, limits, "body");
+    } catch (const CsvError& e) {
+      throw as_day_column_error(e, dataset.day_column, "day_column");
+    }
+  }();
   dataset.rows = table.values.rows();
   dataset.columns = table.columns;
+  if (has_day_column) (void)take_day_column(table, dataset.day_column, dataset.outputs, source, "day_column");
+  (void)table_to_data(table, dataset.outputs, source);  // a CsvError on field "outputs"
   dataset.csv = req.body;
   if (!context.store.add_dataset(dataset)) throw ApiError(409, "a dataset named '" + name + "' exists", "name");
   auto stored = context.store.dataset(name, false);
@@ -108,6 +120,7 @@ void get_dataset(ServerContext& context, const httplib::Request& req, httplib::R
     const auto stored = context.store.dataset(name, false);
     if (!stored) throw ApiError(404, "no dataset '" + name + "'");
     spec.outputs = stored->outputs;
+    spec.day_column = stored->day_column;
     description = dataset_to_json(*stored);
   }
   const auto seed = query_integer(req, "seed", 1, 0, std::numeric_limits<std::int64_t>::max());
@@ -115,8 +128,10 @@ void get_dataset(ServerContext& context, const httplib::Request& req, httplib::R
   description["seed"] = seed;
   description["input_names"] = data.input_names;
   description["output_names"] = data.output_names;
-  description["train"] = points_to_json(data.train, context.options.max_points);
-  description["test"] = points_to_json(data.test, context.options.max_points);
+  description["day_column"] = data.day_column.empty() ? json(nullptr) : json(data.day_column);
+  description["days"] = distinct_days(data.train_days);
+  description["train"] = points_to_json(data.train, data.train_days, context.options.max_points);
+  description["test"] = points_to_json(data.test, data.test_days, context.options.max_points);
   send_json(res, 200, description);
 }
 

@@ -25,18 +25,23 @@ Page page_of(const httplib::Request& req) {
 
 // ---- starting runs ------------------------------------------------------------
 
-void apply_upload_outputs(json& document, const Store& store) {
+void apply_upload_settings(json& document, const Store& store) {
   if (!document.contains("dataset")) return;
   json& dataset = document["dataset"];
   std::string name;
   if (dataset.is_string()) name = dataset.get<std::string>();
-  else if (dataset.is_object() && dataset.contains("name") && dataset["name"].is_string() && !dataset.contains("outputs"))
+  else if (dataset.is_object() && dataset.contains("name") && dataset["name"].is_string())
     name = dataset["name"].get<std::string>();
   if (name.empty()) return;
   const auto upload = store.dataset(name, false);
-  if (!upload || upload->outputs == 1) return;
+  if (!upload) return;
+  const auto lacks = [&dataset](const char* key) { return !dataset.is_object() || !dataset.contains(key); };
+  const bool outputs = upload->outputs != 1 && lacks("outputs");
+  const bool day_column = !upload->day_column.empty() && lacks("day_column");
+  if (!outputs && !day_column) return;
   if (dataset.is_string()) dataset = json{{"name", name}};
-  dataset["outputs"] = upload->outputs;
+  if (outputs) dataset["outputs"] = upload->outputs;
+  if (day_column) dataset["day_column"] = upload->day_column;
 }
 
 std::optional<SavedModel> resolve_init_model(const ServerContext& context, const RunConfig& config) {
@@ -59,20 +64,24 @@ std::optional<SavedModel> resolve_init_model(const ServerContext& context, const
 
 namespace {
 
-/// Loads trial 0's data, so that an unknown dataset, a bad outputs count, or days / split_column /
-/// em.experts / an init_model that do not fit the data are a 400 now, not a failed run.
-void check_dataset(const ServerContext& context, const RunConfig& config, const std::optional<SavedModel>& init_model) {
-  check_data_fits(config, load_trial_data(config.dataset, config.seed, context.lookup),
-                  init_model ? &init_model->model : nullptr);
+/// Loads trial 0's data, so that an unknown dataset, a bad outputs count or day column, or days /
+/// split / split_column / em.experts / an init_model that do not fit the data are a 400 now, not a
+/// failed run. Returns `config` with the days its data gives (with_data_days), as the run will store it.
+RunConfig checked_against_data(const ServerContext& context, const RunConfig& config,
+                               const std::optional<SavedModel>& init_model) {
+  const TrialData data = load_trial_data(config.dataset, config.seed, context.lookup);
+  RunConfig resolved = with_data_days(config, data);
+  check_data_fits(resolved, data, init_model ? &init_model->model : nullptr);
+  return resolved;
 }
 
 /// Validates a config document and queues it; answers 202 with the new id.
 void start_run(ServerContext& context, json document, std::optional<std::int64_t> retry_of, httplib::Response& res) {
-  apply_upload_outputs(document, context.store);
+  apply_upload_settings(document, context.store);
   RunRequest request;
   request.config = parse_config(document, ConfigSource::rest);
   request.init_model = resolve_init_model(context, request.config);
-  check_dataset(context, request.config, request.init_model);
+  request.config = checked_against_data(context, request.config, request.init_model);
   request.retry_of = retry_of;
   const std::int64_t id = context.executor.submit(std::move(request));
   res.set_header("Location", "/api/runs/" + std::to_string(id));

@@ -30,12 +30,33 @@ auto in_base_config(Action action) {
   }
 }
 
-/// A base config naming an uploaded dataset without `outputs` gets the upload's number of outputs.
-void apply_base_upload_outputs(ordered_json& body, const Store& store) {
+/// A base config naming an uploaded dataset takes the upload's outputs and day column (apply_upload_settings).
+void apply_base_upload_settings(ordered_json& body, const Store& store) {
   if (!body.contains("config") || !body["config"].is_object()) return;
   json base = body["config"];
-  apply_upload_outputs(base, store);
+  apply_upload_settings(base, store);
   body["config"] = base;
+}
+
+/// Sets the days the cells leave to the data (split: column without days) to the number their trial-0
+/// data has, read once per dataset and seed, so that each run's stored config and progress know them. A
+/// cell whose data cannot be read keeps them open and fails when it runs, as any cell with bad data.
+void count_cell_days(std::vector<SweepCell>& cells, const DatasetLookup& lookup) {
+  std::map<std::string, std::optional<int>> counted;  // by dataset and seed
+  for (SweepCell& cell : cells) {
+    if (cell.config.days) continue;
+    const std::string key = config_to_json(cell.config).at("dataset").dump() + " " + std::to_string(cell.config.seed);
+    auto found = counted.find(key);
+    if (found == counted.end()) {
+      std::optional<int> days;
+      try {
+        days = with_data_days(cell.config, load_trial_data(cell.config.dataset, cell.config.seed, lookup)).days;
+      } catch (const FieldError&) {  // the cell's run reports it
+      }
+      found = counted.emplace(key, days).first;
+    }
+    cell.config.days = found->second;
+  }
 }
 
 /// The number of cells the spec asks for, or nothing when the spec is too malformed to tell
@@ -63,12 +84,13 @@ void start_sweep(ServerContext& context, ordered_json body, httplib::Response& r
                    "the sweep has " + std::to_string(*cells) + " cells; this server runs at most " +
                        std::to_string(limit) + " per sweep",
                    body.contains("grid") ? "grid" : "random.samples");
-  apply_base_upload_outputs(body, context.store);
+  apply_base_upload_settings(body, context.store);
   const SweepSpec spec = parse_sweep_request(body, ConfigSource::rest);
   // The base dataset must exist and parse; whether each cell's data fits it is the cell's to find out
   // (a `failed` row), as in `wsmoe sweep`.
   in_base_config([&] { return load_trial_data(spec.base_config.dataset, spec.base_config.seed, context.lookup); });
-  const std::vector<SweepCell> cells = expand_sweep(spec);
+  std::vector<SweepCell> cells = expand_sweep(spec);
+  count_cell_days(cells, context.lookup);
 
   SweepRequest request;
   request.spec = body.dump();

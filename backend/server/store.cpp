@@ -23,7 +23,7 @@ using store_rows::read_row;
 using store_rows::select_sql;
 
 
-constexpr int kSchemaVersion = 2;
+constexpr int kSchemaVersion = 3;
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS runs (
@@ -91,6 +91,11 @@ ALTER TABLE runs ADD COLUMN sweep_row TEXT;
 CREATE INDEX runs_by_sweep ON runs (sweep_id, cell);
 )sql";
 
+/// Version 2 → 3: an upload's day column.
+constexpr const char* kDayColumnMigration = R"sql(
+ALTER TABLE datasets ADD COLUMN day_column TEXT NOT NULL DEFAULT '';
+)sql";
+
 /// NULL for a null document, its text otherwise.
 std::optional<std::string> json_or_null(const json& document) {
   if (document.is_null()) return std::nullopt;
@@ -144,6 +149,7 @@ Store::Store(const std::string& data_dir) {
   if (found > kSchemaVersion)
     throw SqliteError("the store was written by a newer wsmoe (schema " + std::to_string(found) + ")");
   if (found < 2) db_->exec(kSweepsMigration);
+  if (found < 3) db_->exec(kDayColumnMigration);
   db_->exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
   transaction.commit();
 }
@@ -379,8 +385,8 @@ std::vector<std::pair<int, std::string>> Store::models(std::int64_t id) const {
 bool Store::add_dataset(const DatasetRecord& dataset) {
   const std::lock_guard lock(mutex_);
   db_->prepare(
-         "INSERT OR IGNORE INTO datasets (name, outputs, rows, columns, bytes, created, csv) "
-         "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)")
+         "INSERT OR IGNORE INTO datasets (name, outputs, rows, columns, bytes, created, csv, day_column) "
+         "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)")
       .bind(1, dataset.name)
       .bind(2, dataset.outputs)
       .bind(3, dataset.rows)
@@ -388,6 +394,7 @@ bool Store::add_dataset(const DatasetRecord& dataset) {
       .bind(5, static_cast<std::int64_t>(dataset.csv.size()))
       .bind(6, utc_timestamp())
       .bind(7, dataset.csv)
+      .bind(8, dataset.day_column)
       .run();
   return db_->changes() > 0;
 }

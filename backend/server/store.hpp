@@ -5,7 +5,7 @@
 ///   curves    the curve points of each run, in arrival order (seq from 1)
 ///   models    each finished trial's final model (model.json schema)
 ///   run_files the exact text of every output file of a finished run (run_file(run, name))
-///   datasets  uploaded CSVs with their number of outputs
+///   datasets  uploaded CSVs with their number of outputs and day column
 ///   sweeps    a sweep's spec (the POST body as given) and each cell's varied values; its cells are
 ///             runs with the sweep's id, their cell number and, once finished or failed, their
 ///             sweep.csv row (schema version 2; a version-1 store is migrated on opening)
@@ -82,6 +82,7 @@ struct RunOutputs {
 struct DatasetRecord {
   std::string name;
   int outputs = 1;
+  std::string day_column;  ///< the column that labels each row's day ("" none); a run's dataset.day_column wins
   std::int64_t rows = 0;
   std::vector<std::string> columns;
   std::int64_t bytes = 0;

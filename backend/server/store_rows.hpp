@@ -128,6 +128,8 @@ inline constexpr std::array kDatasetColumns{
     DatasetColumn{"name", [](const Statement& row, int i, DatasetRecord& dataset) { dataset.name = row.text(i); }},
     DatasetColumn{"outputs",
                   [](const Statement& row, int i, DatasetRecord& dataset) { dataset.outputs = int_column(row, i); }},
+    DatasetColumn{"day_column",
+                  [](const Statement& row, int i, DatasetRecord& dataset) { dataset.day_column = row.text(i); }},
     DatasetColumn{"rows", [](const Statement& row, int i, DatasetRecord& dataset) { dataset.rows = row.integer(i); }},
     DatasetColumn{"columns",
                   [](const Statement& row, int i, DatasetRecord& dataset) {
