@@ -222,12 +222,13 @@ ConfigKey em_gate_variance() {
   return key;
 }
 
-/// days: an integer; with `split: column` also absent or null, left to the data (config.hpp's
-/// RunConfig::days). The `split` key, read after it, decides what a null means.
+/// The number a `days` value gives; raises unless it is an integer in range.
 int read_days(const JsonReader& top, const json& value) {
   return static_cast<int>(top.integer(value, "days", between(1, ConfigLimits::max_days), ConfigLimits::max_days));
 }
 
+/// days: an integer; with `split: column` also absent or null, left to the data (config.hpp's
+/// RunConfig::days). The `split` key, read after it, decides what a null means.
 ConfigKey days_key() {
   ConfigKey key{.path = "days",
                 .type = KeyType::integer,

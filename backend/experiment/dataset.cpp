@@ -244,8 +244,8 @@ void check_test_days(const TrialData& data, Fail fail) {
   for (std::size_t n = 0; n < data.test_days.size(); ++n) {
     const double day = data.test_days[n];
     if (!std::binary_search(days.begin(), days.end(), day))
-      fail(n, "day " + format_number(day) + " (day column " + shown_text(data.day_column) +
-                  ") has test rows but no training rows");
+      fail(n, "day " + format_number(day) + " (of the day column " + shown_text(data.day_column) +
+                  ", dataset.day_column) has test rows but no training rows");
   }
 }
 
@@ -297,8 +297,8 @@ void hold_out(TrialData& data, double fraction, const std::string& source, std::
     if (size < 2)
       throw CsvError(source, 0, 0,
                      "day " + format_number(data.train_days[static_cast<std::size_t>(rows.front())]) +
-                         " (day column " + shown_text(data.day_column) +
-                         ") has one row: test_fraction holds out rows of every day and leaves each day training "
+                         " (of the day column " + shown_text(data.day_column) +
+                         ", dataset.day_column) has one row: test_fraction holds out rows of every day and leaves each day training "
                          "rows, so every day needs at least 2",
                      kDayColumnField);
     const int n_test = std::clamp(static_cast<int>(std::lround(fraction * size)), 1, size - 1);
@@ -431,19 +431,21 @@ std::vector<double> take_day_column(Table& table, const std::string& name, int o
   const auto found = std::find(table.columns.begin(), table.columns.end(), name);
   if (found == table.columns.end())
     throw CsvError(source, 1, 0,
-                   "no column " + shown_text(name) + " for the day column; the header has " + listed_names(table.columns),
+                   "no column " + shown_text(name) + " for the day column (" + field + "); the header has " +
+                       listed_names(table.columns),
                    field);
   const auto j = static_cast<int>(found - table.columns.begin());
   const auto columns = static_cast<int>(table.columns.size());
   const bool outputs_fit = outputs >= 1 && outputs < columns;  // else table_to_data says what is wrong
   if (outputs_fit && j >= columns - outputs)
     throw CsvError(source, 1, j + 1,
-                   "the day column " + shown_text(name) + " is one of the " + std::to_string(outputs) +
+                   "the day column " + shown_text(name) + " (" + field + ") is one of the " + std::to_string(outputs) +
                        " output column(s) (the last ones); it must be neither input nor output",
                    field);
   if (outputs_fit && columns - outputs < 2)
     throw CsvError(source, 1, j + 1,
-                   "with the day column " + shown_text(name) + " taken out no input column is left", field);
+                   "with the day column " + shown_text(name) + " (" + field + ") taken out no input column is left",
+                   field);
   table.columns.erase(found);
   return remove_column(table.values, j);
 }
@@ -451,7 +453,7 @@ std::vector<double> take_day_column(Table& table, const std::string& name, int o
 CsvError as_day_column_error(const CsvError& error, const std::string& day_column, const std::string& field) {
   if (day_column.empty() || error.column_name() != day_column) return error;
   return {error.source(), error.line(), error.column(),
-          error.message() + "; the day column (" + std::string(kDayColumnField) + ") must hold a number in every row",
+          error.message() + "; the day column (" + field + ") must hold a number in every row",
           field, error.column_name()};
 }
 

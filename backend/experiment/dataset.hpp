@@ -77,8 +77,8 @@ Data table_to_data(const Table& table, int outputs, const std::string& source, c
 
 /// Takes the day column `name` out of `table` (which keeps the other columns in order) and returns its
 /// values. Throws CsvError on `field` (line 1, and the column when it has one) when the header has no
-/// such column, when it is one of the last `outputs` columns, or when no input column is left; and on
-/// the field that gave `outputs`, as table_to_data does, unless 1 ≤ outputs < number of columns.
+/// such column, or, when 1 ≤ outputs < number of columns, when it is one of the last `outputs` columns
+/// or no input column is left beside it (a bad `outputs` is table_to_data's to report).
 std::vector<double> take_day_column(Table& table, const std::string& name, int outputs, const std::string& source,
                                     const std::string& field);
 /// `error` as an error on `field` saying that the day column must hold numbers when it is about a cell

@@ -195,14 +195,14 @@ std::vector<std::pair<double, double>> column_range(const Data& data, int column
   return {{data.inputs.col(column).minCoeff(), data.inputs.col(column).maxCoeff()}};
 }
 
-/// For each day, the test rows its retention is measured on: those whose day value is the day's
-/// (`values`, split: column), otherwise those inside the day's range of the split column.
+/// For each day (one range each), the test rows its retention is measured on: those whose day value is
+/// the day's (`values`, split: column), otherwise those inside the day's range of the split column.
 std::vector<std::vector<Eigen::Index>> retention_regions(const TrialData& data, int split_column,
                                                          const std::vector<std::pair<double, double>>& ranges,
                                                          const std::vector<double>& values) {
   std::vector<std::vector<Eigen::Index>> regions;
   const Data& test = data.test;
-  for (std::size_t d = 0; d < std::max(ranges.size(), values.size()); ++d) {
+  for (std::size_t d = 0; d < ranges.size(); ++d) {
     std::vector<Eigen::Index>& rows = regions.emplace_back();
     for (Eigen::Index n = 0; n < test.size(); ++n) {
       const bool in_day = values.empty() ? test.inputs(n, split_column) >= ranges[d].first &&

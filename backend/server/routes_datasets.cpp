@@ -34,7 +34,8 @@ json describe_builtin(const BuiltinTask& task) {
     DatasetSpec spec;
     spec.name = task.name;
     const TrialData data = load_trial_data(spec, 1, {});
-    std::vector<std::string> columns = data.input_names;
+    std::vector<std::string> columns = data.input_names;  // as the task's generator gives them: the day column last
+    if (!data.day_column.empty()) columns.push_back(data.day_column);
     columns.insert(columns.end(), data.output_names.begin(), data.output_names.end());
     description["outputs"] = data.output_names.size();
     description["rows"] = data.train.size();

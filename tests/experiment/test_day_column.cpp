@@ -252,7 +252,8 @@ TEST_CASE("a day column missing from the header, among the outputs, or leaving n
   CHECK(missing.field() == "dataset.day_column");
   CHECK(missing.source() == "upload 'days'");
   CHECK(missing.line() == 1);
-  CHECK(contains(missing.message(), "no column 'episode' for the day column; the header has 'x', 'day', 'y'"));
+  CHECK(contains(missing.message(),
+                 "no column 'episode' for the day column (dataset.day_column); the header has 'x', 'day', 'y'"));
 
   CsvError output = csv_error(with_days("days", "y"), lookup);
   CHECK(output.field() == "dataset.day_column");
@@ -302,7 +303,8 @@ TEST_CASE("a test set without the day column, or with a day no training row has"
   CHECK(unknown.source() == "upload 'new-day'");
   CHECK(unknown.line() == 3);
   CHECK(unknown.column() == 2);
-  CHECK(contains(unknown.message(), "day 40 (day column 'day') has test rows but no training rows"));
+  CHECK(contains(unknown.message(),
+                 "day 40 (of the day column 'day', dataset.day_column) has test rows but no training rows"));
 }
 
 TEST_CASE("test_fraction cannot hold out a day of one row") {
@@ -311,7 +313,7 @@ TEST_CASE("test_fraction cannot hold out a day of one row") {
   spec.test_fraction = 0.5;
   const CsvError error = csv_error(spec, lookup);
   CHECK(error.field() == "dataset.day_column");
-  CHECK(contains(error.message(), "day 2 (day column 'day') has one row"));
+  CHECK(contains(error.message(), "day 2 (of the day column 'day', dataset.day_column) has one row"));
 }
 
 TEST_CASE("split: column needs a day column; a days it gives must be the number of day values") {
