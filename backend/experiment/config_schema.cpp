@@ -129,13 +129,6 @@ void read_children(JsonReader& reader, const std::string& parent, RunConfig& con
     if (key.written_by_parent && key.section() == parent) key.read(reader, config, source);
 }
 
-/// The number of outputs `dataset.outputs` defaults to for the dataset named `name`: a generated
-/// built-in task's own (arm2: 2), else 1.
-int default_outputs(const std::string& name) {
-  const BuiltinTask* task = find_builtin_dataset(name);
-  return task != nullptr && task->generate != nullptr ? static_cast<int>(task->output_names.size()) : 1;
-}
-
 void read_dataset(JsonReader& top, RunConfig& config, ConfigSource source) {
   const json* value = top.find("dataset");
   if (value == nullptr) return;
@@ -148,7 +141,7 @@ void read_dataset(JsonReader& top, RunConfig& config, ConfigSource source) {
     } else {
       spec.name = std::move(text);
     }
-    spec.outputs = default_outputs(spec.name);
+    spec.outputs = default_output_count(spec.name);
     return;
   }
   if (!value->is_object()) top.fail("dataset", "a name or an object", *value);
@@ -157,13 +150,14 @@ void read_dataset(JsonReader& top, RunConfig& config, ConfigSource source) {
   reader.exclusive({"test", "test_path", "test_fraction"});
   read_children(reader, "dataset", config, source);
   if (!spec.path.empty()) spec.name.clear();
-  if (!reader.has("outputs")) spec.outputs = default_outputs(spec.name);
+  if (!reader.has("outputs")) spec.outputs = default_output_count(spec.name);
   reader.finish();
 }
 
 json dataset_to_json(const DatasetSpec& spec) {
   const bool name_only = spec.path.empty() && spec.test_name.empty() && spec.test_path.empty() &&
-                         !spec.test_fraction && spec.outputs == default_outputs(spec.name);
+                         !spec.test_fraction && spec.outputs == default_output_count(spec.name) &&
+                         spec.day_column.empty();
   // A name that reads as a path on the command line keeps the object form.
   if (name_only && !looks_like_path(spec.name)) return spec.name;
   json object = json::object();
@@ -173,6 +167,7 @@ json dataset_to_json(const DatasetSpec& spec) {
   if (!spec.test_path.empty()) object["test_path"] = spec.test_path;
   if (spec.test_fraction) object["test_fraction"] = *spec.test_fraction;
   object["outputs"] = spec.outputs;
+  if (!spec.day_column.empty()) object["day_column"] = spec.day_column;
   return object;
 }
 
@@ -227,6 +222,49 @@ ConfigKey em_gate_variance() {
   key.value = [](const RunConfig& config) -> json {
     if (const auto* rule = std::get_if<GateVarianceRule>(&config.em.gate_variance)) return to_string(*rule);
     return std::get<double>(config.em.gate_variance);
+  };
+  return key;
+}
+
+/// The number a `days` value gives; raises unless it is an integer in range.
+int read_days(const JsonReader& top, const json& value) {
+  return static_cast<int>(top.integer(value, "days", between(1, ConfigLimits::max_days), ConfigLimits::max_days));
+}
+
+/// days: an integer; with `split: column` also absent or null, left to the data (config.hpp's
+/// RunConfig::days). The `split` key, read after it, decides what a null means.
+ConfigKey days_key() {
+  ConfigKey key{.path = "days",
+                .type = KeyType::integer,
+                .meaning = "day-night cycles (`online`, `wake_sleep`); at most the number of training samples; with "
+                           "`split: column` absent (as many as the day column has values) or that number",
+                .integer_range = between(1, ConfigLimits::max_days),
+                .ui = with_testid(for_methods(ui("Days", "common", "int", "Day-night cycles"), kDayMethods), "days")};
+  key.read = [](JsonReader& top, RunConfig& config, ConfigSource) {
+    const json* value = top.find("days");
+    if (value != nullptr && !value->is_null()) config.days = read_days(top, *value);
+  };
+  key.value = [](const RunConfig& config) { return config.days ? json(*config.days) : json(); };
+  return key;
+}
+
+/// split: `column` without `days` (absent or null) takes as many days as the data has; any other split
+/// refuses a null `days`.
+ConfigKey split_key() {
+  ConfigKey key = enumeration(
+      "split", [](auto& c) -> auto& { return c.split; },
+      "how training data is cut into days: sorted along `split_column`, at random, or one day per value of "
+      "`dataset.day_column` in ascending order",
+      with_testid(for_methods(labelled(ui("Split into days", "common", "enum"),
+                                       {{"contiguous", "Contiguous"}, {"random", "Random"}, {"column", "By the day column"}}),
+                              kDayMethods),
+                  "split"));
+  key.read = [](JsonReader& top, RunConfig& config, ConfigSource) {
+    top.read_enum("split", config.split);
+    const json* days = top.find("days");
+    const bool null_days = days != nullptr && days->is_null();
+    if (config.split == SplitMode::column && (days == nullptr || null_days)) config.days.reset();
+    if (config.split != SplitMode::column && null_days) (void)read_days(top, *days);  // raises: not an integer
   };
   return key;
 }
@@ -314,6 +352,13 @@ std::vector<ConfigKey> build_keys() {
       "dataset.outputs", [](auto& c) -> auto& { return c.dataset.outputs; }, from(1),
       "the number of target columns, the last ones of the CSV (a generated task: its own number)",
       ui("Outputs", "data", "int", "Target columns: the last ones of the CSV"))));
+  ConfigKey day_column{.path = "dataset.day_column", .type = KeyType::string,
+                       .meaning = "the header name of the column that labels each row's day, neither input nor "
+                                  "output (default: the built-in task's own, if any); the days of `split: column`",
+                       .allowed = "a column name"};
+  day_column.read = [](JsonReader& r, RunConfig& c, ConfigSource) { r.read_string("day_column", c.dataset.day_column); };
+  day_column.value = [](const RunConfig& c) { return text_or_null(c.dataset.day_column); };
+  keys.push_back(child(std::move(day_column)));
 
   keys.push_back(enumeration(
       "method", [](auto& c) -> auto& { return c.method; }, "docs/design.md §5",
@@ -331,16 +376,8 @@ std::vector<ConfigKey> build_keys() {
       "threads", [](auto& c) -> auto& { return c.threads; }, between(0, ConfigLimits::max_threads),
       "OpenMP threads across trials (0 = all cores); results do not depend on it",
       ui("Threads", "data", "int", "0 = all cores; results do not depend on it")));
-  keys.push_back(integer(
-      "days", [](auto& c) -> auto& { return c.days; }, between(1, ConfigLimits::max_days),
-      "day-night cycles (`online`, `wake_sleep`); at most the number of training samples",
-      with_testid(for_methods(ui("Days", "common", "int", "Day-night cycles"), kDayMethods), "days")));
-  keys.push_back(enumeration(
-      "split", [](auto& c) -> auto& { return c.split; }, "how training data is cut into days",
-      with_testid(for_methods(labelled(ui("Split into days", "common", "enum"),
-                                       {{"contiguous", "Contiguous"}, {"random", "Random"}}),
-                              kDayMethods),
-                  "split")));
+  keys.push_back(days_key());
+  keys.push_back(split_key());
   keys.push_back(integer(
       "split_column", [](auto& c) -> auto& { return c.split_column; }, from(0),
       "the input column that `contiguous`, `order: sorted` and retention use",

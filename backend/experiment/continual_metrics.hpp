@@ -21,7 +21,9 @@
 
 namespace wsmoe {
 
-/// A row of retention.csv: RMSE on day `region_day`'s test points after day `after_day`.
+/// A row of retention.csv: RMSE after day `after_day` on day `region_day`'s test points: those whose day
+/// column value is that day's (split: column), else those in that day's range of the split column.
+/// Both count the days as the model does, so a run from an init_model of day d0 has days d0+1, d0+2, ….
 struct RetentionRow {
   int trial = 0;
   int after_day = 1;

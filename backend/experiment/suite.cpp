@@ -20,6 +20,11 @@ SuiteTask slabs(const std::string& dataset, int days, int column, const std::str
           {{"dataset", dataset}, {"days", days}, {"split", "contiguous"}, {"split_column", column}}};
 }
 
+/// A task whose days are its day column's values (a motion primitive each).
+SuiteTask by_day_column(const std::string& dataset) {
+  return {dataset, dataset + ", a day per motion primitive", {{"dataset", dataset}, {"split", "column"}}};
+}
+
 /// The keys of a method row on the `default` profile.
 json default_profile(const std::string& method) {
   return {{"profile", to_string(Profile::default_)}, {"method", method}};
@@ -54,7 +59,8 @@ std::string number_or_blank(const std::optional<double>& value) {
 const std::vector<SuiteTask>& suite_tasks() {
   static const std::vector<SuiteTask> tasks{
       slabs("sine", 4, 0, "x"),   slabs("sine", 10, 0, "x"), slabs("sine", 20, 0, "x"),
-      slabs("cross", 4, 0, "x1"), slabs("d8", 4, 0, "x1"),  slabs("nelson", 2, 0, "time"),
+      slabs("cross", 4, 0, "x1"), by_day_column("arm2"),     by_day_column("arm3"),
+      slabs("d8", 4, 0, "x1"),    slabs("nelson", 2, 0, "time"),
   };
   return tasks;
 }
@@ -91,16 +97,33 @@ json suite_config(const SuiteTask& task, const SuiteMethod& method) {
   return config;
 }
 
+const std::vector<SuiteEntry>& suite_entries() {
+  static const std::vector<SuiteEntry> entries = [] {
+    std::vector<SuiteEntry> list;
+    for (const SuiteTask& task : suite_tasks())
+      for (const SuiteMethod& method : suite_methods())
+        list.push_back({&task, &method,
+                        {"suite-" + task.name + "-" + method.name, task.title + ": " + method.title, kSuiteTable,
+                         suite_config(task, method), std::nullopt}});
+    return list;
+  }();
+  return entries;
+}
+
 const std::vector<Preset>& suite_presets() {
   static const std::vector<Preset> presets = [] {
     std::vector<Preset> list;
-    for (const SuiteTask& task : suite_tasks())
-      for (const SuiteMethod& method : suite_methods())
-        list.push_back({"suite-" + task.name + "-" + method.name, task.title + ": " + method.title, kSuiteTable,
-                        suite_config(task, method), std::nullopt});
+    for (const SuiteEntry& entry : suite_entries()) list.push_back(entry.preset);
     return list;
   }();
   return presets;
+}
+
+json suite_pair_json(const SuiteEntry& entry) {
+  return {{"task", entry.task->name},
+          {"task_title", entry.task->title},
+          {"method", entry.method->name},
+          {"method_title", entry.method->title}};
 }
 
 std::vector<std::string> suite_columns() {

@@ -40,9 +40,19 @@ inline constexpr char kSuiteTable[] = "suite";
 /// the task's days and split).
 nlohmann::json suite_config(const SuiteTask& task, const SuiteMethod& method);
 
-/// Every (task, method) pair as a preset of table "suite", named "suite-<task>-<method>", tasks in
-/// order and each task's methods in order.
+/// A (task, method) pair of the suite and its preset: table "suite", named "suite-<task>-<method>",
+/// titled "<task title>: <method title>".
+struct SuiteEntry {
+  const SuiteTask* task;
+  const SuiteMethod* method;
+  Preset preset;
+};
+/// Every (task, method) pair, tasks in order and each task's methods in order.
+const std::vector<SuiteEntry>& suite_entries();
+/// The presets of suite_entries(), in their order.
 const std::vector<Preset>& suite_presets();
+/// GET /api/presets' "suite" of an entry's preset: {task, task_title, method, method_title}.
+nlohmann::json suite_pair_json(const SuiteEntry& entry);
 
 /// One run of the suite.
 struct SuiteRun {

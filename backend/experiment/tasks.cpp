@@ -207,6 +207,11 @@ std::vector<const BuiltinTask*> builtin_datasets() {
   return datasets;
 }
 
+int default_output_count(std::string_view name) {
+  const BuiltinTask* task = find_builtin_dataset(name);
+  return task != nullptr && task->generate != nullptr ? static_cast<int>(task->output_names.size()) : 1;
+}
+
 std::string builtin_dataset_names() {
   std::string names;
   for (const BuiltinTask* task : builtin_datasets()) names += (names.empty() ? "" : ", ") + task->name;

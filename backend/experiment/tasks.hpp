@@ -57,6 +57,9 @@ const BuiltinTask* find_builtin_task(std::string_view name);
 const BuiltinTask& builtin_task(std::string_view name);
 /// The built-in tasks offered as datasets (dataset true), in table order.
 std::vector<const BuiltinTask*> builtin_datasets();
+/// The number of outputs `dataset.outputs` defaults to for the dataset `name`: a generated built-in
+/// task's own (arm2: 2), else 1 (a CSV's last column).
+int default_output_count(std::string_view name);
 /// The names of builtin_datasets(), joined with ", " (for messages and the schema's text).
 std::string builtin_dataset_names();
 /// The built-in task offered as the dataset `name`; nullptr when there is none.

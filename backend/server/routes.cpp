@@ -65,7 +65,10 @@ void add_general_routes(Router& router, ServerContext& context) {
   router.add("GET", "/api/presets", [](const httplib::Request&, httplib::Response& res, const Router::Captures&) {
     json presets = json::array();
     for (const Preset& preset : thesis_presets()) presets.push_back(preset_to_json(preset));
-    for (const Preset& preset : suite_presets()) presets.push_back(preset_to_json(preset));
+    for (const SuiteEntry& entry : suite_entries()) {
+      presets.push_back(preset_to_json(entry.preset));
+      presets.back()["suite"] = suite_pair_json(entry);
+    }
     send_json(res, 200, presets);
   });
 

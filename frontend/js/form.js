@@ -276,18 +276,19 @@ export class RunForm {
     const current = select.value || 'default';
     clear(select);
     const name = this.datasetSelect?.value ?? 'sine';
-    select.append(el('option', { value: 'default' }, name === 'sine' ? 'Its own test set (200 points)' : 'Its training points (as the thesis for Nelson)'));
+    const d = this.datasets.find((x) => x.name === name);
+    select.append(el('option', { value: 'default' },
+      d?.test_set ? `Its own test set (${d.test_rows} points)` : 'Its training points (as the thesis for Nelson)'));
     select.append(el('option', { value: 'fraction' }, 'Hold out a fraction of it'));
     for (const d of this.datasets) if (!d.builtin && d.name !== name) select.append(el('option', { value: `named:${d.name}` }, `Uploaded: ${d.name}`));
     if (![...select.options].some((o) => o.value === current)) select.append(el('option', { value: current }, current.replace('named:', 'Uploaded: ')));
     select.value = current;
   }
 
-  /** The uploaded dataset's number of outputs goes into dataset.outputs. */
+  /** The dataset's number of outputs (a built-in's own, an upload's stored one) goes into dataset.outputs. */
   syncDatasetDependents() {
     const d = this.datasets.find((x) => x.name === this.datasetSelect.value);
-    if (d && !d.builtin && Number.isInteger(d.outputs)) this.setValue('dataset.outputs', String(d.outputs));
-    else if (d?.builtin) this.setValue('dataset.outputs', '1');
+    if (d && Number.isInteger(d.outputs)) this.setValue('dataset.outputs', String(d.outputs));
     this.renderTestOptions();
   }
 

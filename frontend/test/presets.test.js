@@ -50,6 +50,7 @@ test('a run\u2019s summary row carries its preset\u2019s title and the thesis\u2
 /** Suite presets as GET /api/presets serves them (backend/experiment/suite.cpp): task-major, no published. */
 const suite = (task, taskTitle, data, method, methodTitle, keys) => ({
   name: `suite-${task}-${method}`, title: `${taskTitle}: ${methodTitle}`, table: 'suite', config: { ...data, ...keys }, published: null,
+  suite: { task, task_title: taskTitle, method, method_title: methodTitle },
 });
 const SINE4 = { dataset: 'sine', days: 4, split: 'contiguous', split_column: 0 };
 const SINE10 = { dataset: 'sine', days: 10, split: 'contiguous', split_column: 0 };
@@ -77,16 +78,17 @@ test('the preset menu groups the thesis\u2019 tables and the suite apart, in the
   assert.deepEqual(presetGroups([]), []);
 });
 
-test('a suite preset\u2019s task and method come from its name and title', () => {
+test('a suite preset\u2019s task and method are the ones the server names', () => {
   assert.deepEqual(suitePair(SUITE[1]), {
     task: 'sine-4', method: 'archiving', taskTitle: 'sine, 4 contiguous days along x',
     methodTitle: 'wake-sleep keeping every day\u2019s data (Table 6.4\u2019s keys, thesis profile): a ceiling with storage',
   });
-  assert.deepEqual(suitePair({ ...SUITE[0], name: 'suite-arm2-wake_sleep_thesis', title: 'arm2' }),
-    { task: 'arm2', method: 'wake_sleep_thesis', taskTitle: 'arm2', methodTitle: '' });
+  // A task's name may hold a hyphen and a title a colon: nothing is read out of the name or the title.
+  const arm = { ...SUITE[0], name: 'suite-x', title: 'a: b: c',
+    suite: { task: 'arm-2', task_title: 'arm: 2 links', method: 'wake_sleep', method_title: 'ws' } };
+  assert.deepEqual(suitePair(arm), { task: 'arm-2', method: 'wake_sleep', taskTitle: 'arm: 2 links', methodTitle: 'ws' });
   assert.equal(suitePair(presets[0]), null);
-  assert.equal(suitePair({ ...SUITE[0], name: 'suite-online' }), null);
-  assert.equal(suitePair({ ...SUITE[0], name: 'suite-sine-' }), null);
+  assert.equal(suitePair({ ...SUITE[0], suite: undefined }), null);
   assert.equal(suitePair(null), null);
 });
 

@@ -14,6 +14,7 @@ const THESIS = {
 };
 const suite = (task, taskTitle, data, method, methodTitle, keys) => ({
   name: `suite-${task}-${method}`, title: `${taskTitle}: ${methodTitle}`, table: 'suite', config: { ...data, ...keys }, published: null,
+  suite: { task, task_title: taskTitle, method, method_title: methodTitle },
 });
 const slabs = (days) => ({ dataset: 'sine', days, split: 'contiguous', split_column: 0 });
 const ONLINE = ['online', 'online learning only (default profile)', { profile: 'default', method: 'online' }];

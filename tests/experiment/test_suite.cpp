@@ -49,7 +49,12 @@ TEST_CASE("the suite is every task with every method row, each a preset of table
   }
   CHECK(names.size() == presets.size());
   CHECK(names.count("suite-sine-10-wake_sleep_thesis") == 1);
-  for (const char* task : {"sine-4", "sine-10", "sine-20", "cross-4", "d8-4", "nelson-2"})
+  const SuiteEntry& entry = suite_entries().at(1);
+  CHECK(suite_pair_json(entry) == json{{"task", "sine-4"}, {"task_title", entry.task->title}, {"method", "wake_sleep"},
+                                       {"method_title", entry.method->title}});
+  CHECK(entry.preset.name == "suite-sine-4-wake_sleep");
+  CHECK(entry.preset.title == entry.task->title + ": " + entry.method->title);
+  for (const char* task : {"sine-4", "sine-10", "sine-20", "cross-4", "arm2", "arm3", "d8-4", "nelson-2"})
     CHECK_NOTHROW((void)task_named(task));
   for (const char* method : {"online", "wake_sleep", "wake_sleep_thesis", "archiving", "iid", "em_all"})
     CHECK_NOTHROW((void)method_named(method));

@@ -45,25 +45,14 @@ export function presetGroups(presets) {
 }
 
 /**
- * The task and method row of a suite preset, from its name `suite-<task>-<method>` (a task's name may
- * hold a hyphen, a method row's does not) and its title `<task's title>: <method's title>`; null for
- * any other preset.
+ * The task and method row of a suite preset, as the server names them (its `suite`); null for any
+ * other preset.
  * @returns {{task, method, taskTitle, methodTitle} | null}
  */
 export function suitePair(preset) {
-  const prefix = `${SUITE_TABLE}-`;
-  if (preset?.table !== SUITE_TABLE || !preset.name.startsWith(prefix)) return null;
-  const rest = preset.name.slice(prefix.length);
-  const cut = rest.lastIndexOf('-');
-  if (cut <= 0 || cut === rest.length - 1) return null;
-  const title = preset.title ?? '';
-  const colon = title.indexOf(': ');
-  return {
-    task: rest.slice(0, cut),
-    method: rest.slice(cut + 1),
-    taskTitle: colon < 0 ? title : title.slice(0, colon),
-    methodTitle: colon < 0 ? '' : title.slice(colon + 2),
-  };
+  const pair = preset?.table === SUITE_TABLE ? preset.suite : null;
+  if (!pair) return null;
+  return { task: pair.task, method: pair.method, taskTitle: pair.task_title, methodTitle: pair.method_title };
 }
 
 /**
