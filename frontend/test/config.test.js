@@ -51,6 +51,15 @@ test('a malformed schema is refused, naming the entry', () => {
   assert.throws(broken((s) => { delete s.keys[days].meaning; }), /\(days\)\.meaning: expected a string/);
 });
 
+test('under split: column the days are the data\u2019s: the form does not send its days', () => {
+  const values = { ...configToValues(fields, {}), split: 'column', days: '1' };
+  const { config, errors } = valuesToConfig(fields, values);
+  assert.deepEqual(errors, []);
+  assert.equal(config.split, 'column');
+  assert.equal('days' in config, false);
+  assert.equal(valuesToConfig(fields, { ...values, split: 'contiguous' }).config.days, 1);
+});
+
 test('defaults become the profile\u2019s config with every key spelled out, in the schema\u2019s order', () => {
   const { config, errors } = valuesToConfig(fields, configToValues(fields, {}));
   assert.deepEqual(errors, []);

@@ -250,11 +250,15 @@ function readField(field, raw) {
   }
 }
 
+/** The split whose days the data's day column gives (docs/config.md): `days` is then left to the server. */
+export const DAYS_FROM_DATA = 'column';
+
 /**
  * A config document from form values, with every key the form shows spelled out in the schema's
- * order, plus what the browser can tell is wrong — not a number, out of the key's range, not one of
- * its names: {config, errors: [{field, message}]}. What only the data can tell (days beyond the
- * samples, …) is left to the server, which names the field.
+ * order (but `days` under `split: column`, which the data gives), plus what the browser can tell is
+ * wrong — not a number, out of the key's range, not one of its names: {config, errors: [{field,
+ * message}]}. What only the data can tell (days beyond the samples, …) is left to the server, which
+ * names the field.
  */
 export function valuesToConfig(fields, values) {
   const errors = [];
@@ -269,6 +273,7 @@ export function valuesToConfig(fields, values) {
   const config = {};
   for (const field of fields.fields) {
     if (field.key === 'dataset' || field.key === 'init_model') config[field.key] = parts[field.key];
+    else if (field.key === 'days' && values.split === DAYS_FROM_DATA) continue;  // the day column gives them
     else if (!isPart(field.key)) {
       const value = read(field.key);
       if (value !== undefined) setPath(config, field.key, value);
