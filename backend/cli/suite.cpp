@@ -40,12 +40,11 @@ int suite_command(const SuiteArgs& args) {
   return guarded([&] {
     std::vector<Preset> presets;
     std::vector<SuiteRun> runs;
-    for (const SuiteTask& task : suite_tasks())
-      for (const SuiteMethod& method : suite_methods())
-        if (chosen_by(args.tasks, task.name) && chosen_by(args.methods, method.name)) {
-          presets.push_back({task.name + "/" + method.name, "", kSuiteTable, suite_config(task, method), std::nullopt});
-          runs.push_back({task.name, method.name, {}});
-        }
+    for (const SuiteEntry& entry : suite_entries())
+      if (chosen_by(args.tasks, entry.task->name) && chosen_by(args.methods, entry.method->name)) {
+        presets.push_back(entry.preset);
+        runs.push_back({entry.task->name, entry.method->name, {}});
+      }
     std::vector<RunJob> jobs = preset_jobs(presets, args.trials, args.threads);
     ProgressLine progress("suite", static_cast<int>(jobs.size()) * args.trials, trial_days(jobs));
     for (RunJob& job : jobs) job.options.listener = &progress;
@@ -54,7 +53,8 @@ int suite_command(const SuiteArgs& args) {
     const double total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     for (std::size_t i = 0; i < runs.size(); ++i) {
       runs[i].result = std::move(results[i]);
-      if (!args.out_dir.empty()) write_run_outputs(args.out_dir + "/" + presets[i].name, runs[i].result);
+      if (!args.out_dir.empty())
+        write_run_outputs(args.out_dir + "/" + runs[i].task + "/" + runs[i].method, runs[i].result);
     }
     std::cout << "wsmoe suite --trials " << args.trials << "\n" << format_suite_table(runs);
     char timing[64];

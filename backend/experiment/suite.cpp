@@ -40,17 +40,11 @@ json thesis_wake_sleep() {
 /// The data keys a one-day method row does not use.
 constexpr const char* kDayKeys[] = {"days", "split", "split_column"};
 
-std::string percent_or_blank(const std::optional<double>& value) {
+/// `scale` × value printed with `format`, or blank for an undefined figure.
+std::string figure_or_blank(const std::optional<double>& value, const char* format = "%.4g", double scale = 1.0) {
   if (!value) return "";
   char text[32];
-  std::snprintf(text, sizeof text, "%+.1f%%", 100.0 * *value);
-  return text;
-}
-
-std::string number_or_blank(const std::optional<double>& value) {
-  if (!value) return "";
-  char text[32];
-  std::snprintf(text, sizeof text, "%.4g", *value);
+  std::snprintf(text, sizeof text, format, scale * *value);
   return text;
 }
 
@@ -159,8 +153,8 @@ std::string format_suite_table(const std::vector<SuiteRun>& runs) {
     const Summary& s = run.result.summary;
     std::snprintf(line, sizeof line, "%-10s %-18s %7.1f %9.4g %9.4g %9.4g %9s %9s %9s %8.2f\n", run.task.c_str(),
                   run.method.c_str(), s.model_size_avg, s.rmse_avg, s.rmse_best, s.rmse_std,
-                  number_or_blank(s.bwt_avg).c_str(), percent_or_blank(s.bwt_rel_avg).c_str(),
-                  number_or_blank(s.learning_avg).c_str(), s.seconds);
+                  figure_or_blank(s.bwt_avg).c_str(), figure_or_blank(s.bwt_rel_avg, "%+.1f%%", 100.0).c_str(),
+                  figure_or_blank(s.learning_avg).c_str(), s.seconds);
     out += line;
   }
   return out;
