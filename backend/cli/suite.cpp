@@ -19,6 +19,7 @@ namespace {
 struct SuiteArgs {
   std::vector<std::string> tasks;    ///< empty: every task
   std::vector<std::string> methods;  ///< empty: every method row
+  std::string config_path;           ///< keys laid over every run's config (empty: none)
   int trials = profile_defaults(Profile::default_).trials;
   int threads = profile_defaults(Profile::default_).threads;
   std::string out_dir;
@@ -38,11 +39,14 @@ std::vector<std::string> names_of(const std::vector<Row>& rows) {
 
 int suite_command(const SuiteArgs& args) {
   return guarded([&] {
+    const nlohmann::json overlay = args.config_path.empty() ? nlohmann::json::object()
+                                                            : read_json_file(args.config_path);
     std::vector<Preset> presets;
     std::vector<SuiteRun> runs;
     for (const SuiteEntry& entry : suite_entries())
       if (chosen_by(args.tasks, entry.task->name) && chosen_by(args.methods, entry.method->name)) {
         presets.push_back(entry.preset);
+        suite_overlay(presets.back().config, *entry.method, overlay);
         runs.push_back({entry.task->name, entry.method->name, {}});
       }
     std::vector<RunJob> jobs = preset_jobs(presets, args.trials, args.threads);
@@ -78,6 +82,8 @@ void register_suite_command(CLI::App& app, std::function<int()>& dispatch) {
       ->check(CLI::IsMember(names_of(suite_tasks())));
   command->add_option("--method", args.methods, "only these method rows (repeatable)")
       ->check(CLI::IsMember(names_of(suite_methods())));
+  command->add_option("--config", args.config_path,
+                      "config JSON whose keys are laid over every run (each row keeps its method and profile)");
   command->add_option("--trials", args.trials, "trials per run")->default_val(args.trials)->check(schema_range("trials"));
   command->add_option("--threads", args.threads, "threads (0 = all cores)")
       ->default_val(args.threads)->check(schema_range("threads"));

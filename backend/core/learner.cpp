@@ -47,7 +47,7 @@ class TrustRegionEm final : public OptimizationPhase {
   void optimise(Model& model, const Data& today, const Vector& epsilon,
                 const std::function<void(int)>& after_iteration) override {
     if (options_.bounds) {
-      const TrustRegion region{model, epsilon};  // the reference: the model as the optimisation began
+      const TrustRegion region{model, epsilon, options_.expert_kl};  // the reference: the model as it began
       for (int i = 1; i <= options_.iterations; ++i) {
         bounded_em_iteration(model, today, region, kMinExpertWeight);
         after_iteration(i);

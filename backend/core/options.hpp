@@ -92,12 +92,24 @@ struct PruningOptions {
   PruneRule rule = PruneRule::protected_;
 };
 
+/// The inputs an expert's KL bound (4.31) averages its predictive change over.
+enum class ExpertKl {
+  data,  ///< today's data, ‖X̃(β − β_ref)‖²/(2σ²N) (the thesis)
+  gate,  ///< inputs drawn from the expert's reference gate, E_{x∼N(μ_ref, Σ_ref)} ‖(β − β_ref)ᵀx̃‖²/(2σ²)
+};
+inline constexpr EnumName<ExpertKl> kExpertKlNames[] = {{ExpertKl::data, "data"}, {ExpertKl::gate, "gate"}};
+constexpr std::span<const EnumName<ExpertKl>> enum_names(ExpertKl) { return kExpertKlNames; }
+
 struct OptimizationOptions {
   bool enabled = true;
   bool bounds = true;              ///< KL trust regions (§4 step 2); off = plain EM
   double max_bound = 1.0;          ///< ε_k = max_bound · ζ_k
   int iterations = 40;
   bool time_consolidation = true;  ///< ε_k ← ε_k / t_k²
+  /// With `data`, an expert whose gate lies away from today's points may turn its line freely outside
+  /// them (the bound only sees today's inputs), which ruins its own region; `gate` bounds the change
+  /// where the expert is responsible.
+  ExpertKl expert_kl = ExpertKl::data;
   bool learn_expert_variance = false;  ///< unbounded EM only
 };
 

@@ -97,21 +97,33 @@ double bounded_gate_step(Gaussian& gate, const Gaussian& reference, const Expert
 
 namespace {
 
-/// ‖X̃ Δ‖²_F / (2 σ² N) for a Δ in the coordinates of `data_gram`.
-double centred_expert_kl(const Matrix& delta, double variance, const Matrix& data_gram, double n_points) {
-  return (delta.transpose() * data_gram * delta).trace() / (2.0 * variance * n_points);
+/// tr(Δᵀ G Δ) / (2 σ² N) for a Δ in the coordinates of `kl_gram`.
+double centred_expert_kl(const Matrix& delta, double variance, const Matrix& kl_gram, double n_points) {
+  return (delta.transpose() * kl_gram * delta).trace() / (2.0 * variance * n_points);
 }
 
 }  // namespace
 
-double expert_kl(const Matrix& beta, const Matrix& reference_beta, double variance, const Matrix& data_gram,
+Matrix gate_gram(const Gaussian& gate, const Vector& centre, Eigen::Index n_points) {
+  const auto d = centre.size();
+  const double n = static_cast<double>(n_points);
+  const Vector offset = gate.mean() - centre;
+  Matrix gram(d + 1, d + 1);
+  gram.topLeftCorner(d, d) = n * (gate.covariance() + offset * offset.transpose());
+  gram.topRightCorner(d, 1) = n * offset;
+  gram.bottomLeftCorner(1, d) = n * offset.transpose();
+  gram(d, d) = n;
+  return gram;
+}
+
+double expert_kl(const Matrix& beta, const Matrix& reference_beta, double variance, const Matrix& kl_gram,
                  const Vector& centre, Eigen::Index n_points) {
-  return centred_expert_kl(beta_to_centred(beta - reference_beta, centre), variance, data_gram,
+  return centred_expert_kl(beta_to_centred(beta - reference_beta, centre), variance, kl_gram,
                            static_cast<double>(n_points));
 }
 
 double bounded_expert_step(Matrix& beta, const Matrix& reference_beta, double variance, const ExpertStatistics& stats,
-                           const Matrix& data_gram, Eigen::Index n_points, double epsilon) {
+                           const Matrix& kl_gram, Eigen::Index n_points, double epsilon) {
   if (epsilon <= 0.0) {
     beta = reference_beta;
     return std::numeric_limits<double>::infinity();
@@ -119,11 +131,11 @@ double bounded_expert_step(Matrix& beta, const Matrix& reference_beta, double va
   const double n = static_cast<double>(n_points);
   const Matrix ref_c = beta_to_centred(reference_beta, stats.centre);
   auto candidate = [&](double eta) {  // (4.30)–(4.31), in the expert's centred coordinates
-    const Matrix lhs = stats.gram + (eta / n) * data_gram;
-    const Matrix rhs = stats.cross + (eta / n) * data_gram * ref_c;
+    const Matrix lhs = stats.gram + (eta / n) * kl_gram;
+    const Matrix rhs = stats.cross + (eta / n) * kl_gram * ref_c;
     return Matrix(solve_spd(lhs, rhs));
   };
-  auto kl = [&](double eta) { return centred_expert_kl(candidate(eta) - ref_c, variance, data_gram, n); };
+  auto kl = [&](double eta) { return centred_expert_kl(candidate(eta) - ref_c, variance, kl_gram, n); };
   const double eta = solve_multiplier(kl, epsilon, n);
   beta = std::isfinite(eta) ? beta_from_centred(candidate(eta), stats.centre) : reference_beta;
   return eta;
@@ -133,7 +145,7 @@ double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& r
   double before = 0.0;
   const auto stats = streamed_statistics(model, data, Weights::joint, &before);
   const Vector data_centre = data.inputs.colwise().mean().transpose();
-  const Matrix gram = input_gram(data, data_centre);
+  const Matrix gram = region.expert_kl == ExpertKl::data ? input_gram(data, data_centre) : Matrix();
   update_priors(model, stats, min_weight);
   for (int j = 0; j < model.size(); ++j) {
     const ExpertStatistics& s = stats[static_cast<std::size_t>(j)];
@@ -141,8 +153,9 @@ double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& r
     Expert& e = model.expert(j);
     const Expert& ref = region.reference.expert(j);
     bounded_gate_step(e.gate, ref.gate, s, region.epsilon(j));
-    bounded_expert_step(e.beta, ref.beta, ref.variance, s, recentre_gram(gram, data_centre, s.centre), data.size(),
-                        region.epsilon(j));
+    const Matrix kl_gram = region.expert_kl == ExpertKl::gate ? gate_gram(ref.gate, s.centre, data.size())
+                                                              : recentre_gram(gram, data_centre, s.centre);
+    bounded_expert_step(e.beta, ref.beta, ref.variance, s, kl_gram, data.size(), region.epsilon(j));
   }
   return before;
 }

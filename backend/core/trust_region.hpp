@@ -13,7 +13,12 @@
 ///
 /// Expert (4.30, 4.31), with N today's points and G = X̃ᵀX̃:
 ///   β*(η) = (X̃ᵀH_kX̃ + (η/N) G)⁻¹ (X̃ᵀH_kY + (η/N) G β_ref)
-///   KL_k(η) = ‖X̃(β* − β_ref)‖²_F / (2 σ_k² N) ≤ ε_k
+///   KL_k(η) = tr((β* − β_ref)ᵀ G (β* − β_ref)) / (2 σ_k² N) ≤ ε_k
+/// G is the gram of the inputs the KL averages over (OptimizationOptions::expert_kl): today's data
+/// (the thesis), or G = N E[x̃x̃ᵀ] under the reference gate N(μ_ref, Σ_ref) (gate_gram), so that
+/// KL_k = E_{x∼gate_ref} KL(N(β_refᵀx̃, σ²I) ‖ N(βᵀx̃, σ²I)): the expert's predictive change where it
+/// is responsible, rather than only on today's inputs. The gate's G is positive definite, so β*(η)
+/// is well posed for every η > 0 even when today's inputs span only part of the space.
 /// σ_k stays fixed under bounds.
 ///
 /// Priors follow (2.14) with the keep rule of em.hpp. ε_k ≤ 0 leaves the
@@ -23,6 +28,7 @@
 #include <vector>
 
 #include "core/em.hpp"
+#include "core/options.hpp"
 
 namespace wsmoe {
 
@@ -30,6 +36,7 @@ namespace wsmoe {
 struct TrustRegion {
   Model reference;
   Vector epsilon;  ///< ε_k per expert, same order as the model's experts
+  ExpertKl expert_kl = ExpertKl::data;  ///< the inputs each expert's KL averages over
 };
 
 /// ε_k = max_bound · ζ_k, divided by t_k² with time consolidation ("Slow Wave Activity Bounds").
@@ -43,12 +50,17 @@ double solve_multiplier(const std::function<double(double)>& kl, double epsilon,
 /// The bounded gate update for one expert. Returns the multiplier η used.
 double bounded_gate_step(Gaussian& gate, const Gaussian& reference, const ExpertStatistics& stats, double epsilon);
 
-/// The bounded expert update; `data_gram` is X̃ᵀX̃ of today's data in the centre of `stats`.
+/// The bounded expert update; `kl_gram` is G (above) summed over `n_points` in the centre of `stats`.
 double bounded_expert_step(Matrix& beta, const Matrix& reference_beta, double variance, const ExpertStatistics& stats,
-                           const Matrix& data_gram, Eigen::Index n_points, double epsilon);
+                           const Matrix& kl_gram, Eigen::Index n_points, double epsilon);
 
-/// KL of an expert's β against its reference, ‖X̃(β − β_ref)‖²_F / (2 σ² N), G = X̃ᵀX̃ in the stats' centre.
-double expert_kl(const Matrix& beta, const Matrix& reference_beta, double variance, const Matrix& data_gram,
+/// N E[z zᵀ] for z = [x − centre; 1], x ∼ N(μ, Σ) of `gate`: the gram of N inputs drawn from the gate,
+/// [[N (Σ + (μ − c)(μ − c)ᵀ), N (μ − c)], [N (μ − c)ᵀ, N]].
+Matrix gate_gram(const Gaussian& gate, const Vector& centre, Eigen::Index n_points);
+
+/// KL of an expert's β against its reference, tr((β − β_ref)ᵀ G (β − β_ref)) / (2 σ² N), with G (in
+/// the coordinates z = [x − centre; 1]) summed over `n_points`.
+double expert_kl(const Matrix& beta, const Matrix& reference_beta, double variance, const Matrix& kl_gram,
                  const Vector& centre, Eigen::Index n_points);
 
 /// One bounded EM iteration in place (streamed E-step, as em_iteration); returns the joint log likelihood before it.

@@ -519,6 +519,12 @@ std::vector<ConfigKey> build_keys() {
   keys.push_back(boolean(
       "optimization.time_consolidation", [](auto& c) -> auto& { return c.optimization.time_consolidation; },
       "ε_k ← ε_k / t_k²", ui("Time consolidation (ε/t²)", "optimization", "bool")));
+  keys.push_back(enumeration(
+      "optimization.expert_kl", [](auto& c) -> auto& { return c.optimization.expert_kl; },
+      "the inputs an expert's KL bound (4.31) averages over: today's data (the thesis; an expert away from "
+      "today's points may then turn its line freely in its own region) or inputs drawn from the expert's "
+      "reference gate (docs/design.md §4 step 2)",
+      labelled(ui("Expert KL over", "optimization", "enum"), {{"data", "Today’s data (thesis)"}, {"gate", "Its gate"}})));
   keys.push_back(boolean(
       "optimization.learn_expert_variance", [](auto& c) -> auto& { return c.optimization.learn_expert_variance; },
       "learn σ_k² (unbounded EM and method `em` only)",
@@ -609,8 +615,11 @@ std::string profile_title(Profile profile) {
 }
 
 const json& default_profile_overrides() {
-  // Empty today: later issues put here what wins in the suite, each with the figures that chose it.
-  static const json overrides = json::object();
+  // What wins in the suite (docs/continual.md), each with the figures that chose it.
+  static const json overrides = {
+      // Issue 14: a night's expert KL over today's data lets old experts' lines turn in their own regions.
+      {"optimization", {{"expert_kl", "gate"}}},
+  };
   return overrides;
 }
 

@@ -91,6 +91,14 @@ json suite_config(const SuiteTask& task, const SuiteMethod& method) {
   return config;
 }
 
+void suite_overlay(json& config, const SuiteMethod& method, const json& overlay) {
+  config.merge_patch(overlay);
+  for (const char* key : {"method", "profile"})
+    if (method.keys.contains(key)) config[key] = method.keys.at(key);
+  if (method.one_day)
+    for (const char* key : kDayKeys) config.erase(key);
+}
+
 const std::vector<SuiteEntry>& suite_entries() {
   static const std::vector<SuiteEntry> entries = [] {
     std::vector<SuiteEntry> list;

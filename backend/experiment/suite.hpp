@@ -39,6 +39,11 @@ inline constexpr char kSuiteTable[] = "suite";
 /// The config of `method` on `task`: the task's data keys, then the method's keys (a one-day method drops
 /// the task's days and split).
 nlohmann::json suite_config(const SuiteTask& task, const SuiteMethod& method);
+/// Lays `overlay`'s keys over a suite run's `config` (JSON merge patch, RFC 7386, so `{"online":
+/// {"p_init": 520}}` changes one key of a section); the row keeps its `method` and `profile`, and a
+/// one-day row stays one day.
+void suite_overlay(nlohmann::json& config, const SuiteMethod& method, const nlohmann::json& overlay);
+
 
 /// A (task, method) pair of the suite and its preset: table "suite", named "suite-<task>-<method>",
 /// titled "<task title>: <method title>".

@@ -35,6 +35,19 @@ Model day_model(std::uint64_t seed) {
   return model;
 }
 
+/// One expert in 1-D: gate N(mean, gate_variance), β = 0 (predicts 0), σ² = variance.
+Model flat_expert(double mean, double gate_variance, double variance) {
+  Model model(1, 1);
+  Expert e;
+  e.alpha = 1.0;
+  e.gate = Gaussian(Vector::Constant(1, mean), Matrix::Constant(1, 1, gate_variance));
+  e.beta = Matrix::Zero(2, 1);
+  e.variance = variance;
+  e.rls_p = Matrix::Identity(2, 2);
+  model.add_expert(e);
+  return model;
+}
+
 struct KlPair {
   double gate;
   double expert;
@@ -144,14 +157,7 @@ TEST_CASE("a huge ε is plain EM") {
 
 TEST_CASE("the gate and expert steps are the stationary points of docs/design.md §4 at the η they return") {
   const Data today = shifted_sine(7, 200, 0.0, 3.0, 0.3);
-  Model model(1, 1);
-  Expert e;
-  e.alpha = 1.0;
-  e.gate = Gaussian(Vector::Constant(1, 1.0), Matrix::Constant(1, 1, 0.2));
-  e.beta = Matrix::Zero(2, 1);
-  e.variance = 0.1;
-  e.rls_p = Matrix::Identity(2, 2);
-  model.add_expert(e);
+  const Model model = flat_expert(1.0, 0.2, 0.1);
   const Expert ref = model.expert(0);
   Matrix h;
   e_step(model, today, h);
@@ -245,4 +251,40 @@ TEST_CASE("solve_multiplier on a simple monotone function") {
     const double eta = solve_multiplier([](double e) { return std::exp(-e); }, 1e-3, 1.0);
     CHECK(eta == doctest::Approx(-std::log(1e-3)).epsilon(1e-9));
   }
+}
+
+TEST_CASE("expert_kl: gate bounds an expert's change over its own region; data (the thesis) only on today's inputs") {
+  // An expert responsible for (−1, 1) (gate N(0, 0.5²)), flat at 0; today's points lie in a narrow slab
+  // near 0.8 and follow a line of slope 20. The data-measured KL sees the change only inside the slab,
+  // so the line may turn about it: the prediction at the far side of its own gate moves far.
+  const Model model = flat_expert(0.0, 0.25, 0.01);
+  const Expert& e = model.expert(0);
+  Rng rng(3);
+  Data today{Matrix(100, 1), Matrix(100, 1)};
+  for (int i = 0; i < 100; ++i) {
+    today.inputs(i, 0) = rng.uniform(0.75, 0.85);
+    today.targets(i, 0) = 20.0 * (today.inputs(i, 0) - 0.8) + 0.05 * rng.normal();
+  }
+  constexpr double eps = 0.5;
+  // Under KL ≤ ε the prediction's root mean square change over the gate's inputs is at most sqrt(2σ²ε);
+  // at μ − 2σ_gate (x = −1) a line can change by at most about 2.2 times that (|x̃|²/E|x̃|² = 5 there).
+  const double budget = std::sqrt(2.0 * e.variance * eps);
+  const Vector far_side = Vector::Constant(1, -1.0);
+  auto change_at_far_side = [&](ExpertKl measured_over) {
+    Model night = model;
+    const TrustRegion region{model, Vector::Constant(1, eps), measured_over};
+    for (int i = 0; i < 20; ++i) bounded_em_iteration(night, today, region, 1e-8);
+    const Matrix& r = region.reference.expert(0).beta;
+    const double kl = expert_kl(night.expert(0).beta, r, e.variance, gate_gram(e.gate, Vector::Zero(1), 100),
+                                Vector::Zero(1), 100);
+    return std::pair{std::abs(night.predict(far_side)(0) - model.predict(far_side)(0)), kl};
+  };
+  const auto [gate_change, gate_kl] = change_at_far_side(ExpertKl::gate);
+  const auto [data_change, data_kl] = change_at_far_side(ExpertKl::data);
+  MESSAGE("change of the prediction at x = −1 (budget sqrt(2σ²ε) = ", budget, "): expert_kl gate ", gate_change,
+          " (KL over the gate ", gate_kl, "), data ", data_change, " (KL over the gate ", data_kl, ")");
+  CHECK(gate_kl <= eps * (1.0 + 1e-9));
+  CHECK(gate_change <= std::sqrt(5.0) * budget);
+  CHECK(data_kl > 10.0 * eps);  // the thesis' bound does not hold where the expert is responsible
+  CHECK(data_change > 3.0 * std::sqrt(5.0) * budget);
 }

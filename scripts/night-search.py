@@ -1,0 +1,101 @@
+#!/usr/bin/python3
+"""The night's random-search check (docs/reliability.md, "A night that cannot blow up").
+
+For each suite task named, draws the configurations of a random-search spec (tests/night_search/box.json,
+the format of `wsmoe sweep --random`) and runs each twice with the same seeds and data: as `online` and
+as `wake_sleep` (the suite's rows of that task on the default profile, `wsmoe suite`). A trial fails when
+its wake-sleep test RMSE exceeds max(3 × the test outputs' population std, 1.25 × the online RMSE of the
+same configuration and trial). Prints one line per task and every failing cell; exits 1 if any failed.
+
+  /usr/bin/python3 scripts/night-search.py --task cross-4 --task arm2 --out /tmp/night-search
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+METHODS = ("online", "wake_sleep")
+
+
+def run(command):
+    done = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if done.returncode != 0:
+        sys.exit(f"{' '.join(command)} failed ({done.returncode}):\n{done.stderr}")
+
+
+def read_rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def trial_rmse(cell_dir):
+    return {int(r["trial"]): float(r["rmse"]) for r in read_rows(os.path.join(cell_dir, "trials.csv"))}
+
+
+def trial_spread(cell_dir):
+    """sqrt(mean over outputs of Var(y_m)) per trial, from output_errors.csv (Var = rmse² / nMSE)."""
+    variances = {}
+    for r in read_rows(os.path.join(cell_dir, "output_errors.csv")):
+        if r["nmse"]:
+            variances.setdefault(int(r["trial"]), []).append(float(r["rmse"]) ** 2 / float(r["nmse"]))
+    return {t: math.sqrt(sum(v) / len(v)) for t, v in variances.items()}
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--binary", default=os.path.join(ROOT, "build", "wsmoe"))
+    parser.add_argument("--spec", default=os.path.join(ROOT, "tests", "night_search", "box.json"))
+    parser.add_argument("--task", action="append", required=True, help="a suite task (repeatable)")
+    parser.add_argument("--trials", type=int, default=2)
+    parser.add_argument("--threads", type=int, default=0)
+    parser.add_argument("--out", required=True, help="a fresh folder for the runs")
+    args = parser.parse_args()
+
+    # The suite's resolved configs of each task's online and wake_sleep rows are the sweeps' bases.
+    bases = os.path.join(args.out, "bases")
+    command = [args.binary, "suite", "--trials", "1", "--out", bases]
+    for task in args.task:
+        command += ["--task", task]
+    for method in METHODS:
+        command += ["--method", method]
+    run(command)
+
+    failures = 0
+    for task in args.task:
+        cells = {}
+        for method in METHODS:
+            with open(os.path.join(bases, task, method, "config.json")) as f:
+                base = json.load(f)
+            base["trials"] = args.trials
+            base_path = os.path.join(args.out, f"{task}-{method}.json")
+            with open(base_path, "w") as f:
+                json.dump(base, f)
+            out = os.path.join(args.out, task, method)
+            run([args.binary, "sweep", "--config", base_path, "--random", args.spec, "--out", out,
+                 "--threads", str(args.threads)])
+            cells[method] = sorted(d for d in os.listdir(out) if d.startswith("cell-"))
+        worst, failed = 0.0, []
+        for cell in cells["wake_sleep"]:
+            online = trial_rmse(os.path.join(args.out, task, "online", cell))
+            night_dir = os.path.join(args.out, task, "wake_sleep", cell)
+            night, spread = trial_rmse(night_dir), trial_spread(night_dir)
+            for t, rmse in night.items():
+                limit = max(3.0 * spread[t], 1.25 * online[t])
+                worst = max(worst, rmse / limit)
+                if not rmse <= limit:
+                    failed.append(f"  {cell} trial {t}: wake_sleep {rmse:.4g} > {limit:.4g} "
+                                  f"(online {online[t]:.4g}, outputs' std {spread[t]:.4g})")
+        print(f"{task}: {len(cells['wake_sleep'])} configurations x {args.trials} trials, "
+              f"{len(failed)} trials over the limit, largest RMSE / limit {worst:.3f}")
+        for line in failed:
+            print(line)
+        failures += len(failed)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
