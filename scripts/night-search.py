@@ -1,13 +1,19 @@
 #!/usr/bin/python3
-"""The night's random-search check (docs/reliability.md, "A night that cannot blow up").
+"""The night's check (docs/reliability.md, "A night that cannot blow up").
 
-For each suite task named, draws the configurations of a random-search spec (tests/night_search/box.json,
-the format of `wsmoe sweep --random`) and runs each twice with the same seeds and data: as `online` and
-as `wake_sleep` (the suite's rows of that task on the default profile, `wsmoe suite`). A trial fails when
+For each suite task named, runs a configuration twice with the same seeds and data: as `online` and as
+`wake_sleep` (the suite's rows of that task on the default profile, `wsmoe suite`, with the keys of
+--config laid over them). With --random, every configuration of a random-search spec
+(tests/night_search/box.json, the format of `wsmoe sweep --random`) instead of one. A trial fails when
 its wake-sleep test RMSE exceeds max(3 × the test outputs' population std, 1.25 × the online RMSE of the
-same configuration and trial). Prints one line per task and every failing cell; exits 1 if any failed.
+same configuration and trial). With --each (issue 14's check of one configuration) a trial fails above
+3 × the outputs' std, and a configuration fails when its average wake-sleep RMSE exceeds 1.25 × its
+average online RMSE. Prints one line per task and every failure; exits 1 if any failed.
 
-  /usr/bin/python3 scripts/night-search.py --task cross-4 --task arm2 --out /tmp/night-search
+  /usr/bin/python3 scripts/night-search.py --random tests/night_search/box.json \
+      --task cross-4 --task arm2 --out /tmp/night-search
+  /usr/bin/python3 scripts/night-search.py --config tests/night_search/issue-14.json --trials 3 \
+      --task sine-4 --task arm2 ... --out /tmp/night-check
 """
 import argparse
 import csv
@@ -48,8 +54,10 @@ def trial_spread(cell_dir):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--binary", default=os.path.join(ROOT, "build", "wsmoe"))
-    parser.add_argument("--spec", default=os.path.join(ROOT, "tests", "night_search", "box.json"))
+    parser.add_argument("--config", help="keys laid over every run (wsmoe suite --config)")
+    parser.add_argument("--random", help="a random-search spec: run each of its configurations")
     parser.add_argument("--task", action="append", required=True, help="a suite task (repeatable)")
+    parser.add_argument("--each", action="store_true", help="fail above either limit, not only above both")
     parser.add_argument("--trials", type=int, default=2)
     parser.add_argument("--threads", type=int, default=0)
     parser.add_argument("--out", required=True, help="a fresh folder for the runs")
@@ -57,7 +65,7 @@ def main():
 
     # The suite's resolved configs of each task's online and wake_sleep rows are the sweeps' bases.
     bases = os.path.join(args.out, "bases")
-    command = [args.binary, "suite", "--trials", "1", "--out", bases]
+    command = [args.binary, "suite", "--trials", "1", "--out", bases] + (["--config", args.config] if args.config else [])
     for task in args.task:
         command += ["--task", task]
     for method in METHODS:
@@ -69,28 +77,41 @@ def main():
         cells = {}
         for method in METHODS:
             with open(os.path.join(bases, task, method, "config.json")) as f:
-                base = json.load(f)
+                base = json.load(f)["config"]  # config.json: {"commit", "config", "version"}
             base["trials"] = args.trials
             base_path = os.path.join(args.out, f"{task}-{method}.json")
             with open(base_path, "w") as f:
                 json.dump(base, f)
             out = os.path.join(args.out, task, method)
-            run([args.binary, "sweep", "--config", base_path, "--random", args.spec, "--out", out,
-                 "--threads", str(args.threads)])
-            cells[method] = sorted(d for d in os.listdir(out) if d.startswith("cell-"))
-        worst, failed = 0.0, []
+            if args.random:
+                run([args.binary, "sweep", "--config", base_path, "--random", args.random, "--out", out,
+                     "--threads", str(args.threads)])
+                cells[method] = sorted(d for d in os.listdir(out) if d.startswith("cell-"))
+            else:
+                base["threads"] = args.threads
+                with open(base_path, "w") as f:
+                    json.dump(base, f)
+                run([args.binary, "run", "--config", base_path, "--out", os.path.join(out, "single")])
+                cells[method] = ["single"]
+        worst, worst_spread, worst_online, failed = 0.0, 0.0, 0.0, []
         for cell in cells["wake_sleep"]:
             online = trial_rmse(os.path.join(args.out, task, "online", cell))
             night_dir = os.path.join(args.out, task, "wake_sleep", cell)
             night, spread = trial_rmse(night_dir), trial_spread(night_dir)
+            mean_night, mean_online = sum(night.values()) / len(night), sum(online.values()) / len(online)
+            if args.each and not mean_night <= 1.25 * mean_online:
+                failed.append(f"  {cell}: average wake_sleep {mean_night:.4g} > 1.25 x online {mean_online:.4g}")
             for t, rmse in night.items():
-                limit = max(3.0 * spread[t], 1.25 * online[t])
+                limit = 3.0 * spread[t] if args.each else max(3.0 * spread[t], 1.25 * online[t])
                 worst = max(worst, rmse / limit)
+                worst_spread = max(worst_spread, rmse / spread[t])
+                worst_online = max(worst_online, rmse / online[t])
                 if not rmse <= limit:
                     failed.append(f"  {cell} trial {t}: wake_sleep {rmse:.4g} > {limit:.4g} "
                                   f"(online {online[t]:.4g}, outputs' std {spread[t]:.4g})")
         print(f"{task}: {len(cells['wake_sleep'])} configurations x {args.trials} trials, "
-              f"{len(failed)} trials over the limit, largest RMSE / limit {worst:.3f}")
+              f"{len(failed)} trials over the limit, largest RMSE / limit {worst:.3f}, "
+              f"largest wake_sleep / online {worst_online:.3f}, largest RMSE / outputs' std {worst_spread:.3f}")
         for line in failed:
             print(line)
         failures += len(failed)

@@ -6,7 +6,9 @@
 //    generalised EM step: each M-step maximises the expected complete-data LL inside the trust region,
 //    and the current model is inside it) beyond round-off;
 //  - keep every gate KL and every expert KL within ε_k (1e-9 relative plus 1e-12 absolute);
-//  - keep every Σ symmetric positive definite and every β finite;
+//  - keep every Σ symmetric positive definite, no eigenvalue of Σ_ref^{-1/2} Σ Σ_ref^{-1/2} below the
+//    floor λ(ε_k) that the gate bound implies (1/λ − 1 + ln λ = 2ε_k: 0.041 at ε = 10, 0.22 at ε = 1, 0.56 at ε = 0.1),
+//    and every β finite;
 // and the night's model must predict finite values everywhere, and within the χ²_D(0.99) ellipsoid of
 // any gate holding N_k ≥ 1 of the points learned so far stay within kSpreadMultiple standard deviations
 // of those points' outputs (docs/design.md §4 step 2). On these two-day tasks `expert_kl: data` keeps
@@ -103,6 +105,24 @@ double smallest_eigenvalue(const Matrix& sigma) {
   return Eigen::SelfAdjointEigenSolver<Matrix>(sigma, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
 }
 
+/// The smallest eigenvalue of Σ relative to Σ_ref (of Σ_ref^{-1/2} Σ Σ_ref^{-1/2}).
+double smallest_relative_eigenvalue(const Matrix& sigma, const Matrix& reference) {
+  return Eigen::GeneralizedSelfAdjointEigenSolver<Matrix>(sigma, reference, Eigen::EigenvaluesOnly)
+      .eigenvalues()
+      .minCoeff();
+}
+
+/// The floor a gate KL of at most ε puts on Σ relative to Σ_ref: KL(N_ref ‖ N) ≥ ½ (1/λ − 1 + ln λ) for
+/// each relative eigenvalue λ, so λ ≥ the root below 1 of 1/λ − 1 + ln λ = 2ε.
+double covariance_floor(double epsilon) {
+  double lo = 1e-300, hi = 1.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    (1.0 / mid - 1.0 + std::log(mid) > 2.0 * epsilon ? lo : hi) = mid;
+  }
+  return lo;
+}
+
 /// Points inside the χ²_D(0.99) ellipsoid of `gate` (uniform in radius, so the rim is well covered).
 Matrix points_near(const Gaussian& gate, int n, Rng& rng) {
   const auto d = gate.dim();
@@ -126,6 +146,7 @@ struct NightFigures {
   double worst_kl_ratio = 0.0;   ///< largest KL/ε over gates and experts with ε > 0
   double worst_spread = 0.0;     ///< largest |ŷ − ȳ|/std(y) near a gate with N_k ≥ 1
   int non_finite = 0;            ///< β or predictions not finite, Σ not positive definite
+  int below_floor = 0;           ///< Σ below the floor its gate bound puts on it relative to Σ_ref
 };
 
 NightFigures run_night(const RandomTask& task, std::uint64_t seed, ExpertKl expert_kl) {
@@ -159,6 +180,9 @@ NightFigures run_night(const RandomTask& task, std::uint64_t seed, ExpertKl expe
         if (kl > eps * (1.0 + 1e-9) + 1e-12) ++f.kl_violations;
         if (eps > 0.0) f.worst_kl_ratio = std::max(f.worst_kl_ratio, kl / eps);
       }
+      const Matrix& reference_sigma = region.reference.expert(j).gate.covariance();
+      if (smallest_relative_eigenvalue(e.gate.covariance(), reference_sigma) < covariance_floor(eps) * (1.0 - 1e-9))
+        ++f.below_floor;
       if (!e.beta.allFinite() || !(smallest_eigenvalue(e.gate.covariance()) > 0.0) ||
           (e.gate.covariance() - e.gate.covariance().transpose()).cwiseAbs().maxCoeff() != 0.0)
         ++f.non_finite;
@@ -206,6 +230,7 @@ TEST_CASE("the bounded night: monotone, within every bound, positive definite an
           CHECK(f.worst_ll_fall <= 1e-9);
           CHECK(f.kl_violations == 0);
           CHECK(f.non_finite == 0);
+          CHECK(f.below_floor == 0);
           CHECK(f.worst_spread <= kSpreadMultiple);
           worst.worst_ll_fall = std::max(worst.worst_ll_fall, f.worst_ll_fall);
           worst.kl_violations += f.kl_violations;
