@@ -608,7 +608,7 @@ const std::vector<ConfigGroup>& config_groups() {
 
 std::string profile_title(Profile profile) {
   switch (profile) {
-    case Profile::default_: return "Default: this version's defaults (today the thesis' values)";
+    case Profile::default_: return "Default: this version's defaults (the thesis' values but where the suite found better)";
     case Profile::thesis: return "Thesis: the thesis' sine set-up (Rother 2017), frozen; every Table 6.1–6.5 preset uses it";
   }
   return "";
