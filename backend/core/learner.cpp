@@ -68,8 +68,9 @@ class TrustRegionEm final : public OptimizationPhase {
 class RuleValidation final : public ValidationPhase {
  public:
   explicit RuleValidation(const ValidationOptions& options) : options_(options) {}
-  [[nodiscard]] bool accept(double ll_before, double ll_after, Eigen::Index n_points) const override {
-    return cycle_accepted(ll_before, ll_after, n_points, options_);
+  [[nodiscard]] ValidationVerdict accept(const Evaluation& before, const Evaluation& after,
+                                         Eigen::Index n_points) const override {
+    return judge_cycle(before, after, n_points, options_);
   }
 
  private:
@@ -84,6 +85,28 @@ Data append(const Data& a, const Data& b) {
   out.targets.resize(a.size() + b.size(), a.output_dim());
   out.targets << a.targets, b.targets;
   return out;
+}
+
+/// A day's points: those learned and those withheld for validation, each part in the day's order.
+struct HoldoutSplit {
+  Data learned;
+  Data held_out;
+};
+
+/// Withholds holdout_count(n, fraction) of `day`'s points, drawn from `rng` (no draw when none is withheld).
+HoldoutSplit split_holdout(const Data& day, double fraction, Rng& rng) {
+  const Eigen::Index n = day.size();
+  const Eigen::Index count = holdout_count(n, fraction);
+  if (count == 0) return {day, Data{}};
+  std::vector<bool> withheld(static_cast<std::size_t>(n), false);
+  const std::vector<int> order = rng.permutation(static_cast<int>(n));
+  for (Eigen::Index i = 0; i < count; ++i) withheld[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])] = true;
+  std::vector<Eigen::Index> learned, held_out;
+  for (Eigen::Index i = 0; i < n; ++i) (withheld[static_cast<std::size_t>(i)] ? held_out : learned).push_back(i);
+  const auto rows = [&day](const std::vector<Eigen::Index>& index) {
+    return Data{day.inputs(index, Eigen::all), day.targets(index, Eigen::all)};
+  };
+  return {rows(learned), rows(held_out)};
 }
 
 }  // namespace
@@ -122,9 +145,10 @@ void WakeSleepLearner::check_stop() const {
   if (observer_ != nullptr && observer_->stop_requested()) throw Cancelled();
 }
 
-void WakeSleepLearner::report(int day, Phase phase, int iteration, int accepted) {
+void WakeSleepLearner::report(int day, Phase phase, int iteration, int accepted,
+                              std::optional<ValidationCheck> validation) {
   if (observer_ == nullptr) return;
-  CurvePoint point{day, phase, iteration, model_.size(), 0.0, 0.0, accepted};
+  CurvePoint point{day, phase, iteration, model_.size(), 0.0, 0.0, accepted, std::move(validation)};
   if (evaluator_ && !model_.empty()) {
     const Evaluation e = evaluator_(model_);
     point.ll = e.log_likelihood;
@@ -137,8 +161,16 @@ void WakeSleepLearner::learn_day(const Data& day) {
   if (day.input_dim() != model_.input_dim() || day.output_dim() != model_.output_dim())
     throw std::invalid_argument("day data dimensions do not match the model");
   const int day_number = model_.day() + 1;
-  held_ = options_.archiving ? append(held_, day) : day;  // never earlier days' data unless archiving
-  if (options_.wake_enabled) wake(day, day_number);
+  HoldoutSplit parts =
+      holds_out() ? split_holdout(day, options_.validation.holdout_fraction, rng_) : HoldoutSplit{day, Data{}};
+  if (options_.archiving) {  // never earlier days' data unless archiving; the holdout is kept apart
+    held_ = append(held_, parts.learned);
+    held_out_ = append(held_out_, parts.held_out);
+  } else {
+    held_ = std::move(parts.learned);
+    held_out_ = std::move(parts.held_out);
+  }
+  if (options_.wake_enabled) wake(options_.archiving ? parts.learned : held_, day_number);
   if (options_.sleep_enabled) sleep(held_, day_number);
   for (auto& e : model_.experts()) {
     e.age += 1.0;
@@ -170,11 +202,26 @@ void WakeSleepLearner::wake(const Data& day, int day_number) {
   }
 }
 
+bool WakeSleepLearner::holds_out() const {
+  return options_.validation.data == ValidationData::holdout && options_.validation.enabled && options_.sleep_enabled;
+}
+
+const Data& WakeSleepLearner::validation_data(const Data& learned) const {
+  switch (options_.validation.data) {
+    case ValidationData::test:
+      if (evaluation_ != nullptr && evaluation_->size() > 0) return *evaluation_;
+      break;
+    case ValidationData::holdout:
+      if (held_out_.size() > 0) return held_out_;  // none when every day so far had one point
+      break;
+    case ValidationData::day: break;
+  }
+  return learned;
+}
+
 void WakeSleepLearner::sleep(const Data& data, int day_number) {
   if (model_.empty()) throw std::invalid_argument("the night has no model to work on (online learning is off?)");
-  const bool use_test = options_.validation.data == ValidationData::test && evaluation_ != nullptr &&
-                        evaluation_->size() > 0;
-  const Data& validation_data = use_test ? *evaluation_ : data;
+  const Data& validation = validation_data(data);
   const bool snapshots = observer_ != nullptr && observer_->wants_snapshots();
   for (int cycle = 1; cycle <= options_.sleep.max_cycles; ++cycle) {
     check_stop();
@@ -204,11 +251,11 @@ void WakeSleepLearner::sleep(const Data& data, int day_number) {
     int accepted = -1;
     if (options_.validation.enabled) {
       if (observer_ != nullptr) observer_->on_phase(day_number, Phase::validate);
-      const double ll_before = before_cycle.log_likelihood(validation_data);
-      const double ll_after = model_.log_likelihood(validation_data);
-      accepted = validation_->accept(ll_before, ll_after, validation_data.size()) ? 1 : 0;
+      ValidationCheck check{validation.size(), evaluate(before_cycle, validation), evaluate(model_, validation), {}};
+      check.verdict = validation_->accept(check.before, check.after, check.points);
+      accepted = check.verdict.accepted() ? 1 : 0;
       if (accepted == 0) model_ = before_cycle;  // exact rollback
-      report(day_number, Phase::validate, cycle, accepted);
+      report(day_number, Phase::validate, cycle, accepted, check);
     }
     if (snapshots && options_.optimization.enabled)
       observer_->on_snapshot({day_number, cycle, true, &after_optimisation, &epsilon, accepted});
@@ -230,7 +277,7 @@ Model fit_em(const Data& train, const EmOptions& options, std::uint64_t seed, co
     else
       em_iteration(model, train, m_options);
     if (observer != nullptr) {
-      CurvePoint point{1, Phase::optimize, i, model.size(), 0.0, 0.0, -1};
+      CurvePoint point{1, Phase::optimize, i, model.size(), 0.0, 0.0, -1, std::nullopt};
       if (evaluator) {
         const Evaluation e = evaluator(model);
         point.ll = e.log_likelihood;

@@ -6,7 +6,9 @@
 /// `sleep.max_cycles` cycles of prune → optimise → validate on that day's data
 /// only, stopping when a cycle removes no expert or is rejected (a rejected
 /// cycle restores the model from before it exactly). Then every expert ages
-/// by one day and ζ is cleared.
+/// by one day and ζ is cleared. With validation.data = holdout (and a night
+/// that validates), a fraction of each day's points, drawn from the learner's
+/// Rng, is withheld from both the day and the night: validation alone sees it.
 ///
 /// The four phases are replaceable parts (§5.1): implement WakePhase,
 /// PruningPhase, OptimizationPhase or ValidationPhase and hand it to the
@@ -15,6 +17,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <stdexcept>
 
@@ -22,6 +25,7 @@
 #include "core/online.hpp"
 #include "core/options.hpp"
 #include "core/rng.hpp"
+#include "core/validation.hpp"
 
 namespace wsmoe {
 
@@ -39,6 +43,7 @@ struct CurvePoint {
   double ll = 0.0;      ///< test log likelihood Σ log p(y|x)
   double rmse = 0.0;    ///< test RMSE
   int accepted = -1;    ///< validate rows: 1 or 0; −1 on other rows
+  std::optional<ValidationCheck> validation;  ///< validate rows: what the rule compared, and why
 };
 
 /// A model at a cycle of a night, for snapshots.
@@ -109,7 +114,9 @@ class OptimizationPhase {
 class ValidationPhase {
  public:
   virtual ~ValidationPhase() = default;
-  [[nodiscard]] virtual bool accept(double ll_before, double ll_after, Eigen::Index n_points) const = 0;
+  /// The verdict on a cycle whose figures on the `n_points` validation points went from `before` to `after`.
+  [[nodiscard]] virtual ValidationVerdict accept(const Evaluation& before, const Evaluation& after,
+                                                 Eigen::Index n_points) const = 0;
 };
 
 std::unique_ptr<WakePhase> make_wake_phase(const OnlineOptions& options);
@@ -136,7 +143,8 @@ struct LearnerOptions {
 class WakeSleepLearner {
  public:
   /// `evaluation` (the test set) is used for the curves and, with validation.data = test,
-  /// for validation; it must outlive the learner. `observer` may be null.
+  /// for validation; it must outlive the learner. `observer` may be null. `seed` seeds the
+  /// learner's Rng: the day's order, new experts' draws and the holdout.
   WakeSleepLearner(LearnerOptions options, int input_dim, int output_dim, std::uint64_t seed,
                    const Data* evaluation = nullptr, Observer* observer = nullptr);
 
@@ -156,13 +164,20 @@ class WakeSleepLearner {
 
   [[nodiscard]] const Model& model() const { return model_; }
   [[nodiscard]] const LearnerOptions& options() const { return options_; }
-  /// How many samples the learner holds now (today's, or all days' with archiving).
+  /// How many samples the learner holds now (today's, or all days' with archiving), without the holdout.
   [[nodiscard]] Eigen::Index held_samples() const { return held_.size(); }
+  /// How many samples it withholds for validation (today's, or all days' with archiving).
+  [[nodiscard]] Eigen::Index held_out_samples() const { return held_out_.size(); }
 
  private:
+  /// Whether each day's points are split into a part learned and a holdout only validation sees.
+  [[nodiscard]] bool holds_out() const;
+  /// The points the night validates on, given the points it learns from.
+  [[nodiscard]] const Data& validation_data(const Data& learned) const;
   void wake(const Data& day, int day_number);
   void sleep(const Data& data, int day_number);
-  void report(int day, Phase phase, int iteration, int accepted = -1);
+  void report(int day, Phase phase, int iteration, int accepted = -1,
+              std::optional<ValidationCheck> validation = std::nullopt);
   void check_stop() const;
 
   LearnerOptions options_;
@@ -172,6 +187,7 @@ class WakeSleepLearner {
   Observer* observer_;
   Evaluator evaluator_;
   Data held_;
+  Data held_out_;  // validation.data = holdout: the points withheld from learning
   long fresh_samples_ = 0;  // samples seen while the model had no completed day
   std::unique_ptr<WakePhase> wake_;
   std::unique_ptr<PruningPhase> pruning_;

@@ -106,18 +106,21 @@ struct SleepOptions {
 };
 
 enum class ValidationRule {
-  relative,   ///< reject when LL_after < LL_before − tolerance·|LL_before|
-  per_point,  ///< reject when the mean LL per point fell by more than tolerance
+  relative,        ///< reject when LL_after < LL_before − tolerance·|LL_before|
+  per_point,       ///< reject when the mean LL per point fell by more than tolerance
+  per_point_rmse,  ///< per_point, or reject when the mean prediction's RMSE rose by more than rmse_tolerance (relative)
 };
-inline constexpr EnumName<ValidationRule> kValidationRuleNames[] = {
-    {ValidationRule::relative, "relative"}, {ValidationRule::per_point, "per_point"}};
+inline constexpr EnumName<ValidationRule> kValidationRuleNames[] = {{ValidationRule::relative, "relative"},
+                                                                    {ValidationRule::per_point, "per_point"},
+                                                                    {ValidationRule::per_point_rmse, "per_point_rmse"}};
 constexpr std::span<const EnumName<ValidationRule>> enum_names(ValidationRule) { return kValidationRuleNames; }
 enum class ValidationData {
-  test,  ///< the test set, as the thesis did
-  day,   ///< today's data only
+  test,     ///< the test set, as the thesis did
+  day,      ///< today's data only
+  holdout,  ///< a fraction of today's points, withheld from the day's learning and the night's EM
 };
 inline constexpr EnumName<ValidationData> kValidationDataNames[] = {
-    {ValidationData::test, "test"}, {ValidationData::day, "day"}};
+    {ValidationData::test, "test"}, {ValidationData::day, "day"}, {ValidationData::holdout, "holdout"}};
 constexpr std::span<const EnumName<ValidationData>> enum_names(ValidationData) { return kValidationDataNames; }
 
 struct ValidationOptions {
@@ -125,6 +128,8 @@ struct ValidationOptions {
   double tolerance = 0.05;
   ValidationRule rule = ValidationRule::relative;
   ValidationData data = ValidationData::test;
+  double rmse_tolerance = 0.05;    ///< per_point_rmse: the RMSE may rise by this fraction of its value before
+  double holdout_fraction = 0.1;   ///< holdout: the fraction of each day's points withheld (validation.hpp)
 };
 
 enum class EmInit {

@@ -1,9 +1,8 @@
 // The wake-sleep learner (docs/design.md §4–§5): rollback, data held, carrying a model on,
-// the curves, the validation rules.
+// the curves (the validation rules: test_validation.cpp).
 #include <doctest/doctest.h>
 
 #include <cmath>
-#include <limits>
 #include <string>
 #include <vector>
 
@@ -43,18 +42,18 @@ void check_same_expert(const Expert& a, const Expert& b, bool aged_and_cleared) 
 struct AlwaysReject final : ValidationPhase {
   mutable int calls = 0;
   mutable Eigen::Index points = 0;
-  [[nodiscard]] bool accept(double, double, Eigen::Index n) const override {
+  [[nodiscard]] ValidationVerdict accept(const Evaluation&, const Evaluation&, Eigen::Index n) const override {
     ++calls;
     points = n;
-    return false;
+    return {ValidationReason::ll};
   }
 };
 
 struct CountingAccept final : ValidationPhase {
   mutable Eigen::Index points = 0;
-  [[nodiscard]] bool accept(double, double, Eigen::Index n) const override {
+  [[nodiscard]] ValidationVerdict accept(const Evaluation&, const Evaluation&, Eigen::Index n) const override {
     points = n;
-    return true;
+    return {};
   }
 };
 
@@ -351,53 +350,4 @@ TEST_CASE("an observer can stop the run") {
   const Data train = sine_train(9, 50);
   WakeSleepLearner learner(LearnerOptions{}, 1, 1, 9, nullptr, &stopper);
   CHECK_THROWS_AS(learner.learn_day(train), Cancelled);
-}
-
-TEST_CASE("cycle_accepted: relative") {
-  ValidationOptions o;
-  o.rule = ValidationRule::relative;
-  o.tolerance = 0.05;
-  // negative LL: the floor is LL_before − 0.05·|LL_before|
-  CHECK(cycle_accepted(-100.0, -104.0, 10, o));
-  CHECK(cycle_accepted(-100.0, -105.0, 10, o));  // exactly at the floor: not worse than allowed
-  CHECK_FALSE(cycle_accepted(-100.0, -105.1, 10, o));
-  CHECK(cycle_accepted(-100.0, -50.0, 10, o));
-  // positive LL
-  CHECK(cycle_accepted(100.0, 95.5, 10, o));
-  CHECK_FALSE(cycle_accepted(100.0, 94.0, 10, o));
-  // the number of points does not matter
-  CHECK(cycle_accepted(-100.0, -104.0, 1, o) == cycle_accepted(-100.0, -104.0, 1000, o));
-  // non-finite
-  CHECK_FALSE(cycle_accepted(-100.0, -std::numeric_limits<double>::infinity(), 10, o));
-  CHECK_FALSE(cycle_accepted(-100.0, std::numeric_limits<double>::quiet_NaN(), 10, o));
-  CHECK(cycle_accepted(-std::numeric_limits<double>::infinity(), -1e6, 10, o));
-  o.tolerance = 0.0;
-  CHECK(cycle_accepted(-100.0, -100.0, 10, o));
-  CHECK_FALSE(cycle_accepted(-100.0, -100.0001, 10, o));
-}
-
-TEST_CASE("cycle_accepted: per_point") {
-  ValidationOptions o;
-  o.rule = ValidationRule::per_point;
-  o.tolerance = 0.05;
-  CHECK(cycle_accepted(-100.0, -100.4, 10, o));       // 0.04 per point
-  CHECK_FALSE(cycle_accepted(-100.0, -100.6, 10, o)); // 0.06 per point
-  CHECK(cycle_accepted(-100.0, -104.0, 100, o));      // 0.04 per point
-  CHECK_FALSE(cycle_accepted(-100.0, -106.0, 100, o));
-  CHECK(cycle_accepted(1.0, 0.96, 1, o));
-  CHECK_FALSE(cycle_accepted(1.0, 0.94, 1, o));
-  CHECK(cycle_accepted(-100.0, -90.0, 10, o));        // better is always accepted
-  CHECK_FALSE(cycle_accepted(-100.0, std::numeric_limits<double>::quiet_NaN(), 10, o));
-}
-
-TEST_CASE("the validation phase follows its options") {
-  ValidationOptions o;
-  o.tolerance = 0.05;
-  const auto relative = make_validation_phase(o);
-  CHECK(relative->accept(-100.0, -104.0, 10));
-  CHECK_FALSE(relative->accept(-100.0, -106.0, 10));
-  o.rule = ValidationRule::per_point;
-  const auto per_point = make_validation_phase(o);
-  CHECK_FALSE(per_point->accept(-100.0, -104.0, 10));
-  CHECK(per_point->accept(-100.0, -104.0, 100));
 }
