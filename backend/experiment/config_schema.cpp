@@ -537,13 +537,32 @@ std::vector<ConfigKey> build_keys() {
       "how much worse the validation LL may get (see `rule`)", ui("Tolerance", "sleep", "number", "At least 0")));
   keys.push_back(enumeration(
       "validation.rule", [](auto& c) -> auto& { return c.validation.rule; },
-      "reject when LL_after < LL_before − tolerance·\\|LL_before\\| / when the mean LL per point fell by more "
-      "than tolerance",
-      labelled(ui("Rule", "sleep", "enum"), {{"relative", "Relative"}, {"per_point", "Per point"}})));
+      "`relative` (the thesis): reject when LL_after < LL_before − tolerance·\\|LL_before\\|; `per_point`: when the "
+      "mean LL per point fell by more than tolerance; `per_point_rmse`: as `per_point`, or when the RMSE of the mean "
+      "prediction Σ g_j ŷ_j rose by more than `rmse_tolerance` (a mixture's LL can rise while one expert's line far "
+      "outside its data ruins the prediction)",
+      labelled(ui("Rule", "sleep", "enum"),
+               {{"relative", "Relative"}, {"per_point", "Per point"}, {"per_point_rmse", "Per point + RMSE"}})));
   keys.push_back(enumeration(
       "validation.data", [](auto& c) -> auto& { return c.validation.data; },
-      "validate on the test set (the thesis) or on today's data",
-      labelled(ui("Validate on", "sleep", "enum"), {{"test", "Test set (thesis)"}, {"day", "Today’s data"}})));
+      "validate on the test set (the thesis), on today's data, or on a `holdout` of today's points that neither the "
+      "day's learning nor the night's EM sees (see *What validation sees* below)",
+      labelled(ui("Validate on", "sleep", "enum"),
+               {{"test", "Test set (thesis)"}, {"day", "Today’s data"}, {"holdout", "Holdout of today’s data"}})));
+  keys.push_back(number(
+      "validation.rmse_tolerance", [](auto& c) -> auto& { return c.validation.rmse_tolerance; }, at_least(0.0),
+      "`per_point_rmse`: reject a cycle when RMSE_after > (1 + rmse_tolerance)·RMSE_before on the validation data. "
+      "0.05 lets a night cost at most 5 % of the prediction's error, the share the thesis' rule allows its LL: it "
+      "keeps the small trades of error for likelihood EM makes and stops a ruined night (on arm2 one took the test "
+      "RMSE from 7.0 to 51 809 while its LL rose)",
+      ui("RMSE tolerance", "sleep", "number", "Relative rise of the validation RMSE allowed (per_point_rmse)")));
+  keys.push_back(number(
+      "validation.holdout_fraction", [](auto& c) -> auto& { return c.validation.holdout_fraction; },
+      open_interval(0.0, 1.0),
+      "`holdout`: the fraction of each day's points withheld for validation, round(fraction·N) but at least one and "
+      "at most N − 1 (a day of one point has none). 0.1 costs a tenth of the day's data and leaves 10 points to "
+      "validate on from a day of 100",
+      ui("Holdout fraction", "sleep", "number", "Share of each day's points only validation sees (holdout)")));
 
   // em — method em (docs/design.md §5, Table 6.3)
   keys.push_back(integer(

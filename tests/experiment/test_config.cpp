@@ -62,7 +62,8 @@ const char* const kDefaults = R"({
   "optimization": { "enabled": true, "bounds": true, "max_bound": 1.0, "iterations": 40,
                     "time_consolidation": true, "learn_expert_variance": false },
   "sleep": { "max_cycles": 3 },
-  "validation": { "enabled": true, "tolerance": 0.05, "rule": "relative", "data": "test" },
+  "validation": { "enabled": true, "tolerance": 0.05, "rule": "relative", "data": "test",
+                  "rmse_tolerance": 0.05, "holdout_fraction": 0.1 },
   "em": { "experts": 20, "iterations": 40, "init": "even", "gate_variance": "auto",
           "expert_init_range": 1.0, "first_step": "gating" } })";
 
@@ -82,7 +83,8 @@ const char* const kEverythingChanged = R"({
   "optimization": { "enabled": false, "bounds": false, "max_bound": 2.5, "iterations": 0,
                     "time_consolidation": false, "learn_expert_variance": true },
   "sleep": { "max_cycles": 7 },
-  "validation": { "enabled": false, "tolerance": 0.0, "rule": "per_point", "data": "day" },
+  "validation": { "enabled": false, "tolerance": 0.0, "rule": "per_point", "data": "day",
+                  "rmse_tolerance": 0.25, "holdout_fraction": 0.3 },
   "em": { "experts": 5, "iterations": 12, "init": "kmeans++", "gate_variance": 0.125,
           "expert_init_range": 0.5, "first_step": "joint" } })";
 
