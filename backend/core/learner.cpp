@@ -251,11 +251,13 @@ void WakeSleepLearner::sleep(const Data& data, int day_number) {
     int accepted = -1;
     if (options_.validation.enabled) {
       if (observer_ != nullptr) observer_->on_phase(day_number, Phase::validate);
-      ValidationCheck check{validation.size(), evaluate(before_cycle, validation), evaluate(model_, validation), {}};
-      check.verdict = validation_->accept(check.before, check.after, check.points);
-      accepted = check.verdict.accepted() ? 1 : 0;
+      const Evaluation before = evaluate(before_cycle, validation), after = evaluate(model_, validation);
+      const ValidationVerdict verdict = validation_->accept(before, after, validation.size());
+      accepted = verdict.accepted() ? 1 : 0;
       if (accepted == 0) model_ = before_cycle;  // exact rollback
-      report(day_number, Phase::validate, cycle, accepted, check);
+      report(day_number, Phase::validate, cycle, accepted,
+             ValidationCheck{validation.size(), before.log_likelihood, after.log_likelihood, before.rmse, after.rmse,
+                             verdict.reason});
     }
     if (snapshots && options_.optimization.enabled)
       observer_->on_snapshot({day_number, cycle, true, &after_optimisation, &epsilon, accepted});

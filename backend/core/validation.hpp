@@ -41,12 +41,12 @@ struct ValidationVerdict {
 };
 
 /// What a cycle's validation compared, in the model's units: the figures on the `points` validation
-/// points before and after the cycle, and the verdict they gave.
+/// points before and after the cycle, and the reason of the verdict they gave.
 struct ValidationCheck {
   Eigen::Index points = 0;
-  Evaluation before;
-  Evaluation after;
-  ValidationVerdict verdict;
+  double ll_before = 0.0, ll_after = 0.0;      ///< Σ_n log p(y_n | x_n)
+  double rmse_before = 0.0, rmse_after = 0.0;  ///< of the mean prediction Σ_j g_j ŷ_j
+  ValidationReason reason = ValidationReason::accepted;
 };
 
 /// The verdict of `options.rule` on a cycle whose validation figures went from `before` to `after`

@@ -12,6 +12,7 @@
 
 #include "experiment/config_json.hpp"
 #include "experiment/csv_writer.hpp"
+#include "experiment/curve_fields.hpp"
 #include "experiment/model_json.hpp"
 #include "experiment/version.hpp"
 
@@ -29,12 +30,15 @@ std::string trials_csv(const RunResult& run) {
 }
 
 std::string curves_csv(const RunResult& run) {
-  CsvWriter csv({"trial", "step", "day", "phase", "iteration", "model_size", "ll", "rmse", "accepted"});
+  std::vector<std::string> header{"trial", "step", "day", "phase", "iteration", "model_size", "ll", "rmse", "accepted"};
+  header.insert(header.end(), validation_columns().begin(), validation_columns().end());
+  CsvWriter csv(header);
   for (const TrialResult& t : run.trials)
     for (const CurveRow& row : t.curves) {
       const CurvePoint& p = row.point;
       csv.cell(row.trial).cell(row.step).cell(p.day).cell(to_string(p.phase)).cell(p.iteration).cell(p.model_size);
-      csv.cell(p.ll).cell(p.rmse).cell(p.accepted < 0 ? std::string() : std::to_string(p.accepted)).end_row();
+      csv.cell(p.ll).cell(p.rmse).cell(p.accepted < 0 ? std::string() : std::to_string(p.accepted));
+      csv.cells(validation_cells(p)).end_row();
     }
   return csv.text();
 }

@@ -3,7 +3,8 @@
 /// Identical for the same config and seed apart from the `seconds` columns. Every CSV through CsvWriter.
 ///   summary.csv     the columns of summary_fields()
 ///   trials.csv      the columns of trial_fields()
-///   curves.csv      trial, step, day, phase, iteration, model_size, ll, rmse, accepted
+///   curves.csv      trial, step, day, phase, iteration, model_size, ll, rmse, accepted, then the validate
+///                   rows' figures of validation_columns() (curve_fields.hpp)
 ///   retention.csv   trial, after_day, region_day, rmse (R[after_day][region_day], continual_metrics.hpp)
 ///   output_errors.csv trial, output, rmse, nmse: each output's test RMSE and normalised MSE (empty when the
 ///                   output's test targets do not vary)

@@ -2,6 +2,7 @@
 
 #include <map>
 
+#include "experiment/curve_fields.hpp"
 #include "experiment/number_text.hpp"
 #include "experiment/summary_fields.hpp"
 
@@ -16,16 +17,18 @@ json text_or_null(const std::string& text) { return text.empty() ? json(nullptr)
 
 json curve_to_json(const CurveRecord& point) {
   const CurvePoint& p = point.row.point;
-  return {{"seq", point.seq},
-          {"trial", point.row.trial},
-          {"step", point.row.step},
-          {"day", p.day},
-          {"phase", to_string(p.phase)},
-          {"iteration", p.iteration},
-          {"model_size", p.model_size},
-          {"ll", number_to_json(p.ll)},
-          {"rmse", number_to_json(p.rmse)},
-          {"accepted", p.accepted < 0 ? json(nullptr) : json(p.accepted)}};
+  json out = {{"seq", point.seq},
+              {"trial", point.row.trial},
+              {"step", point.row.step},
+              {"day", p.day},
+              {"phase", to_string(p.phase)},
+              {"iteration", p.iteration},
+              {"model_size", p.model_size},
+              {"ll", number_to_json(p.ll)},
+              {"rmse", number_to_json(p.rmse)},
+              {"accepted", p.accepted < 0 ? json(nullptr) : json(p.accepted)}};
+  add_validation_json(out, p);
+  return out;
 }
 
 json progress_to_json(const Progress& progress) {

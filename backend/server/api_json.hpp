@@ -28,7 +28,8 @@ struct Progress {
   std::vector<TrialProgress> trials;
 };
 
-/// {seq, trial, step, day, phase, iteration, model_size, ll, rmse, accepted}; accepted is null off validate rows.
+/// {seq, trial, step, day, phase, iteration, model_size, ll, rmse, accepted, then validation_columns()'s
+/// fields (curve_fields.hpp)}; accepted and those fields are null off validate rows.
 nlohmann::json curve_to_json(const CurveRecord& point);
 /// {fraction, trials: [{trial, day, phase}]}
 nlohmann::json progress_to_json(const Progress& progress);

@@ -23,7 +23,7 @@ using store_rows::read_row;
 using store_rows::select_sql;
 
 
-constexpr int kSchemaVersion = 3;
+constexpr int kSchemaVersion = 4;
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS runs (
@@ -96,6 +96,17 @@ constexpr const char* kDayColumnMigration = R"sql(
 ALTER TABLE datasets ADD COLUMN day_column TEXT NOT NULL DEFAULT '';
 )sql";
 
+/// Version 3 → 4: what a validate row's rule compared (core/validation.hpp ValidationCheck, LL as totals);
+/// NULL on the other rows and on every row of the runs stored before.
+constexpr const char* kValidationMigration = R"sql(
+ALTER TABLE curves ADD COLUMN val_points INTEGER;
+ALTER TABLE curves ADD COLUMN val_ll_before REAL;
+ALTER TABLE curves ADD COLUMN val_ll_after REAL;
+ALTER TABLE curves ADD COLUMN val_rmse_before REAL;
+ALTER TABLE curves ADD COLUMN val_rmse_after REAL;
+ALTER TABLE curves ADD COLUMN val_reason TEXT;
+)sql";
+
 /// NULL for a null document, its text otherwise.
 std::optional<std::string> json_or_null(const json& document) {
   if (document.is_null()) return std::nullopt;
@@ -150,6 +161,7 @@ Store::Store(const std::string& data_dir) {
     throw SqliteError("the store was written by a newer wsmoe (schema " + std::to_string(found) + ")");
   if (found < 2) db_->exec(kSweepsMigration);
   if (found < 3) db_->exec(kDayColumnMigration);
+  if (found < 4) db_->exec(kValidationMigration);
   db_->exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
   transaction.commit();
 }
@@ -332,8 +344,9 @@ void Store::add_curves(std::int64_t id, const std::vector<CurveRecord>& points) 
   const std::lock_guard lock(mutex_);
   Database::Transaction transaction(*db_);
   Statement insert = db_->prepare(
-      "INSERT OR IGNORE INTO curves (run_id, seq, trial, step, day, phase, iteration, model_size, ll, rmse, accepted) "
-      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
+      "INSERT OR IGNORE INTO curves (run_id, seq, trial, step, day, phase, iteration, model_size, ll, rmse, accepted, "
+      "val_points, val_ll_before, val_ll_after, val_rmse_before, val_rmse_after, val_reason) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17)");
   for (const CurveRecord& point : points) {
     const CurvePoint& p = point.row.point;
     insert.bind(1, id).bind(2, point.seq).bind(3, point.row.trial).bind(4, point.row.step).bind(5, p.day);
@@ -341,6 +354,14 @@ void Store::add_curves(std::int64_t id, const std::vector<CurveRecord>& points) 
     insert.bind(9, finite_or_null(p.ll)).bind(10, finite_or_null(p.rmse));
     if (p.accepted < 0) insert.bind_null(11);
     else insert.bind(11, p.accepted);
+    if (const std::optional<ValidationCheck>& check = p.validation) {
+      insert.bind(12, static_cast<std::int64_t>(check->points));
+      insert.bind(13, finite_or_null(check->ll_before)).bind(14, finite_or_null(check->ll_after));
+      insert.bind(15, finite_or_null(check->rmse_before)).bind(16, finite_or_null(check->rmse_after));
+      insert.bind(17, std::string(to_string(check->reason)));
+    } else {
+      for (int column = 12; column <= 17; ++column) insert.bind_null(column);
+    }
     insert.run();
     insert.reset();
   }

@@ -101,6 +101,24 @@ inline double real_or_nan(const Statement& row, int index) {
   return row.is_null(index) ? std::numeric_limits<double>::quiet_NaN() : row.real(index);
 }
 
+inline ValidationReason parse_reason(const std::string& name) {
+  if (const std::optional<ValidationReason> reason = enum_from_name<ValidationReason>(name)) return *reason;
+  throw SqliteError("unknown validation reason '" + name + "' in the curves table");
+}
+
+/// The validate row's check, made when its first column is read (the val_* columns are NULL together).
+inline ValidationCheck& check_of(CurveRecord& point) {
+  std::optional<ValidationCheck>& check = point.row.point.validation;
+  if (!check) check.emplace();
+  return *check;
+}
+
+/// A val_* real column: NaN for NULL on a validate row (finite_or_null), nothing on another row.
+inline void read_check_real(const Statement& row, int index, CurveRecord& point, double ValidationCheck::*field) {
+  if (!row.is_null(index)) check_of(point).*field = row.real(index);
+  else if (point.row.point.validation) check_of(point).*field = std::numeric_limits<double>::quiet_NaN();
+}
+
 using CurveColumn = Column<CurveRecord>;
 inline constexpr std::array kCurveColumns{
     CurveColumn{"seq", [](const Statement& row, int i, CurveRecord& point) { point.seq = row.integer(i); }},
@@ -119,6 +137,30 @@ inline constexpr std::array kCurveColumns{
     CurveColumn{"accepted",
                 [](const Statement& row, int i, CurveRecord& point) {
                   point.row.point.accepted = row.is_null(i) ? -1 : int_column(row, i);
+                }},
+    CurveColumn{"val_points",
+                [](const Statement& row, int i, CurveRecord& point) {
+                  if (!row.is_null(i)) check_of(point).points = row.integer(i);
+                }},
+    CurveColumn{"val_ll_before",
+                [](const Statement& row, int i, CurveRecord& point) {
+                  read_check_real(row, i, point, &ValidationCheck::ll_before);
+                }},
+    CurveColumn{"val_ll_after",
+                [](const Statement& row, int i, CurveRecord& point) {
+                  read_check_real(row, i, point, &ValidationCheck::ll_after);
+                }},
+    CurveColumn{"val_rmse_before",
+                [](const Statement& row, int i, CurveRecord& point) {
+                  read_check_real(row, i, point, &ValidationCheck::rmse_before);
+                }},
+    CurveColumn{"val_rmse_after",
+                [](const Statement& row, int i, CurveRecord& point) {
+                  read_check_real(row, i, point, &ValidationCheck::rmse_after);
+                }},
+    CurveColumn{"val_reason",
+                [](const Statement& row, int i, CurveRecord& point) {
+                  if (!row.is_null(i)) check_of(point).reason = parse_reason(row.text(i));
                 }},
 };
 

@@ -174,8 +174,8 @@ TEST_CASE("a validate row's figures are the holdout's, before and after the cycl
   CHECK(check.points == 30);
   REQUIRE(holdout.size() == 30);
   const Evaluation expected = evaluate(observer.after_wake, holdout);  // the model before the (only) cycle
-  CHECK(check.before.log_likelihood == expected.log_likelihood);
-  CHECK(check.before.rmse == expected.rmse);
+  CHECK(check.ll_before == expected.log_likelihood);
+  CHECK(check.rmse_before == expected.rmse);
 }
 
 TEST_CASE("the holdout is reproducible by seed and differs between seeds") {

@@ -230,12 +230,12 @@ TEST_CASE("a validate row carries what the rule compared and its reason; a rejec
     REQUIRE(row.validation.has_value());
     const ValidationCheck& check = *row.validation;
     CHECK(check.points == day.size());
-    CHECK(check.before.log_likelihood == evaluate(honest_model(), day).log_likelihood);
-    CHECK(check.before.rmse == evaluate(honest_model(), day).rmse);
-    CHECK(check.after.log_likelihood == evaluate(ruined_model(), day).log_likelihood);
-    CHECK(check.after.rmse == evaluate(ruined_model(), day).rmse);
+    CHECK(check.ll_before == evaluate(honest_model(), day).log_likelihood);
+    CHECK(check.rmse_before == evaluate(honest_model(), day).rmse);
+    CHECK(check.ll_after == evaluate(ruined_model(), day).log_likelihood);
+    CHECK(check.rmse_after == evaluate(ruined_model(), day).rmse);
     const bool rejects = rule == ValidationRule::per_point_rmse;
-    CHECK(check.verdict.reason == (rejects ? ValidationReason::rmse : ValidationReason::accepted));
+    CHECK(check.reason == (rejects ? ValidationReason::rmse : ValidationReason::accepted));
     CHECK(row.accepted == (rejects ? 0 : 1));
     CHECK(learner.model().size() == (rejects ? 1 : 2));  // rolled back to the honest model, or kept
   }
