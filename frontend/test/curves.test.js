@@ -2,7 +2,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import {
   parseCsv, normalizePoint, CurveStore, metricSeries, dayBoundaries, rejectedNights, sizeByDay, meanSeries,
-  retentionSeries, retentionAxis, toNumber, byPhase,
+  retentionSeries, retentionAxis, toNumber, byPhase, curveTooltip,
 } from '../js/lib/curves.js';
 
 const CSV = `trial,step,day,phase,iteration,model_size,ll,rmse,accepted
@@ -108,4 +108,53 @@ test('the retention chart’s after-day axis spans the days drawn, a one-day run
   assert.deepEqual(retentionAxis([{ region: 5, points: [{ x: 5, y: 0.1 }, { x: 6, y: 0.2 }] }]), { min: 4.5, max: 6.5, days: 2 });
   assert.equal(retentionAxis([]), null);
   assert.equal(retentionAxis(retentionSeries(rows, 7)), null);
+});
+
+// curves.csv with the validate rows' figures (docs/experiments.md): a kept night, a rolled back one, a row
+// of a run recorded before the figures existed.
+const VALIDATED = `trial,step,day,phase,iteration,model_size,ll,rmse,accepted,val_points,val_mean_ll_before,val_mean_ll_after,val_rmse_before,val_rmse_after,reason
+0,0,1,wake,1,20,40.5,0.11,,,,,,,
+0,1,1,validate,1,19,41.0,0.10,1,28,-0.53,-0.51,0.4159,0.4133,accepted
+0,2,2,validate,1,24,20.0,0.3,0,28,-0.41,-0.39,0.21,517.3,rmse
+0,3,2,validate,2,24,20.0,0.3,0,28,-0.41,-inf,0.21,nan,ll_rmse
+`;
+
+test('normalizePoint reads the validation figures and the reason', () => {
+  const [wake, kept, rejected, broken] = parseCsv(VALIDATED).rows.map(normalizePoint);
+  assert.equal(wake.reason, null);
+  assert.equal(wake.val_points, null);
+  assert.equal(kept.reason, 'accepted');
+  assert.equal(kept.val_points, 28);
+  assert.equal(kept.val_mean_ll_before, -0.53);
+  assert.equal(rejected.val_rmse_after, 517.3);
+  assert.equal(broken.val_mean_ll_after, -Infinity);
+  assert.ok(Number.isNaN(broken.val_rmse_after));
+  // REST points carry null off validate rows, and nothing at all from a store of an older version
+  assert.equal(normalizePoint({ phase: 'validate', accepted: 1, reason: null }).reason, null);
+  assert.equal(normalizePoint({ phase: 'validate', accepted: 1 }).reason, null);
+});
+
+test('hovering a validate point shows what its rule compared and why', () => {
+  const [wake, kept, rejected, broken] = parseCsv(VALIDATED).rows.map(normalizePoint);
+  assert.deepEqual(curveTooltip('Trial 0', 40.5, wake), ['Trial 0: 40.500 (day 1 wake 1)']);
+  assert.deepEqual(curveTooltip('Kept night', 41, kept), [
+    'Kept night: 41.000 (day 1 validate 1)',
+    'kept (accepted), on 28 validation points:',
+    '  mean LL per point -0.5300 → -0.5100',
+    '  RMSE 0.4159 → 0.4133',
+  ]);
+  assert.deepEqual(curveTooltip('Rejected night', 0.3, rejected), [
+    'Rejected night: 0.30000 (day 2 validate 1)',
+    'rolled back: the RMSE rose too far (rmse), on 28 validation points:',
+    '  mean LL per point -0.4100 → -0.3900',
+    '  RMSE 0.2100 → 517.3',
+  ]);
+  const lines = curveTooltip('Rejected night', 0.3, broken);
+  assert.equal(lines[1], 'rolled back: the LL fell and the RMSE rose too far (ll_rmse), on 28 validation points:');
+  assert.equal(lines[2], '  mean LL per point -0.4100 → -Infinity');
+  assert.equal(lines[3], '  RMSE 0.2100 → NaN');
+  // a validate row without figures (an older run) shows only where it is
+  assert.deepEqual(curveTooltip('Trial 0', 20, normalizePoint({ day: 2, phase: 'validate', iteration: 1, accepted: 0 })),
+    ['Trial 0: 20.000 (day 2 validate 1)']);
+  assert.deepEqual(curveTooltip('Trial 3', 1.5, undefined), ['Trial 3: 1.5000']);
 });

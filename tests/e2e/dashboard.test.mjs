@@ -133,9 +133,36 @@ test('curves.csv downloads through fetch with its header', async () => {
   assert.match(download.suggestedFilename(), /curves\.csv$/);
   assert.ok(download.url().startsWith('blob:'), 'downloaded from an object URL, not a URL with a token');
   const text = readFileSync(await download.path(), 'utf8');
-  assert.equal(text.split('\n')[0], 'trial,step,day,phase,iteration,model_size,ll,rmse,accepted');
+  assert.equal(text.split('\n')[0], 'trial,step,day,phase,iteration,model_size,ll,rmse,accepted,'
+    + 'val_points,val_mean_ll_before,val_mean_ll_after,val_rmse_before,val_rmse_after,reason');
   const fromApi = await (await fetch(`${server.url}/api/runs/${runId}/curves.csv`)).text();
   assert.equal(text, fromApi);
+});
+
+test('hovering a night on the LL chart shows what its validation compared and why', async () => {
+  const canvas = page.locator(tid('chart-ll'));
+  await canvas.scrollIntoViewIfNeeded();
+  // The first night marker (kept or rejected) of the selected trial, in the canvas' CSS pixels.
+  const target = await canvas.evaluate((element) => {
+    const chart = globalThis.Chart.getChart(element);
+    const index = [1, 2].find((i) => chart.data.datasets[i].data.length > 0);
+    const { x, y } = chart.getDatasetMeta(index).data[0];
+    return { x, y, reason: chart.data.datasets[index].data[0].point.reason };
+  });
+  assert.ok(['accepted', 'll', 'rmse', 'll_rmse'].includes(target.reason), `a reason code: ${target.reason}`);
+  const box = await canvas.boundingBox();
+  await page.mouse.move(box.x + target.x, box.y + target.y);
+  const lines = await canvas.evaluate(async (element) => {
+    const chart = globalThis.Chart.getChart(element);
+    for (let i = 0; i < 50 && !(chart.tooltip.opacity > 0); i++) await new Promise((r) => setTimeout(r, 50));
+    return chart.tooltip.body.flatMap((b) => b.lines);
+  });
+  const text = lines.join('\n');
+  assert.match(text, /validate \d+\)/, text);
+  assert.match(text, new RegExp(`\\(${target.reason}\\), on \\d+ validation points:`), text);
+  assert.match(text, /mean LL per point \S+ → \S+/, text);
+  assert.match(text, /RMSE \S+ → \S+/, text);
+  await page.mouse.move(0, 0);
 });
 
 test('the finished dashboard, wide and narrow (screenshots)', async () => {

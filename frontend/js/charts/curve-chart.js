@@ -1,12 +1,14 @@
 // The per-step curve charts (test log likelihood, RMSE): the selected trial's
 // curve over its steps (wake epochs, prune, every EM iteration, validation),
-// the other trials faint behind it, day boundaries as dashed lines and
-// rejected nights (validate rows with accepted 0) as red triangles.
+// the other trials faint behind it, day boundaries as dashed lines,
+// rejected nights (validate rows with accepted 0) as red triangles and kept
+// ones as small rings; hovering a night shows what its validation compared.
 
 import { axis, dayLines, recordPoints, setEmpty, thin, ACCENT, DANGER } from './base.js';
-import { metricSeries, dayBoundaries, rejectedNights } from '../lib/curves.js';
+import { metricSeries, dayBoundaries, rejectedNights, curveTooltip } from '../lib/curves.js';
 
 const MAX_OTHER_TRIALS = 24;
+const OWN_DATASETS = 3;  // the selected trial, rejected nights, kept nights; the other trials follow
 
 export class CurveChart {
   /** @param {'ll'|'rmse'} metric */
@@ -18,6 +20,7 @@ export class CurveChart {
         datasets: [
           { label: 'Selected trial', data: [], showLine: true, borderColor: ACCENT, borderWidth: 2, pointRadius: 0, pointHitRadius: 4, order: 1 },
           { label: 'Rejected night', data: [], pointStyle: 'triangle', pointRadius: 6, pointHoverRadius: 7, backgroundColor: DANGER, borderColor: '#fff', borderWidth: 1, order: 0 },
+          { label: 'Kept night', data: [], pointRadius: 3, pointHoverRadius: 5, backgroundColor: '#fff', borderColor: ACCENT, borderWidth: 1.5, order: 0 },
         ],
       },
       plugins: [dayLines],
@@ -27,16 +30,10 @@ export class CurveChart {
         interaction: { mode: 'nearest', intersect: false },
         plugins: {
           dayLines: { lines: [] },
-          legend: { labels: { filter: (item, data) => item.datasetIndex < 2 && data.datasets[item.datasetIndex].data.length > 0 } },
+          legend: { labels: { filter: (item, data) => item.datasetIndex < OWN_DATASETS && data.datasets[item.datasetIndex].data.length > 0 } },
           tooltip: {
-            filter: (item) => item.datasetIndex < 2,
-            callbacks: {
-              label: (ctx) => {
-                const p = ctx.raw.point;
-                const what = p ? `day ${p.day} ${p.phase} ${p.iteration}` : '';
-                return `${ctx.dataset.label}: ${ctx.parsed.y.toPrecision(5)} (${what})`;
-              },
-            },
+            filter: (item) => item.datasetIndex < OWN_DATASETS,
+            callbacks: { label: (ctx) => curveTooltip(ctx.dataset.label, ctx.parsed.y, ctx.raw.point) },
           },
         },
       },
@@ -51,15 +48,17 @@ export class CurveChart {
     const chart = this.chart;
     const metric = this.metric;
     const points = store.points(trial);
-    const [main, rejected] = chart.data.datasets;
+    const [main, rejected, kept] = chart.data.datasets;
     main.label = `Trial ${trial}`;
     main.data = thin(points.filter((p) => Number.isFinite(p[metric])).map((p) => ({ x: p.step, y: p[metric], point: p })));
     rejected.data = rejectedNights(points, metric).filter((r) => r.y !== null)
       .map((r) => ({ x: r.x, y: r.y, point: points.find((p) => p.step === r.x) }));
+    kept.data = points.filter((p) => p.phase === 'validate' && p.accepted === 1 && Number.isFinite(p[metric]))
+      .map((p) => ({ x: p.step, y: p[metric], point: p }));
     const others = store.trials().filter((t) => t !== trial).slice(0, MAX_OTHER_TRIALS);
-    while (chart.data.datasets.length > 2 + others.length) chart.data.datasets.pop();
+    while (chart.data.datasets.length > OWN_DATASETS + others.length) chart.data.datasets.pop();
     others.forEach((t, k) => {
-      let ds = chart.data.datasets[2 + k];
+      let ds = chart.data.datasets[OWN_DATASETS + k];
       if (!ds) {
         ds = { data: [], showLine: true, borderColor: 'rgba(91, 101, 119, 0.22)', borderWidth: 1, pointRadius: 0, order: 5 };
         chart.data.datasets.push(ds);

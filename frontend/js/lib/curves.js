@@ -2,20 +2,25 @@
 // GET /api/runs/{id}/curves) and retention rows into chart series.
 // Pure functions (unit tested).
 //
-// A curve point: {seq?, trial, step, day, phase, iteration, model_size, ll, rmse, accepted}
-// with phase wake|prune|optimize|validate and accepted 1|0 on validate rows, null elsewhere.
+// A curve point: {seq?, trial, step, day, phase, iteration, model_size, ll, rmse, accepted, val_points,
+// val_mean_ll_before, val_mean_ll_after, val_rmse_before, val_rmse_after, reason} with phase
+// wake|prune|optimize|validate; accepted 1|0 and the validation figures (what the rule compared, on the
+// validation points, and the reason accepted|ll|rmse|ll_rmse) on validate rows, null elsewhere and on
+// the rows of runs recorded before they existed.
 
 import { toNumber } from './sci.js';
 
 export { toNumber };
 
-const NUMERIC = ['seq', 'trial', 'step', 'day', 'iteration', 'model_size', 'll', 'rmse'];
+const NUMERIC = ['seq', 'trial', 'step', 'day', 'iteration', 'model_size', 'll', 'rmse',
+  'val_points', 'val_mean_ll_before', 'val_mean_ll_after', 'val_rmse_before', 'val_rmse_after'];
 
 
-/** A curve point with numeric fields and accepted as 1, 0 or null. */
+/** A curve point with numeric fields, accepted as 1, 0 or null and reason as its code or null. */
 export function normalizePoint(raw) {
   const point = { ...raw };
   for (const key of NUMERIC) if (key in point) point[key] = toNumber(point[key]);
+  point.reason = typeof raw.reason === 'string' && raw.reason !== '' ? raw.reason : null;
   const accepted = raw.accepted;
   point.accepted =
     accepted === true || accepted === 1 || accepted === '1' ? 1
@@ -136,6 +141,33 @@ export function rejectedNights(points, metric) {
   return points
     .filter((p) => p.phase === 'validate' && p.accepted === 0)
     .map((p) => ({ x: p.step, y: Number.isFinite(p[metric]) ? p[metric] : null, day: p.day, cycle: p.iteration }));
+}
+
+/** What each reason code of a validate row means (curves.csv's `reason`, docs/experiments.md). */
+const REASONS = {
+  accepted: 'kept',
+  ll: 'rolled back: the LL fell too far',
+  rmse: 'rolled back: the RMSE rose too far',
+  ll_rmse: 'rolled back: the LL fell and the RMSE rose too far',
+};
+
+const figure = (value) => (Number.isFinite(value) ? value.toPrecision(4) : String(value));
+
+/**
+ * A curve chart's tooltip for a point: its value and where it is, then, on a validate row that has them,
+ * what the validation rule compared and why it decided as it did.
+ * @returns {string[]} one entry per line
+ */
+export function curveTooltip(label, value, point) {
+  if (!point) return [`${label}: ${value.toPrecision(5)}`];
+  const lines = [`${label}: ${value.toPrecision(5)} (day ${point.day} ${point.phase} ${point.iteration})`];
+  if (point.phase !== 'validate' || point.reason === null || point.reason === undefined) return lines;
+  lines.push(
+    `${REASONS[point.reason] ?? point.reason} (${point.reason}), on ${point.val_points} validation points:`,
+    `  mean LL per point ${figure(point.val_mean_ll_before)} → ${figure(point.val_mean_ll_after)}`,
+    `  RMSE ${figure(point.val_rmse_before)} → ${figure(point.val_rmse_after)}`,
+  );
+  return lines;
 }
 
 /** Model size at the end of each day: [{x: day, y: model_size}] from a trial's points. */
