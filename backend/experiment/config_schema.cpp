@@ -553,8 +553,8 @@ std::vector<ConfigKey> build_keys() {
       "validation.rmse_tolerance", [](auto& c) -> auto& { return c.validation.rmse_tolerance; }, at_least(0.0),
       "`per_point_rmse`: reject a cycle when RMSE_after > (1 + rmse_tolerance)·RMSE_before on the validation data. "
       "0.05 lets a night cost at most 5 % of the prediction's error, the share the thesis' rule allows its LL: it "
-      "keeps the small trades of error for likelihood EM makes and stops a ruined night (on arm2 one took the test "
-      "RMSE from 7.0 to 51 809 while its LL rose)",
+      "keeps the small trades of error for likelihood EM makes and stops a ruined night (in issue 14's arm2 set-up "
+      "one raised the test set's LL per point from −82.1 to −81.1 while its RMSE went from 1.54 to 5.02)",
       ui("RMSE tolerance", "sleep", "number", "Relative rise of the validation RMSE allowed (per_point_rmse)")));
   keys.push_back(number(
       "validation.holdout_fraction", [](auto& c) -> auto& { return c.validation.holdout_fraction; },
@@ -621,15 +621,18 @@ const std::vector<ConfigGroup>& config_groups() {
 
 std::string profile_title(Profile profile) {
   switch (profile) {
-    case Profile::default_: return "Default: this version's defaults (today the thesis' values)";
+    case Profile::default_: return "Default: this version's defaults (the thesis' values but validation)";
     case Profile::thesis: return "Thesis: the thesis' sine set-up (Rother 2017), frozen; every Table 6.1–6.5 preset uses it";
   }
   return "";
 }
 
 const json& default_profile_overrides() {
-  // Empty today: later issues put here what wins in the suite, each with the figures that chose it.
-  static const json overrides = json::object();
+  // What this version changes from the thesis' values, each key with why.
+  static const json overrides = {
+      // Judge a night by the mean prediction too, on points neither the day nor the night learned (docs/config.md).
+      {"validation", {{"rule", "per_point_rmse"}, {"data", "holdout"}}},
+  };
   return overrides;
 }
 

@@ -32,7 +32,9 @@ TEST_CASE("wsmoe run writes every output file with the contract's columns") {
   CHECK(errors.at(1).starts_with("0,y,"));
   CHECK(lines(slurp(dir.path() / "out/trials.csv")).size() == 3);
   const auto curves = lines(slurp(dir.path() / "out/curves.csv"));
-  CHECK(curves.at(0) == "trial,step,day,phase,iteration,model_size,ll,rmse,accepted");
+  CHECK(curves.at(0) ==
+        "trial,step,day,phase,iteration,model_size,ll,rmse,accepted,val_points,val_mean_ll_before,val_mean_ll_after,"
+        "val_rmse_before,val_rmse_after,reason");
   CHECK(curves.at(1).rfind("0,0,1,wake,1,", 0) == 0);
   CHECK(lines(slurp(dir.path() / "out/retention.csv")).at(0) == "trial,after_day,region_day,rmse");
   CHECK(lines(slurp(dir.path() / "out/predictions.csv")).at(0) == "x,y,pred_y");
