@@ -114,9 +114,10 @@ inline ValidationCheck& check_of(CurveRecord& point) {
 }
 
 /// A val_* real column: NaN for NULL on a validate row (finite_or_null), nothing on another row.
-inline void read_check_real(const Statement& row, int index, CurveRecord& point, double ValidationCheck::*field) {
-  if (!row.is_null(index)) check_of(point).*field = row.real(index);
-  else if (point.row.point.validation) check_of(point).*field = std::numeric_limits<double>::quiet_NaN();
+template <double ValidationCheck::*Field>
+void read_check_real(const Statement& row, int index, CurveRecord& point) {
+  if (!row.is_null(index)) check_of(point).*Field = row.real(index);
+  else if (point.row.point.validation) check_of(point).*Field = std::numeric_limits<double>::quiet_NaN();
 }
 
 using CurveColumn = Column<CurveRecord>;
@@ -142,22 +143,10 @@ inline constexpr std::array kCurveColumns{
                 [](const Statement& row, int i, CurveRecord& point) {
                   if (!row.is_null(i)) check_of(point).points = row.integer(i);
                 }},
-    CurveColumn{"val_ll_before",
-                [](const Statement& row, int i, CurveRecord& point) {
-                  read_check_real(row, i, point, &ValidationCheck::ll_before);
-                }},
-    CurveColumn{"val_ll_after",
-                [](const Statement& row, int i, CurveRecord& point) {
-                  read_check_real(row, i, point, &ValidationCheck::ll_after);
-                }},
-    CurveColumn{"val_rmse_before",
-                [](const Statement& row, int i, CurveRecord& point) {
-                  read_check_real(row, i, point, &ValidationCheck::rmse_before);
-                }},
-    CurveColumn{"val_rmse_after",
-                [](const Statement& row, int i, CurveRecord& point) {
-                  read_check_real(row, i, point, &ValidationCheck::rmse_after);
-                }},
+    CurveColumn{"val_ll_before", read_check_real<&ValidationCheck::ll_before>},
+    CurveColumn{"val_ll_after", read_check_real<&ValidationCheck::ll_after>},
+    CurveColumn{"val_rmse_before", read_check_real<&ValidationCheck::rmse_before>},
+    CurveColumn{"val_rmse_after", read_check_real<&ValidationCheck::rmse_after>},
     CurveColumn{"val_reason",
                 [](const Statement& row, int i, CurveRecord& point) {
                   if (!row.is_null(i)) check_of(point).reason = parse_reason(row.text(i));

@@ -24,6 +24,17 @@ namespace wsmoe::test {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
+/// Turns a store of this version into what schema version 3 was (before the curves' validation columns),
+/// for the migration tests; they set the version they simulate.
+inline constexpr const char* kToSchemaVersion3 = R"sql(
+  ALTER TABLE curves DROP COLUMN val_points;
+  ALTER TABLE curves DROP COLUMN val_ll_before;
+  ALTER TABLE curves DROP COLUMN val_ll_after;
+  ALTER TABLE curves DROP COLUMN val_rmse_before;
+  ALTER TABLE curves DROP COLUMN val_rmse_after;
+  ALTER TABLE curves DROP COLUMN val_reason;
+)sql";
+
 /// A temporary folder, removed with everything in it.
 class TempDir {
  public:

@@ -151,16 +151,11 @@ TEST_CASE("a version-2 store is migrated: its uploads kept, without a day column
   TempDir dir;
   { const wsmoe::server::Store current(dir.str()); }
   {
-    // The store as version 2 left it: this version's without the day column (and version 4's columns).
+    // The store as version 2 left it: version 3's without the day column.
     wsmoe::server::Database db((dir.path() / "wsmoe.sqlite").string());
+    db.exec(kToSchemaVersion3);
     db.exec(R"sql(
       ALTER TABLE datasets DROP COLUMN day_column;
-      ALTER TABLE curves DROP COLUMN val_points;
-      ALTER TABLE curves DROP COLUMN val_ll_before;
-      ALTER TABLE curves DROP COLUMN val_ll_after;
-      ALTER TABLE curves DROP COLUMN val_rmse_before;
-      ALTER TABLE curves DROP COLUMN val_rmse_after;
-      ALTER TABLE curves DROP COLUMN val_reason;
       INSERT INTO datasets VALUES ('old', 1, 1, '["a","b"]', 8, '2024-01-01T00:00:00.000Z', 'a,b
 1,2
 ');

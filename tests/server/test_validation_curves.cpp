@@ -76,15 +76,10 @@ TEST_CASE("a version-3 store is migrated: its curves kept, without validation fi
   TempDir dir;
   { const Store current(dir.str()); }
   {
-    // The store as version 3 left it: this version's without the validation columns, one run's curves.
+    // The store as version 3 left it, with one run's curves.
     wsmoe::server::Database db((dir.path() / "wsmoe.sqlite").string());
+    db.exec(kToSchemaVersion3);
     db.exec(R"sql(
-      ALTER TABLE curves DROP COLUMN val_points;
-      ALTER TABLE curves DROP COLUMN val_ll_before;
-      ALTER TABLE curves DROP COLUMN val_ll_after;
-      ALTER TABLE curves DROP COLUMN val_rmse_before;
-      ALTER TABLE curves DROP COLUMN val_rmse_after;
-      ALTER TABLE curves DROP COLUMN val_reason;
       INSERT INTO runs (config, status, created) VALUES ('{"trials":1}', 'finished', '2024-01-01T00:00:00.000Z');
       INSERT INTO curves VALUES (1, 1, 0, 0, 1, 'wake', 1, 3, -10.5, 0.5, NULL);
       INSERT INTO curves VALUES (1, 2, 0, 1, 1, 'validate', 1, 3, -10.0, 0.4, 0);
