@@ -1,7 +1,8 @@
 // Issue 14's configuration: a tuned online set-up on arm2, five days in order along q1. With the thesis'
 // data-measured expert KL the night turned experts' lines in their own regions and ended several times
-// worse than online learning alone; the default profile's expert_kl: gate must end no worse than
-// 1.25 × online-only and never far above the outputs' spread.
+// worse than online learning alone (under the thesis' validation, which kept those nights); the default
+// profile (expert_kl: gate, per_point_rmse validation on a holdout) must end no worse than 1.25 ×
+// online-only and never far above the outputs' spread.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -14,14 +15,15 @@ using nlohmann::json;
 
 namespace {
 
-RunResult run(const std::string& method, const std::string& expert_kl) {
-  const json config = {
+RunResult run(const std::string& method, const std::string& expert_kl, const json& validation = json::object()) {
+  json config = {
       {"dataset", "arm2"},    {"method", method},         {"trials", 3},
       {"days", 5},            {"split", "contiguous"},    {"split_column", 0},
       {"standardize", true},  {"optimization", {{"expert_kl", expert_kl}}},
       {"online",
        {{"split_test", "mahalanobis"}, {"splitting_threshold", 0.0123}, {"gate_variance", 0.19},
         {"expert_variance", 0.003}, {"forgetting_factor", 1}, {"p_init", 520}, {"gate_adaptation", "fixed"}}}};
+  if (!validation.empty()) config["validation"] = validation;
   return run_experiment(parse_config(config, ConfigSource::rest), {});
 }
 
@@ -37,7 +39,8 @@ double output_spread(const RunResult& result) {
 TEST_CASE("arm2 in five days along q1: the bounded night ends no worse than 1.25 × online-only") {
   const RunResult online = run("online", "gate");
   const RunResult gate = run("wake_sleep", "gate");
-  const RunResult data = run("wake_sleep", "data");
+  // The thesis' bound under the thesis' validation (relative, on the test set), as issue 14 met it.
+  const RunResult data = run("wake_sleep", "data", {{"rule", "relative"}, {"data", "test"}});
   const double spread = output_spread(online);
   for (std::size_t t = 0; t < online.trials.size(); ++t) {
     CAPTURE(t);

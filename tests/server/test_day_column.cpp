@@ -151,8 +151,9 @@ TEST_CASE("a version-2 store is migrated: its uploads kept, without a day column
   TempDir dir;
   { const wsmoe::server::Store current(dir.str()); }
   {
-    // The store as version 2 left it: this version's without the day column.
+    // The store as version 2 left it: version 3's without the day column.
     wsmoe::server::Database db((dir.path() / "wsmoe.sqlite").string());
+    db.exec(kToSchemaVersion3);
     db.exec(R"sql(
       ALTER TABLE datasets DROP COLUMN day_column;
       INSERT INTO datasets VALUES ('old', 1, 1, '["a","b"]', 8, '2024-01-01T00:00:00.000Z', 'a,b
