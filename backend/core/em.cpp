@@ -249,6 +249,7 @@ void m_step(Model& model, const std::vector<ExpertStatistics>& stats, const MSte
     // (2.17); a covariance collapsed onto fewer than D+1 points does not factorise: the gate then keeps
     // its Σ (μ still moves). That is a generalised EM step, so the likelihood still cannot fall.
     e.gate.try_set_covariance(weighted_scatter(s) / s.weight);
+    if (options.keep_underdetermined && s.weight < static_cast<double>(s.gram.rows())) continue;
     e.beta = beta_from_centred(solve_spd(s.gram, s.cross), s.centre);  // weighted least squares
     if (options.learn_expert_variance) {
       const double m = static_cast<double>(s.cross.cols());

@@ -9,7 +9,8 @@
 ///   β_k = (X̃ᵀ H_k X̃)⁻¹ X̃ᵀ H_k Y   (weighted least squares)
 ///   σ_k² = Σ_n h_nk ‖y_n − β_kᵀx̃_n‖² / (M N_k)   (only when learned)
 /// An expert with N_k below `min_weight` keeps μ, Σ, β and α; the others
-/// share the remaining prior mass in proportion to N_k (docs/design.md §4).
+/// share the remaining prior mass in proportion to N_k (docs/design.md §4). With
+/// `keep_underdetermined`, one with N_k < D + 1 also keeps β and σ² (μ, Σ and α still move).
 /// A gate whose new covariance does not factorise (collapsed onto fewer than
 /// D+1 points) keeps its Σ while μ moves: a generalised EM step, so the joint
 /// likelihood still never falls (a ridge there would let it fall).
@@ -76,6 +77,11 @@ struct MStepOptions {
   bool learn_expert_variance = false;
   double min_weight = 1e-8;          ///< N_k below this: the expert keeps its parameters and α
   double min_expert_variance = 1e-10;  ///< floor for a learned σ²
+  /// An expert with N_k < D + 1 (fewer effective points than its line has coefficients) keeps β and
+  /// σ²: its weighted least squares is underdetermined, and the points that reach it with tiny weights
+  /// (far from its gate) would set its whole line. Keeping them is a generalised EM step, as for a Σ
+  /// that does not factorise, so the joint likelihood still cannot fall.
+  bool keep_underdetermined = false;
 };
 
 /// α of (2.14) with the keep rule for experts under `min_weight`.

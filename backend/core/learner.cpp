@@ -53,7 +53,8 @@ class TrustRegionEm final : public OptimizationPhase {
         after_iteration(i);
       }
     } else {
-      const MStepOptions m_options{options_.learn_expert_variance, kMinExpertWeight};
+      MStepOptions m_options{options_.learn_expert_variance, kMinExpertWeight};
+      m_options.keep_underdetermined = options_.keep_underdetermined;
       for (int i = 1; i <= options_.iterations; ++i) {
         em_iteration(model, today, m_options);
         after_iteration(i);

@@ -110,6 +110,8 @@ struct OptimizationOptions {
   /// them (the bound only sees today's inputs), which ruins its own region; `gate` bounds the change
   /// where the expert is responsible.
   ExpertKl expert_kl = ExpertKl::data;
+  /// Unbounded EM: an expert with fewer effective points than D + 1 keeps its line (em.hpp).
+  bool keep_underdetermined = false;
   bool learn_expert_variance = false;  ///< unbounded EM only
 };
 

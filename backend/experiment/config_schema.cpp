@@ -526,6 +526,12 @@ std::vector<ConfigKey> build_keys() {
       "reference gate (docs/design.md §4 step 2)",
       labelled(ui("Expert KL over", "optimization", "enum"), {{"data", "Today’s data (thesis)"}, {"gate", "Its gate"}})));
   keys.push_back(boolean(
+      "optimization.keep_underdetermined", [](auto& c) -> auto& { return c.optimization.keep_underdetermined; },
+      "unbounded EM (`bounds: false`): an expert with fewer effective points N_k than D + 1 keeps its line "
+      "(a generalised EM step); false (the thesis) refits it by weighted least squares to the few far points "
+      "that reach it, which in issue 14's search ended plain-EM nights at RMSE up to 10⁵",
+      ui("Keep underdetermined experts", "optimization", "bool", "Unbounded EM: N_k < D + 1 keeps β")));
+  keys.push_back(boolean(
       "optimization.learn_expert_variance", [](auto& c) -> auto& { return c.optimization.learn_expert_variance; },
       "learn σ_k² (unbounded EM and method `em` only)",
       ui("Learn expert variance", "optimization", "bool", "Unbounded EM and method em only")));
@@ -636,8 +642,9 @@ std::string profile_title(Profile profile) {
 const json& default_profile_overrides() {
   // What this version changes from the thesis' values, each key with why (docs/config.md, docs/continual.md).
   static const json overrides = {
-      // Issue 14: a night's expert KL over today's data lets old experts' lines turn in their own regions.
-      {"optimization", {{"expert_kl", "gate"}}},
+      // Issue 14: a night's expert KL over today's data lets old experts' lines turn in their own regions,
+      // and plain EM refits experts that only far points reach.
+      {"optimization", {{"expert_kl", "gate"}, {"keep_underdetermined", true}}},
       // Judge a night by the mean prediction too, on points neither the day nor the night learned (docs/config.md).
       {"validation", {{"rule", "per_point_rmse"}, {"data", "holdout"}}},
   };

@@ -427,3 +427,48 @@ TEST_CASE("k-means++ and random init pick distinct training inputs") {
     CHECK(seen.size() == 12u);
   }
 }
+
+TEST_CASE("keep_underdetermined: an expert with N_k < D + 1 keeps its line; the joint LL still does not fall") {
+  // Points on (0, 1) with y = x; expert A sits there, expert B's gate at x = 3 is reached by the points
+  // with weights of about 1e-4 each (N_B ≈ 0.03 < D + 1 = 2). Refitting B by weighted least squares gives it
+  // the data's line y = x, which at its own centre predicts 3 where it predicted 10.
+  Rng rng(11);
+  Data data{Matrix(40, 1), Matrix(40, 1)};
+  for (int i = 0; i < 40; ++i) {
+    data.inputs(i, 0) = rng.uniform(0.0, 1.0);
+    data.targets(i, 0) = data.inputs(i, 0) + 0.01 * rng.normal();
+  }
+  Model model(1, 1);
+  for (const double mean : {0.5, 3.0}) {
+    Expert e;
+    e.alpha = 0.5;
+    e.gate = Gaussian(Vector::Constant(1, mean), Matrix::Constant(1, 1, mean == 3.0 ? 0.4 : 0.1));
+    e.beta = Matrix::Zero(2, 1);
+    e.beta(1, 0) = mean == 3.0 ? 10.0 : 0.5;
+    e.variance = 100.0;
+    e.rls_p = Matrix::Identity(2, 2);
+    model.add_expert(e);
+  }
+  const auto stats = streamed_statistics(model, data, Weights::joint);
+  REQUIRE(stats[1].weight > 1e-8);
+  REQUIRE(stats[1].weight < 2.0);
+  const Vector centre = Vector::Constant(1, 3.0);
+  for (const bool keep : {false, true}) {
+    CAPTURE(keep);
+    Model night = model;
+    MStepOptions options;
+    options.keep_underdetermined = keep;
+    const double before = night.joint_log_likelihood(data);
+    em_iteration(night, data, options);
+    CHECK(night.joint_log_likelihood(data) >= before - 1e-9 * std::abs(before));
+    const double at_centre = night.expert_predictions(1, centre.transpose())(0, 0);
+    MESSAGE("keep_underdetermined ", keep, ": expert B predicts ", at_centre, " at its centre (was 10), N_B ",
+            stats[1].weight);
+    if (keep) {
+      CHECK(night.expert(1).beta == model.expert(1).beta);
+      CHECK(night.expert(0).beta != model.expert(0).beta);  // a determined expert is still refitted
+    } else {
+      CHECK(at_centre == doctest::Approx(3.0).epsilon(0.05));
+    }
+  }
+}

@@ -60,7 +60,7 @@ const char* const kDefaults = R"({
               "new_expert": "own_point", "forgetting": "weighted", "active_threshold": 1e-10 },
   "pruning": { "enabled": true, "threshold": 1e-6, "rule": "protected" },
   "optimization": { "enabled": true, "bounds": true, "max_bound": 1.0, "iterations": 40,
-                    "time_consolidation": true, "expert_kl": "data",
+                    "time_consolidation": true, "expert_kl": "data", "keep_underdetermined": false,
                     "learn_expert_variance": false },
   "sleep": { "max_cycles": 3 },
   "validation": { "enabled": true, "tolerance": 0.05, "rule": "relative", "data": "test",
@@ -82,7 +82,7 @@ const char* const kEverythingChanged = R"({
               "new_expert": "random", "forgetting": "literal", "active_threshold": 0.0 },
   "pruning": { "enabled": false, "threshold": 0.5, "rule": "swa" },
   "optimization": { "enabled": false, "bounds": false, "max_bound": 2.5, "iterations": 0,
-                    "time_consolidation": false, "expert_kl": "gate",
+                    "time_consolidation": false, "expert_kl": "gate", "keep_underdetermined": true,
                     "learn_expert_variance": true },
   "sleep": { "max_cycles": 7 },
   "validation": { "enabled": false, "tolerance": 0.0, "rule": "per_point", "data": "day",
@@ -374,6 +374,7 @@ TEST_CASE("learner_options and em_options follow the config") {
   CHECK(options.pruning.rule == wsmoe::PruneRule::swa);
   CHECK(options.optimization.max_bound == 2.5);
   CHECK(options.optimization.expert_kl == wsmoe::ExpertKl::gate);
+  CHECK(options.optimization.keep_underdetermined);
   CHECK(options.sleep.max_cycles == 7);
   CHECK(options.validation.data == wsmoe::ValidationData::day);
 
