@@ -35,19 +35,25 @@ test('the token is asked for once and then sent with every API request', async (
   watch.allow(null);
   assert.equal(await page.evaluate(() => sessionStorage.getItem('wsmoe.token')), TOKEN);
 
-  // Followed live (the event stream) rather than found finished, however fast the engine: a run started
-  // first over the API holds the server's one run slot, so the dashboard's run waits queued behind it.
+  // Followed live (the event stream) rather than found finished, however fast the engine or slow the
+  // browser: a run started first over the API holds the server's one run slot (an expert per point of d8,
+  // minutes of work) until the dashboard shows its own run queued behind it; then it is cancelled.
+  const authorised = { Authorization: `Bearer ${TOKEN}`, 'Content-Type': 'application/json' };
   const blocker = await fetch(`${server.url}/api/runs`, {
     method: 'POST',
-    headers: { Authorization: `Bearer ${TOKEN}`, 'Content-Type': 'application/json' },
-    body: JSON.stringify({ days: 10, trials: 10, optimization: { iterations: 150 } }),
+    headers: authorised,
+    body: JSON.stringify({ dataset: 'd8', days: 4, trials: 100, threads: 1 }),
   });
   assert.equal(blocker.status, 202);
+  const { id: blockerId } = await blocker.json();
   await page.selectOption(tid('preset'), 'table-6.4-4days');
   await page.fill(tid('trials'), '2');
   await page.click('details[data-group="optimization"] > summary');
   await page.fill('#f-optimization-iterations', '150');
   await page.click(tid('start-run'));
+  await page.waitForFunction(() => document.querySelector('#run-status')?.textContent === 'queued', null, { timeout: 30_000 });
+  const cancel = await fetch(`${server.url}/api/runs/${blockerId}/cancel`, { method: 'POST', headers: authorised });
+  assert.ok([200, 202].includes(cancel.status), `cancel answered ${cancel.status}`);
   await page.waitForFunction(() => document.querySelector('#run-status')?.textContent === 'finished', null, { timeout: 60_000 });
   await page.waitForFunction(() => Number(document.querySelector('[data-testid="chart-ll"]').dataset.points) > 0);
   const [download] = await Promise.all([page.waitForEvent('download'), page.click(tid('download-summary'))]);
