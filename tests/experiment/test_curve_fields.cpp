@@ -57,7 +57,9 @@ TEST_CASE("curves.csv appends the validation columns after its existing ones") {
 }
 
 TEST_CASE("a validate row has the figures its rule compared; every other row empty cells") {
-  for (const auto& [rule, data] : {std::pair{"relative", "test"}, std::pair{"per_point_rmse", "holdout"}}) {
+  for (const auto& rule_and_data : {std::pair{"relative", "test"}, std::pair{"per_point_rmse", "holdout"}}) {
+    const char* const rule = rule_and_data.first;  // not a structured binding: CAPTURE captures it in a lambda
+    const char* const data = rule_and_data.second;
     CAPTURE(rule);
     const RunResult result = run(small_run(rule, data));
     const auto rows = csv_rows(curves_csv(result));
