@@ -79,18 +79,15 @@ def main():
             with open(os.path.join(bases, task, method, "config.json")) as f:
                 base = json.load(f)["config"]  # config.json: {"commit", "config", "version"}
             base["trials"] = args.trials
+            base["threads"] = args.threads
             base_path = os.path.join(args.out, f"{task}-{method}.json")
             with open(base_path, "w") as f:
                 json.dump(base, f)
             out = os.path.join(args.out, task, method)
             if args.random:
-                run([args.binary, "sweep", "--config", base_path, "--random", args.random, "--out", out,
-                     "--threads", str(args.threads)])
+                run([args.binary, "sweep", "--config", base_path, "--random", args.random, "--out", out])
                 cells[method] = sorted(d for d in os.listdir(out) if d.startswith("cell-"))
             else:
-                base["threads"] = args.threads
-                with open(base_path, "w") as f:
-                    json.dump(base, f)
                 run([args.binary, "run", "--config", base_path, "--out", os.path.join(out, "single")])
                 cells[method] = ["single"]
         worst, worst_spread, worst_online, failed = 0.0, 0.0, 0.0, []

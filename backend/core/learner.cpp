@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <numeric>
+#include <optional>
 
 #include "core/em.hpp"
 #include "core/em_init.hpp"
@@ -224,6 +225,7 @@ void WakeSleepLearner::sleep(const Data& data, int day_number) {
   if (model_.empty()) throw std::invalid_argument("the night has no model to work on (online learning is off?)");
   const Data& validation = validation_data(data);
   const bool snapshots = observer_ != nullptr && observer_->wants_snapshots();
+  std::optional<Evaluation> kept;  // an accepted cycle's figures: the next cycle's "before"
   for (int cycle = 1; cycle <= options_.sleep.max_cycles; ++cycle) {
     check_stop();
     const Model before_cycle = model_;
@@ -252,10 +254,12 @@ void WakeSleepLearner::sleep(const Data& data, int day_number) {
     int accepted = -1;
     if (options_.validation.enabled) {
       if (observer_ != nullptr) observer_->on_phase(day_number, Phase::validate);
-      const Evaluation before = evaluate(before_cycle, validation), after = evaluate(model_, validation);
+      const Evaluation before = kept ? *kept : evaluate(before_cycle, validation);
+      const Evaluation after = evaluate(model_, validation);
       const ValidationVerdict verdict = validation_->accept(before, after, validation.size());
       accepted = verdict.accepted() ? 1 : 0;
       if (accepted == 0) model_ = before_cycle;  // exact rollback
+      kept = after;
       report(day_number, Phase::validate, cycle, accepted,
              ValidationCheck{validation.size(), before.log_likelihood, after.log_likelihood, before.rmse, after.rmse,
                              verdict.reason});
