@@ -46,6 +46,15 @@ struct InitModelRef {
   int trial = 0;
 };
 
+/// The `online` numbers a config may leave "auto": auto_values.hpp derives them per trial from the first
+/// day's data. While a flag is set, the number in `online` is not used (it keeps the thesis' value).
+struct AutoOnline {
+  bool gate_variance = false;
+  bool expert_variance = false;
+  bool p_init = false;
+  bool window = false;
+};
+
 struct RunConfig {
   Profile profile = Profile::thesis;  ///< the profile whose defaults the unset keys took
   DatasetSpec dataset;
@@ -66,6 +75,7 @@ struct RunConfig {
 
   bool online_enabled = true;  ///< "online.enabled": the wake phase switch (extension of §8)
   OnlineOptions online;
+  AutoOnline online_auto;  ///< which of `online`'s numbers are "auto"
   PruningOptions pruning;
   OptimizationOptions optimization;
   SleepOptions sleep;

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "experiment/auto_values.hpp"
 #include "experiment/config_json.hpp"
 #include "experiment/number_text.hpp"
 #include "experiment/tasks.hpp"
@@ -206,7 +207,7 @@ ConfigKey em_gate_variance() {
                 .meaning = "each input's variance / K, each input's variance / D, or that number",
                 .range = positive(),
                 .alternatives = enum_name_list<GateVarianceRule>(),
-                .ui = labelled(ui("Gate variance", "em", "em_gate_variance",
+                .ui = labelled(ui("Gate variance", "em", "number_or_rule",
                                   "auto: variance/K, per_input: variance/D, or a number"),
                                {{"auto", "auto (input variance / K)"}, {"per_input", "per_input (input variance / D)"}})};
   key.read = [](JsonReader& parent, RunConfig& config, ConfigSource) {
@@ -222,6 +223,38 @@ ConfigKey em_gate_variance() {
   key.value = [](const RunConfig& config) -> json {
     if (const auto* rule = std::get_if<GateVarianceRule>(&config.em.gate_variance)) return to_string(*rule);
     return std::get<double>(config.em.gate_variance);
+  };
+  return key;
+}
+
+/// An `online` number that may also be "auto" (auto_values.hpp): the rule joins its meaning.
+ConfigKey number_or_auto(std::string_view path, Range range, const std::string& meaning, KeyUi key_ui) {
+  const auto found = std::find_if(auto_keys().begin(), auto_keys().end(), [&](const AutoKey& k) { return k.path == path; });
+  if (found == auto_keys().end()) throw std::logic_error("no auto rule for " + std::string(path));
+  const AutoKey& rule = *found;
+  key_ui.control = "number_or_rule";
+  key_ui.value_labels = {{"auto", "auto (from the data)"}};
+  ConfigKey key{.path = std::string(path),
+                .type = KeyType::number,
+                .meaning = meaning + "; `auto`: " + rule.rule + " (see *Automatic values*)",
+                .range = range,
+                .alternatives = {"auto"},
+                .ui = std::move(key_ui)};
+  key.read = [&rule, range, leaf = key.leaf()](JsonReader& parent, RunConfig& config, ConfigSource) {
+    const json* value = parent.find(leaf);
+    if (value == nullptr) return;
+    const std::string where = parent.path(leaf);
+    if (value->is_string() && value->get<std::string>() == "auto") {
+      config.online_auto.*rule.automatic = true;
+      return;
+    }
+    if (!value->is_number()) parent.fail(where, "\"auto\" or a number " + range.text(), *value);
+    config.online.*rule.value = parent.number(*value, where, range);
+    config.online_auto.*rule.automatic = false;
+  };
+  key.value = [&rule](const RunConfig& config) -> json {
+    if (config.online_auto.*rule.automatic) return "auto";
+    return config.online.*rule.value;
   };
   return key;
 }
@@ -445,19 +478,14 @@ std::vector<ConfigKey> build_keys() {
   keys.push_back(number(
       "online.forgetting_factor", [](auto& c) -> auto& { return c.online.forgetting_factor; },
       left_open_interval(0.0, 1.0), "λ of RLS (3.8)", ui("Forgetting factor λ", "online", "number", "In (0, 1]")));
-  keys.push_back(number(
-      "online.window", [](auto& c) -> auto& { return c.online.window; }, at_least(1.0), "L of (4.1), (4.4)",
-      ui("Window L", "online", "number", "At least 1")));
-  keys.push_back(number(
-      "online.p_init", [](auto& c) -> auto& { return c.online.p_init; }, positive(),
-      "P = p_init·I for a new expert", ui("P init", "online", "number", "P = p_init·I for a new expert")));
-  keys.push_back(number(
-      "online.gate_variance", [](auto& c) -> auto& { return c.online.gate_variance; }, positive(),
-      "Σ = gate_variance·I for a new expert",
-      sci("Gate variance", "online", -8, 4, "Σ = gate_variance·I for a new expert")));
-  keys.push_back(number(
-      "online.expert_variance", [](auto& c) -> auto& { return c.online.expert_variance; }, positive(),
-      "σ² of every expert (also EM's)", ui("Expert variance σ²", "online", "number", "Every expert’s (also EM’s)")));
+  keys.push_back(number_or_auto("online.window", at_least(1.0), "L of (4.1), (4.4)",
+                                 ui("Window L", "online", "", "At least 1")));
+  keys.push_back(number_or_auto("online.p_init", positive(), "P = p_init·I for a new expert",
+                                 ui("P init", "online", "", "P = p_init·I for a new expert")));
+  keys.push_back(number_or_auto("online.gate_variance", positive(), "Σ = gate_variance·I for a new expert",
+                                 ui("Gate variance", "online", "", "Σ = gate_variance·I for a new expert")));
+  keys.push_back(number_or_auto("online.expert_variance", positive(), "σ² of every expert (also EM's)",
+                                 ui("Expert variance σ²", "online", "", "Every expert’s (also EM’s)")));
   keys.push_back(integer(
       "online.init_experts", [](auto& c) -> auto& { return c.online.init_experts; },
       between(0, ConfigLimits::max_experts), "the first n samples of a fresh model each create an expert",
@@ -642,6 +670,18 @@ std::string profile_title(Profile profile) {
 const json& default_profile_overrides() {
   // What this version changes from the thesis' values, each key with why (docs/config.md, docs/continual.md).
   static const json overrides = {
+      // Issue 16: scale-free learning. The model learns in z-scores of the first day's data; a new expert
+      // where no gate's χ² tail probability reaches the threshold; the widths, noise and prior from the
+      // data (auto_values.hpp). Multiplying an input by a power of two changes nothing.
+      {"standardize", true},
+      {"online",
+       {{"split_test", "mahalanobis"},
+        {"splitting_threshold", 0.01},
+        {"gate_variance", "auto"},
+        {"expert_variance", "auto"},
+        {"p_init", "auto"},
+        {"window", "auto"},
+        {"forgetting_factor", 1.0}}},
       // Issue 14: a night's expert KL over today's data lets old experts' lines turn in their own regions,
       // and plain EM refits experts that only far points reach.
       {"optimization", {{"expert_kl", "gate"}, {"keep_underdetermined", true}}},

@@ -1,5 +1,7 @@
 #include "experiment/model_json.hpp"
 
+#include "experiment/auto_values.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -155,7 +157,8 @@ void check_priors(Model& model) {
 
 }  // namespace
 
-nlohmann::json model_to_json(const Model& model, const std::optional<Standardizer>& standardizer) {
+nlohmann::json model_to_json(const Model& model, const std::optional<Standardizer>& standardizer,
+                             const std::optional<OnlineOptions>& online) {
   json gates = json::array();
   json experts = json::array();
   for (const Expert& e : model.experts()) {
@@ -180,6 +183,11 @@ nlohmann::json model_to_json(const Model& model, const std::optional<Standardize
                           {"output_mean", vector_to_json(standardizer->output_mean)},
                           {"output_std", vector_to_json(standardizer->output_std)}};
   }
+  if (online) {
+    json values = json::object();
+    for (const AutoKey& key : auto_keys()) values[std::string(key.column)] = (*online).*key.value;
+    out["online"] = std::move(values);
+  }
   return out;
 }
 
@@ -198,7 +206,15 @@ SavedModel model_from_json(const nlohmann::json& document, double p_init) {
                    std::to_string(experts.size()));
   }
 
-  SavedModel saved{Model(d, m), std::nullopt};
+  SavedModel saved{Model(d, m), std::nullopt, std::nullopt};
+  if (const json* online = root.find("online")) {
+    JsonReader values = object_at(*online, "online");
+    saved.online = OnlineOptions{};
+    for (const AutoKey& key : auto_keys())
+      if (values.has(std::string(key.column)))
+        (*saved.online).*key.value = number(values, std::string(key.column), positive());
+    if (values.has("p_init")) p_init = saved.online->p_init;
+  }
   saved.model.set_day(count(root, "day", 0));
   for (std::size_t k = 0; k < gates.size(); ++k) {
     JsonReader gate = object_at(gates[k], index_path("gates", k));

@@ -3,7 +3,8 @@
 ///   {"input_dim", "output_dim", "day",
 ///    "gates":   [{"alpha", "mean", "covariance", "age", "swa"}],
 ///    "experts": [{"beta", "variance"}],
-///    "standardize": {"input_mean", "input_std", "output_mean", "output_std"}   (when used)}
+///    "standardize": {"input_mean", "input_std", "output_mean", "output_std"}   (when used),
+///    "online": {"gate_variance", "expert_variance", "p_init"}   (what the model learned with)}
 /// gates[k] and experts[k] describe expert k; covariance is a D×D list of rows,
 /// beta a (D+1)×M list of rows (inputs, then bias). Extensions: experts[k]
 /// may carry "rls_p" ((D+1)×(D+1)) and "rls_denominator"; a model read without
@@ -17,6 +18,7 @@
 #include "experiment/field_error.hpp"
 
 #include "core/model.hpp"
+#include "core/options.hpp"
 #include "experiment/standardize.hpp"
 
 namespace wsmoe {
@@ -30,19 +32,24 @@ class ModelFormatError : public FieldError {
 struct SavedModel {
   Model model;
   std::optional<Standardizer> standardizer;
+  /// The values of the keys that may be "auto" (auto_values.hpp) the model learned with, which a run
+  /// continued from it takes for its own "auto" keys; only those members are meaningful.
+  std::optional<OnlineOptions> online;
 };
 
 /// Numbers are written with round-trip precision, so writing and reading gives back the same bits.
 /// rls_p is written when the expert has one. A non-finite number is written as null (nlohmann's
 /// rule), which model_from_json rejects, as it does a model without experts.
-nlohmann::json model_to_json(const Model& model, const std::optional<Standardizer>& standardizer);
+nlohmann::json model_to_json(const Model& model, const std::optional<Standardizer>& standardizer,
+                             const std::optional<OnlineOptions>& online = std::nullopt);
 /// Validates shapes, finiteness, α ≥ 0, σ² > 0 and positive definite covariances.
 ///
 /// Required: input_dim, output_dim ≥ 1, day ≥ 0 (integers); gates and experts, arrays of the
 /// same length ≥ 1; per gate alpha ≥ 0, mean (D), covariance (D×D, symmetric within 1e-9 of
 /// its largest entry, positive definite), age ≥ 1, swa ≥ 0; per expert beta ((D+1)×M) and
 /// variance > 0. Optional: rls_p ((D+1)×(D+1); absent: p_init·I), rls_denominator (≥ 0;
-/// absent: 1), standardize (every std > 0). Priors summing to within 1e-12 of 1 are kept as
+/// absent: 1), standardize (every std > 0), online (each value > 0; its p_init replaces the
+/// argument for experts without rls_p). Priors summing to within 1e-12 of 1 are kept as
 /// they are, within 1e-6 renormalised, otherwise rejected (field "gates"). Keys the schema
 /// does not know (a snapshot's epsilon, accepted) are ignored. Throws ModelFormatError with
 /// the JSON path of the first bad field ("" for the document itself, "gates[2].covariance",

@@ -80,15 +80,15 @@ std::string predictions_csv(const RunResult& run) {
 
 nlohmann::json best_model_json(const RunResult& run) {
   const TrialResult& best = run.trials.at(static_cast<std::size_t>(run.best_trial));
-  return model_to_json(best.model, best.standardizer);
+  return model_to_json(best.model, best.standardizer, best.online);
 }
 
 nlohmann::json config_file_json(const RunConfig& config) {
   return {{"config", config_to_json(config)}, {"version", version()}, {"commit", git_commit()}};
 }
 
-nlohmann::json snapshot_json(const SnapshotRecord& snapshot, const std::optional<Standardizer>& standardizer) {
-  nlohmann::json doc = model_to_json(snapshot.model, standardizer);
+nlohmann::json snapshot_json(const SnapshotRecord& snapshot, const TrialResult& trial) {
+  nlohmann::json doc = model_to_json(snapshot.model, trial.standardizer, trial.online);
   for (int k = 0; k < snapshot.model.size(); ++k)
     doc["experts"][static_cast<std::size_t>(k)]["epsilon"] =
         snapshot.epsilon.size() > k ? nlohmann::json(snapshot.epsilon(k)) : nlohmann::json(nullptr);
@@ -157,7 +157,7 @@ OutputFiles run_output_files(const RunResult& run) {
   for (const auto& name : run_file_names()) files.emplace_back(name, run_file(run, name));
   for (const auto& t : run.trials)
     for (const auto& s : t.snapshots)
-      files.emplace_back("snapshots/" + snapshot_file_name(s), snapshot_json(s, t.standardizer).dump(2) + "\n");
+      files.emplace_back("snapshots/" + snapshot_file_name(s), snapshot_json(s, t).dump(2) + "\n");
   return files;
 }
 

@@ -31,7 +31,7 @@ std::string predictions_csv(const RunResult& run);
 std::string output_errors_csv(const RunResult& run);
 nlohmann::json best_model_json(const RunResult& run);
 nlohmann::json config_file_json(const RunConfig& config);
-nlohmann::json snapshot_json(const SnapshotRecord& snapshot, const std::optional<Standardizer>& standardizer);
+nlohmann::json snapshot_json(const SnapshotRecord& snapshot, const TrialResult& trial);
 /// snapshots/trial-T-day-D-cycle-C-before.json / -after.json
 std::string snapshot_file_name(const SnapshotRecord& snapshot);
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <exception>
 
+#include "experiment/auto_values.hpp"
 #include "experiment/config_json.hpp"
 #include "experiment/outputs.hpp"
 #include "experiment/splits.hpp"
@@ -232,29 +233,37 @@ TrialResult run_trial(const RunConfig& run_config, const RunOptions& options, in
     run->output_names = data.output_names;
     run->config.days = config.days;
   }
-  if (options.init_model && options.init_model->standardizer) result.standardizer = options.init_model->standardizer;
-  else if (config.standardize) result.standardizer = Standardizer::fit(data.train);
-  if (options.listener != nullptr) options.listener->on_trial_standardizer(trial, result.standardizer);
-  const Standardizer* standardizer = result.standardizer ? &*result.standardizer : nullptr;
-  auto to_model_units = [&](const Data& d) { return standardizer != nullptr ? standardizer->apply(d) : d; };
-  const Data test_units = to_model_units(data.test);
-  const Evaluator evaluator = [&](const Model& m) { return evaluate_original(m, standardizer, data.test); };
-  const std::uint64_t learner_seed = derive_seed(result.seed, kLearnerStream);
-
   const bool em = config.method == MethodKind::em;
   const DaySplit split = em ? DaySplit{}
                             : split_days(data.train, config.days.value(), config.split, config.split_column,
                                          derive_seed(result.seed, kSplitStream), data.train_days);
+  // Only data seen so far: the statistics and automatic values come from the first day (all of the
+  // training data for method em, whose one day it is); a continued run keeps its model's.
+  const Data& first_day = em ? data.train : split.days.front();
+  if (options.init_model) result.standardizer = options.init_model->standardizer;
+  else if (config.standardize) result.standardizer = Standardizer::fit(first_day);
+  const Standardizer* standardizer = result.standardizer ? &*result.standardizer : nullptr;
+  auto to_model_units = [&](const Data& d) { return standardizer != nullptr ? standardizer->apply(d) : d; };
+  RunConfig learned = config;
+  learned.online = resolve_online(config, {to_model_units(first_day), effective_days(config)},
+                                  options.init_model && options.init_model->online ? &*options.init_model->online
+                                                                                   : nullptr);
+  result.online = learned.online;
+  if (options.listener != nullptr) options.listener->on_trial_prepared(trial, result.standardizer, result.online);
+  const Data test_units = to_model_units(data.test);
+  const Evaluator evaluator = [&](const Model& m) { return evaluate_original(m, standardizer, data.test); };
+  const std::uint64_t learner_seed = derive_seed(result.seed, kLearnerStream);
+
   TrialObserver observer(result, options.listener, !em && options.snapshots, standardizer, data.test,
                          retention_regions(data, config.split_column,
                                            em ? column_range(data.train, config.split_column) : split.ranges,
                                            split.values));
   try {
     if (em) {
-      result.model = fit_em(to_model_units(data.train), em_options(config), learner_seed, evaluator, &observer);
+      result.model = fit_em(to_model_units(data.train), em_options(learned), learner_seed, evaluator, &observer);
       observer.on_day_end(1, result.model);
     } else {
-      WakeSleepLearner learner(learner_options(config), static_cast<int>(data.train.input_dim()),
+      WakeSleepLearner learner(learner_options(learned), static_cast<int>(data.train.input_dim()),
                                static_cast<int>(data.train.output_dim()), learner_seed, &test_units, &observer);
       learner.set_evaluator(evaluator);
       if (options.init_model) learner.start_from(options.init_model->model);

@@ -46,6 +46,7 @@ struct TrialResult {
   double seconds = 0.0;
   Model model;
   std::optional<Standardizer> standardizer;
+  OnlineOptions online;  ///< what the trial learned with, its "auto" values resolved (auto_values.hpp)
   std::vector<CurveRow> curves;
   std::vector<RetentionRow> retention;
   std::vector<SnapshotRecord> snapshots;
@@ -84,9 +85,11 @@ class RunListener {
  public:
   virtual ~RunListener() = default;
   virtual void on_trial_started(int /*trial*/) {}
-  /// The statistics trial `trial`'s model works in (none: the data's own units), once known and
-  /// before the trial's first curve point: what its models predict through.
-  virtual void on_trial_standardizer(int /*trial*/, const std::optional<Standardizer>& /*standardizer*/) {}
+  /// The statistics trial `trial`'s model works in (none: the data's own units), what its models predict
+  /// through, and the online values it learns with ("auto" ones resolved); once known and before the
+  /// trial's first curve point.
+  virtual void on_trial_prepared(int /*trial*/, const std::optional<Standardizer>& /*standardizer*/,
+                                 const OnlineOptions& /*online*/) {}
   virtual void on_phase(int /*trial*/, int /*day*/, Phase /*phase*/) {}
   virtual void on_curve(const CurveRow& /*row*/, const Model& /*model*/) {}
   virtual void on_day_done(int /*trial*/, int /*day*/, const Model& /*model*/) {}

@@ -4,6 +4,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "experiment/auto_values.hpp"
 #include "experiment/number_text.hpp"
 
 namespace wsmoe {
@@ -63,6 +64,7 @@ decltype(auto) with_value(const TrialResult& trial, const TrialField& field, F&&
         if constexpr (std::is_same_v<decltype(member), double Evaluation::*>) return f(trial.evaluation.*member);
         else if constexpr (std::is_same_v<decltype(member), std::optional<double> ContinualFigures::*>)
           return f(trial.continual.*member);
+        else if constexpr (std::is_same_v<decltype(member), double OnlineOptions::*>) return f(trial.online.*member);
         else return f(trial.*member);
       },
       field.member);
@@ -245,14 +247,19 @@ json summary_fields_json() {
 }
 
 const std::vector<TrialField>& trial_fields() {
-  static const std::vector<TrialField> fields{
-      {"trial", &TrialResult::trial},       {"seed", &TrialResult::seed},  {"model_size", &TrialResult::model_size},
-      {"ll", &Evaluation::log_likelihood}, {"rmse", &Evaluation::rmse},   {"mse", &Evaluation::mse},
-      {"seconds", &TrialResult::seconds},
-      {"bwt", &ContinualFigures::bwt},     {"bwt_rel", &ContinualFigures::bwt_rel},
-      {"learning", &ContinualFigures::learning},
-      {"nmse", &ContinualFigures::nmse},   {"nmse_max", &ContinualFigures::nmse_max},
-  };
+  static const std::vector<TrialField> fields = [] {
+    std::vector<TrialField> list{
+        {"trial", &TrialResult::trial},       {"seed", &TrialResult::seed},  {"model_size", &TrialResult::model_size},
+        {"ll", &Evaluation::log_likelihood}, {"rmse", &Evaluation::rmse},   {"mse", &Evaluation::mse},
+        {"seconds", &TrialResult::seconds},
+        {"bwt", &ContinualFigures::bwt},     {"bwt_rel", &ContinualFigures::bwt_rel},
+        {"learning", &ContinualFigures::learning},
+        {"nmse", &ContinualFigures::nmse},   {"nmse_max", &ContinualFigures::nmse_max},
+    };
+    // What the trial learned with, "auto" or set (auto_values.hpp).
+    for (const AutoKey& key : auto_keys()) list.push_back({key.column, key.value});
+    return list;
+  }();
   return fields;
 }
 

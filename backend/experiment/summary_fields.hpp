@@ -75,7 +75,8 @@ nlohmann::json summary_fields_json();
 
 /// Where a trial field's value lives: a member of the trial or of its test-set evaluation.
 using TrialMember = std::variant<int TrialResult::*, std::uint64_t TrialResult::*, double TrialResult::*,
-                                 double Evaluation::*, std::optional<double> ContinualFigures::*>;
+                                 double Evaluation::*, std::optional<double> ContinualFigures::*,
+                                 double OnlineOptions::*>;
 
 struct TrialField {
   std::string_view name;  ///< the trials.csv column and JSON key

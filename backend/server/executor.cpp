@@ -17,7 +17,7 @@ RunOutputs outputs_of(const RunResult& result) {
   outputs.results = results_to_json(result);
   for (const std::string& name : run_file_names()) outputs.files[name] = run_file(result, name);
   for (const TrialResult& trial : result.trials)
-    outputs.models.emplace_back(trial.trial, model_to_json(trial.model, trial.standardizer).dump());
+    outputs.models.emplace_back(trial.trial, model_to_json(trial.model, trial.standardizer, trial.online).dump());
   return outputs;
 }
 

@@ -21,9 +21,12 @@ void LiveRun::on_trial_started(int trial) {
   ++progress_version_;
 }
 
-void LiveRun::on_trial_standardizer(int trial, const std::optional<Standardizer>& standardizer) {
+void LiveRun::on_trial_prepared(int trial, const std::optional<Standardizer>& standardizer,
+                                const OnlineOptions& online) {
   const std::lock_guard lock(state_mutex_);
-  trials_.at(static_cast<std::size_t>(trial)).standardizer = standardizer;
+  TrialState& state = trials_.at(static_cast<std::size_t>(trial));
+  state.standardizer = standardizer;
+  state.online = online;
 }
 
 void LiveRun::on_phase(int trial, int day, Phase phase) {
@@ -102,11 +105,11 @@ std::optional<SavedModel> LiveRun::model(int trial) {
   if (trial < 0 || trial >= static_cast<int>(trials_.size())) return std::nullopt;
   const TrialState& state = trials_[static_cast<std::size_t>(trial)];
   if (!state.model) return std::nullopt;
-  return SavedModel{*state.model, state.standardizer};
+  return SavedModel{*state.model, state.standardizer, state.online};
 }
 
 EventPtr LiveRun::model_event(int trial, const SavedModel& saved) const {
-  return make_event("model", {{"trial", trial}, {"model", model_to_json(saved.model, saved.standardizer)}});
+  return make_event("model", {{"trial", trial}, {"model", model_to_json(saved.model, saved.standardizer, saved.online)}});
 }
 
 std::vector<EventPtr> LiveRun::snapshot_events() {

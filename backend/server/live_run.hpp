@@ -34,7 +34,7 @@ class LiveRun final : public RunListener {
 
   // ---- RunListener ----
   void on_trial_started(int trial) override;
-  void on_trial_standardizer(int trial, const std::optional<Standardizer>& standardizer) override;
+  void on_trial_prepared(int trial, const std::optional<Standardizer>& standardizer, const OnlineOptions& online) override;
   void on_phase(int trial, int day, Phase phase) override;
   void on_curve(const CurveRow& row, const Model& model) override;
   void on_day_done(int trial, int day, const Model& model) override;
@@ -64,6 +64,7 @@ class LiveRun final : public RunListener {
     std::string phase = "starting";
     std::optional<Model> model;
     std::optional<Standardizer> standardizer;  ///< what the trial's models predict through
+    std::optional<OnlineOptions> online;       ///< what the trial learns with
     std::uint64_t version = 0;                       ///< bumped per model update
     std::uint64_t published = 0;                     ///< version of the last `model` event
   };

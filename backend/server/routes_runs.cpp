@@ -251,7 +251,7 @@ void get_curves(ServerContext& context, const RunRecord& run, const httplib::Req
 void get_model(ServerContext& context, const RunRecord& run, const httplib::Request& req, httplib::Response& res) {
   const auto trial = optional_query_integer(req, "trial", 0, std::numeric_limits<int>::max());
   const SavedModel saved = run_model(context, run, trial);
-  send_json(res, 200, model_to_json(saved.model, saved.standardizer));
+  send_json(res, 200, model_to_json(saved.model, saved.standardizer, saved.online));
 }
 
 void predict(ServerContext& context, const RunRecord& run, const httplib::Request& req, httplib::Response& res) {

@@ -226,7 +226,7 @@ TEST_CASE("a run from an init_model carries on the day numbering in its curves a
   const RunResult first = run_experiment(column_run({{"trials", 1}}), options_with(lookup));
   REQUIRE(first.trials[0].model.day() == 3);
   RunOptions options = options_with(lookup);
-  options.init_model = SavedModel{first.trials[0].model, std::nullopt};
+  options.init_model = SavedModel{first.trials[0].model, std::nullopt, std::nullopt};
   const RunResult next = run_experiment(column_run({{"trials", 1}}), options);
   CHECK(next.trials[0].model.day() == 6);
   std::set<int> curve_days;

@@ -18,8 +18,8 @@ class Probe final : public RunListener {
  public:
   explicit Probe(server::LiveRun& live) : live_(live) {}
   void on_trial_started(int trial) override { live_.on_trial_started(trial); }
-  void on_trial_standardizer(int trial, const std::optional<Standardizer>& s) override {
-    live_.on_trial_standardizer(trial, s);
+  void on_trial_prepared(int trial, const std::optional<Standardizer>& s, const OnlineOptions& online) override {
+    live_.on_trial_prepared(trial, s, online);
   }
   void on_phase(int trial, int day, Phase phase) override { live_.on_phase(trial, day, phase); }
   void on_curve(const CurveRow& row, const Model& model) override { live_.on_curve(row, model); }

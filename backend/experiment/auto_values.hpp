@@ -1,0 +1,65 @@
+#pragma once
+/// The `"auto"` values of the run config: hyperparameters derived per trial from the data the learner has
+/// seen when it starts (its first day), in the units the model learns in, so that one rule fits data of
+/// any scale (docs/config.md, *Automatic values*).
+///
+/// With D inputs, N points on the first day, v̄ = tr Cov(x)/D its mean input variance and s̄² = tr Cov(y)/M
+/// its mean output variance (model units: z-scores under `standardize`, where both are 1):
+///
+///   online.gate_variance   = v̄ · K^(−2/D),  K = max(1, N / (kPointsPerParameter · (D + 1)))
+///   online.expert_variance = kExpertVarianceShare · s̄²
+///   online.p_init          = 1 / (kPriorPoints · gate_variance)
+///   online.window          = N · T  (T days)
+///
+/// - Gate variance: a gate whose split test (radius r = √(q·v) at the test's tail probability) is K^(1/D)
+///   times narrower than the same test on the day's data as one Gaussian covers that data with about K
+///   gates (volumes scale as r^D); K gives each expert kPointsPerParameter points per parameter of its
+///   line (D + 1), so each line is determined by its own points.
+/// - Expert variance: σ² of every expert, a share of the outputs' variance (the noise a local line
+///   leaves).
+/// - p_init: P = p_init·I is the RLS prior's covariance; its precision 1/p_init against the Gram matrix a
+///   point adds to a slope (≈ gate_variance for inputs spread as the gate) is a prior worth kPriorPoints
+///   points, whatever the scale of the inputs.
+/// - Window: α_j of (4.1) averages h_j over the last L points; over a run of T days like the first, L = N·T
+///   makes it the share of everything the run learns, so the experts of earlier days keep their prior
+///   (with L = 25, the thesis' value, they lose it within a day of 400 points and are forgotten).
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/options.hpp"
+#include "core/types.hpp"
+#include "experiment/config.hpp"
+
+namespace wsmoe {
+
+inline constexpr double kPointsPerParameter = 10.0;
+inline constexpr double kExpertVarianceShare = 0.1;
+inline constexpr double kPriorPoints = 1.0;
+
+/// What the rules see: the first day's data in model units and the number of days of the run.
+struct AutoInputs {
+  const Data& first_day;
+  int days = 1;
+};
+
+/// One key that may be "auto".
+struct AutoKey {
+  std::string_view path;        ///< its config path ("online.gate_variance")
+  std::string_view column;      ///< its column in trials.csv and key in model.json's "online" object
+  double OnlineOptions::*value; ///< the number it resolves to
+  bool AutoOnline::*automatic;  ///< whether the config leaves it "auto"
+  std::string rule;             ///< the rule, as the schema and docs/config.md state it
+  /// The value from what the run knows at its start and the keys resolved before it.
+  double (*resolve)(const AutoInputs& inputs, const OnlineOptions& resolved);
+};
+
+/// The keys that may be "auto", in the order they resolve (p_init depends on the gate variance).
+const std::vector<AutoKey>& auto_keys();
+
+/// `config.online` with each of its "auto" keys resolved from `inputs` and the others as set. A value from
+/// `carried` (a continued run's model: what that model learned with) takes the place of a rule, so a
+/// continued run keeps its model's values.
+OnlineOptions resolve_online(const RunConfig& config, const AutoInputs& inputs, const OnlineOptions* carried = nullptr);
+
+}  // namespace wsmoe
