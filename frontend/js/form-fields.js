@@ -4,6 +4,7 @@
 
 import { el } from './dom.js';
 import { parseNumber, formatNumber, valueToSlider, sliderToValue } from './lib/sci.js';
+import { NUMBER_MODE } from './lib/config.js';
 
 /** The element id of a key's control: "online.window" → "f-online-window". */
 export const idFor = (key) => `f-${key.replace(/[^a-z0-9]+/gi, '-')}`;
@@ -12,8 +13,8 @@ const textInput = (inputmode, attrs) => el('input', { type: 'text', inputmode, a
 
 /**
  * Builds `field`: {root (the .field element), controls: [[key, control]]} — one control per key it
- * holds (init_model also holds init_model.trial). A control is an element, or for em.gate_variance
- * {mode, number, focus()}. `buildDataset(root, field, attrs)` builds the dataset control;
+ * holds (init_model also holds init_model.trial). A control is an element, or for a number that may
+ * also name a rule (number_or_rule: its alternatives, "auto", …) {mode, number, field, focus()}. `buildDataset(root, field, attrs)` builds the dataset control;
  * `onSlider(key)` is called when a threshold's slider moves.
  */
 export function buildField(field, { buildDataset, onSlider }) {
@@ -51,14 +52,14 @@ export function buildField(field, { buildDataset, onSlider }) {
       control = el('select', common);
       root.append(label(), control);
       break;
-    case 'em_gate_variance': {
+    case 'number_or_rule': {
       const mode = el('select', { id, 'data-key': field.key, 'aria-label': field.label, ...described },
         ...field.options.map(([value, text]) => el('option', { value }, text)),
-        el('option', { value: 'number' }, 'a number…'));
-      const number = el('input', { type: 'text', inputmode: 'decimal', 'data-key': field.key,
+        el('option', { value: NUMBER_MODE }, 'a number…'));
+      const number = el('input', { id: `${id}-number`, type: 'text', inputmode: 'decimal', 'data-key': field.key,
         'aria-label': `${field.label} value`, hidden: true, autocomplete: 'off' });
-      mode.addEventListener('change', () => { number.hidden = mode.value !== 'number'; if (!number.hidden) number.focus(); });
-      control = { mode, number, alternatives: field.alternatives, focus: () => (mode.value === 'number' ? number : mode).focus() };
+      mode.addEventListener('change', () => { number.hidden = mode.value !== NUMBER_MODE; if (!number.hidden) number.focus(); });
+      control = { mode, number, field, focus: () => (mode.value === NUMBER_MODE ? number : mode).focus() };
       root.append(label(), el('div', { class: 'inline-pair' }, mode, number));
       break;
     }

@@ -3,7 +3,7 @@
 // profile whose defaults the keys left alone take, dataset upload, and the browser's and the
 // server's field errors next to their fields.
 
-import { configToValues, valuesToConfig, givenKeys, fieldForError, describeConfig } from './lib/config.js';
+import { configToValues, valuesToConfig, givenKeys, fieldForError, describeConfig, ruleControlState, ruleControlValue } from './lib/config.js';
 import { api, ApiError } from './api.js';
 import { el, clear } from './dom.js';
 import { buildField, idFor } from './form-fields.js';
@@ -325,7 +325,7 @@ export class RunForm {
   value(key) {
     const control = this.inputs.get(key);
     if (!control) return undefined;
-    if (control.mode) return control.mode.value === 'number' ? control.number.value : control.mode.value;
+    if (control.mode) return ruleControlValue({ mode: control.mode.value, number: control.number.value });
     if (control.type === 'checkbox') return control.checked;
     return control.value;
   }
@@ -334,14 +334,11 @@ export class RunForm {
     const control = this.inputs.get(key);
     if (!control) return;
     if (control.mode) {
-      if (control.alternatives.includes(value)) {
-        control.mode.value = value;
-        control.number.hidden = true;
-      } else {
-        control.mode.value = 'number';
-        control.number.hidden = false;
-        control.number.value = value;
-      }
+      // A rule keeps the number last typed behind it, for when the user goes back to a number.
+      const { mode, number } = ruleControlState(control.field, value);
+      control.mode.value = mode;
+      control.number.hidden = number === undefined;
+      if (number !== undefined) control.number.value = number;
     } else if (control.type === 'checkbox') {
       control.checked = Boolean(value);
     } else if (control === this.columnSelect) {
@@ -408,7 +405,9 @@ export class RunForm {
     const error = el('p', { class: 'field-error', id: errorId, 'data-testid': 'field-error', 'data-error-for': key, 'data-field': field }, message);
     root.classList.add('has-error');
     root.append(error);
-    const control = root.querySelector(`[data-key="${CSS.escape(key)}"]:not([hidden])`) ?? root.querySelector('input, select');
+    // The visible control of the key, its typed number before its menu (number_or_rule).
+    const shown = `[data-key="${CSS.escape(key)}"]:not([hidden])`;
+    const control = root.querySelector(`input${shown}`) ?? root.querySelector(shown) ?? root.querySelector('input, select');
     if (control) {
       control.setAttribute('aria-invalid', 'true');
       const described = new Set((control.getAttribute('aria-describedby') ?? '').split(' ').filter(Boolean));

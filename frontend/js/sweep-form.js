@@ -8,6 +8,8 @@ import { summaryFields } from './api.js';
 import { sweepable, RANGE_KINDS, gridFromRows, randomFromRows, rangeKindsFor, metricChoices } from './lib/sweep.js';
 
 const EXAMPLES = { sci: '1e-50, 1e-60, 1e-100', int: '1, 4, 10', number: '0.5, 1, 2', bool: 'true, false' };
+/** A key that takes a number or a rule: its rules, then numbers. */
+const ruleExample = (field) => `${field.alternatives.join(', ')}, 0.5, 1`;
 const RANGE_EXAMPLES = { log_uniform: 'low, high: 1e-100, 1e-40', uniform: 'low, high: 0.1, 2', int_uniform: 'low, high: 1, 10' };
 const RANGE_KIND = new Map(RANGE_KINDS.map((r) => [r.kind, r]));
 const HINTS = {
@@ -105,7 +107,8 @@ export class SweepFields {
       range.title = RANGE_KIND.get(range.value)?.title ?? '';
       values.setAttribute('aria-label', random ? 'Its range: low, high — or the values to choose from' : 'Its values');
       const field = keys.find((f) => f.key === select.value);
-      const choices = field ? EXAMPLES[field.type] ?? field.values?.join(', ') ?? '' : 'values, comma separated';
+      const choices = !field ? 'values, comma separated'
+        : field.type === 'number_or_rule' ? ruleExample(field) : EXAMPLES[field.type] ?? field.values?.join(', ') ?? '';
       values.placeholder = random && field ? RANGE_EXAMPLES[range.value] ?? choices : choices;
     };
     ranges();

@@ -3,6 +3,7 @@ import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
 import {
   fieldsFromSchema, configToValues, valuesToConfig, givenKeys, fieldForError, describeConfig, getPath, rangeText,
+  configValue, ruleControlState, ruleControlValue, NUMBER_MODE,
 } from '../js/lib/config.js';
 import { ContractError } from '../js/lib/contract.js';
 
@@ -19,11 +20,17 @@ test('the field list is the schema\u2019s keys that the form shows, in its order
   assert.deepEqual(fields.groups.map((g) => g.id), schema.groups.map((g) => g.id));
   assert.equal(fields.profile, 'default');
   const window = fields.byKey.get('online.window');
-  assert.deepEqual({ ...window }, {
-    key: 'online.window', type: 'number', valueType: 'number', group: 'online', label: 'Window L', help: 'At least 1',
-    testid: undefined, methods: undefined, slider: undefined, values: undefined, alternatives: undefined, options: undefined,
-    defaults: { default: 25, thesis: 25 }, initial: undefined, min: 1, minOpen: false, max: undefined, maxOpen: false,
+  // A number that may also be "auto" (its default profile's default is the backend's to choose).
+  assert.deepEqual({ ...window, defaults: { ...window.defaults, default: undefined } }, {
+    key: 'online.window', type: 'number_or_rule', valueType: 'number', group: 'online', label: 'Window L', help: 'At least 1',
+    testid: undefined, methods: undefined, slider: undefined, values: undefined, alternatives: ['auto'],
+    options: [['auto', 'auto (from the data)']],
+    defaults: { default: undefined, thesis: 25 }, initial: undefined, min: 1, minOpen: false, max: undefined, maxOpen: false,
   });
+  for (const key of ['online.gate_variance', 'online.expert_variance', 'online.p_init']) {
+    assert.equal(fields.byKey.get(key).type, 'number_or_rule', key);
+    assert.deepEqual(fields.byKey.get(key).options, [['auto', 'auto (from the data)']], key);
+  }
   assert.deepEqual(fields.byKey.get('method').options, [['wake_sleep', 'Wake-sleep'], ['online', 'Online only'], ['em', 'EM (batch)']]);
   assert.deepEqual(fields.byKey.get('online.splitting_threshold').slider, { min: -200, max: 2 });
   // The profile menu offers the profiles by their served labels.
@@ -66,7 +73,7 @@ test('defaults become the profile\u2019s config with every key spelled out, in t
   assert.equal(config.profile, 'default');
   assert.equal(config.dataset, 'sine');
   assert.equal(config.method, 'wake_sleep');
-  assert.equal(config.online.splitting_threshold, 1e-60);
+  assert.equal(valuesToConfig(fields, configToValues(fields, { profile: 'thesis' })).config.online.splitting_threshold, 1e-60);
   assert.equal(config.pruning.threshold, 1e-6);
   assert.equal(config.optimization.bounds, true);
   assert.equal(config.em.gate_variance, 'auto');
@@ -120,12 +127,58 @@ test('a preset fills the form and comes back unchanged', () => {
     online: { splitting_threshold: 1e-45, expert_variance: 1, gate_variance: 10 }, pruning: { threshold: 1e-6 } };
   const values = configToValues(fields, preset);
   assert.equal(values['online.splitting_threshold'], '1e-45');
-  assert.equal(values['online.window'], '25');
+  assert.equal(values['online.window'], configToValues(fields, {})['online.window'], 'a key the preset leaves out: the profile\u2019s default');
+  assert.equal(configToValues(fields, { ...preset, profile: 'thesis' })['online.window'], '25');
   assert.equal(values.days, '2');
   const { config } = valuesToConfig(fields, values);
   assert.equal(config.dataset, 'nelson');
   assert.equal(config.online.splitting_threshold, 1e-45);
   assert.equal(config.online.gate_variance, 10);
+});
+
+test('a preset or profile that leaves a value "auto" loads it as the rule, a number as a number', () => {
+  const preset = { profile: 'thesis', online: { window: 'auto', p_init: 50 } };
+  const values = configToValues(fields, preset);
+  assert.equal(values['online.window'], 'auto');
+  assert.equal(values['online.p_init'], '50');
+  assert.equal(values['online.gate_variance'], '0.001', 'the thesis profile\u2019s number');
+  const { config, errors } = valuesToConfig(fields, values);
+  assert.deepEqual(errors, []);
+  assert.deepEqual(
+    ['window', 'p_init', 'gate_variance', 'expert_variance'].map((k) => config.online[k]), ['auto', 50, 0.001, 0.1]);
+  // A profile whose default is "auto" fills the rule (the schema decides which: here every one).
+  const s = copy();
+  for (const entry of s.keys) if (entry.ui?.control === 'number_or_rule') entry.defaults.default = 'auto';
+  const auto = fieldsFromSchema(s);
+  const defaults = valuesToConfig(auto, configToValues(auto, {})).config;
+  assert.deepEqual(['window', 'p_init', 'gate_variance', 'expert_variance'].map((k) => defaults.online[k]), ['auto', 'auto', 'auto', 'auto']);
+  assert.equal(configValue(auto, { online: { window: 7 } }, auto.byKey.get('online.window')), 7);
+  assert.equal(configValue(auto, {}, auto.byKey.get('online.window')), 'auto');
+  assert.equal(configValue(auto, { profile: 'thesis' }, auto.byKey.get('online.window')), 25);
+});
+
+test('a number_or_rule control shows a rule in its menu and a number typed beside it', () => {
+  const window = fields.byKey.get('online.window');
+  const gate = fields.byKey.get('em.gate_variance');
+  assert.deepEqual(ruleControlState(window, 'auto'), { mode: 'auto' });
+  assert.deepEqual(ruleControlState(window, '25'), { mode: NUMBER_MODE, number: '25' });
+  assert.deepEqual(ruleControlState(window, 'per_input'), { mode: NUMBER_MODE, number: 'per_input' }, 'not one of its rules');
+  assert.deepEqual(ruleControlState(gate, 'per_input'), { mode: 'per_input' });
+  assert.equal(ruleControlValue({ mode: 'auto', number: '25' }), 'auto', 'a rule chosen: the number behind it is not sent');
+  assert.equal(ruleControlValue({ mode: NUMBER_MODE, number: '25' }), '25', 'choosing a number overrides auto');
+  // What the control holds is read as the config holds it.
+  const read = (key, mode, number) => {
+    const values = configToValues(fields, {});
+    values[key] = ruleControlValue({ mode, number });
+    return valuesToConfig(fields, values);
+  };
+  assert.equal(read('online.window', 'auto', '').config.online.window, 'auto');
+  assert.equal(read('online.window', NUMBER_MODE, '40').config.online.window, 40);
+  assert.equal(read('online.p_init', NUMBER_MODE, '2e2').config.online.p_init, 200);
+  assert.deepEqual(read('online.window', NUMBER_MODE, '0.5').errors, [{ field: 'online.window', message: 'Window L must be at least 1 (got 0.5)' }]);
+  assert.deepEqual(read('online.p_init', NUMBER_MODE, '').errors, [{ field: 'online.p_init', message: 'P init must be auto or a number (got “”)' }]);
+  assert.deepEqual(read('online.gate_variance', NUMBER_MODE, 'per_input').errors,
+    [{ field: 'online.gate_variance', message: 'Gate variance must be auto or a number (got “per_input”)' }]);
 });
 
 test('dataset objects and init_model round trip', () => {

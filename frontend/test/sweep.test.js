@@ -25,10 +25,15 @@ test('grid values are read as the field reads them', () => {
   assert.match(parseGridValues(fields, 'optimization.bounds', 'maybe').error, /true or false/);
   assert.match(parseGridValues(fields, 'days', '  ').error, /at least one value/);
   assert.match(parseGridValues(fields, 'dataset', 'sine').error, /not a key the form can vary/);
-  // Only plain values can be varied from the form: not the dataset, init_model or em.gate_variance.
+  // A number that may name a rule takes either: "auto, 25".
+  assert.deepEqual(parseGridValues(fields, 'online.window', 'auto, 25 1e3'), { values: ['auto', 25, 1000] });
+  assert.deepEqual(parseGridValues(fields, 'em.gate_variance', 'per_input auto 0.5'), { values: ['per_input', 'auto', 0.5] });
+  assert.match(parseGridValues(fields, 'online.window', 'auto, per_input').error, /per_input.*auto or a number/);
+  // Only plain values can be varied from the form: not the dataset or init_model.
   const keys = sweepable(fields).map((f) => f.key);
   assert.ok(keys.includes('online.splitting_threshold') && keys.includes('days') && keys.includes('method'));
-  assert.ok(!keys.includes('dataset') && !keys.includes('init_model') && !keys.includes('em.gate_variance'));
+  assert.ok(keys.includes('online.window') && keys.includes('em.gate_variance'));
+  assert.ok(!keys.includes('dataset') && !keys.includes('init_model'));
 });
 
 test('the grid keeps the rows\u2019 order and counts the cells', () => {
@@ -56,6 +61,8 @@ test('each key offers the ranges the sweep module accepts for it, its default fi
   assert.deepEqual(rangeKindsFor(fields, 'days'), ['int_uniform', 'choice']); // a real-valued draw is no day count
   assert.deepEqual(rangeKindsFor(fields, 'optimization.bounds'), ['choice']);
   assert.deepEqual(rangeKindsFor(fields, 'online.split_test'), ['choice']);
+  assert.deepEqual(rangeKindsFor(fields, 'online.window'), ['uniform', 'log_uniform', 'choice']); // a number, or a choice with "auto"
+  assert.deepEqual(parseRange(fields, 'online.window', 'choice', 'auto 25'), { range: { choice: ['auto', 25] } });
   assert.deepEqual(rangeKindsFor(fields, 'dataset'), []);
 });
 

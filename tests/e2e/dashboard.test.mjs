@@ -268,13 +268,14 @@ test('bad values show field errors next to their fields', async () => {
   // Out of the schema's range: caught in the browser too, worded as the server words it.
   const before = (await api('/api/runs?limit=1000')).body.total;
   await openGroup('online');
-  await page.fill('#f-online-window', '0');
+  await page.selectOption('#f-online-window', 'number'); // a number in place of its rule ("auto")
+  await page.fill('#f-online-window-number', '0');
   await page.click(tid('start-run'));
   const windowError = page.locator(`[data-field="online.window"] ${tid('field-error')}`);
   await windowError.waitFor();
   assert.equal(await windowError.textContent(), 'Window L must be at least 1 (got 0)');
   assert.ok(await windowError.isVisible());
-  await page.fill('#f-online-window', '25');
+  await page.fill('#f-online-window-number', '25');
   assert.equal(await windowError.count(), 0);
 
   // What only the data can tell: the server's 400 {"error", "field"} lands next to the field.

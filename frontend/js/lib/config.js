@@ -11,7 +11,7 @@ const WHERE = 'GET /api/config/schema';
 
 /** The schema types each form control shows. */
 const CONTROL_TYPES = {
-  bool: 'boolean', int: 'integer', column: 'integer', number: 'number', sci: 'number', em_gate_variance: 'number',
+  bool: 'boolean', int: 'integer', column: 'integer', number: 'number', sci: 'number', number_or_rule: 'number',
   enum: 'enum', dataset: 'dataset', dataset_test: 'string', init_model: 'init_model',
 };
 const TYPES = new Set(['boolean', 'integer', 'number', 'enum', 'string', 'dataset', 'init_model']);
@@ -138,6 +138,12 @@ function defaultOf(field, profile) {
   return field.defaults ? field.defaults[profile] : field.initial;
 }
 
+/** The value `config` gives the field's key, else the default of the config's profile. */
+export function configValue(fields, config, field) {
+  const given = getPath(config, field.key);
+  return given === undefined ? defaultOf(field, profileOf(fields, config)) : given;
+}
+
 const asText = (field, value) => (field.type === 'bool' ? Boolean(value)
   : typeof value === 'number' ? formatNumber(value) : value === null || value === undefined ? '' : String(value));
 
@@ -151,8 +157,7 @@ export function configToValues(fields, config = {}) {
   const profile = profileOf(fields, config);
   const values = {};
   for (const field of fields.fields) {
-    const given = isPart(field.key) ? undefined : getPath(config, field.key);
-    values[field.key] = asText(field, given === undefined ? defaultOf(field, profile) : given);
+    values[field.key] = asText(field, isPart(field.key) ? defaultOf(field, profile) : configValue(fields, config, field));
   }
   const dataset = config.dataset;
   values['dataset.test'] = 'default';
@@ -222,6 +227,22 @@ function ranged(field, n) {
   return inRange(field, n) ? { value: n } : { error: `${field.label} must be ${rangeText(field)} (got ${numberText(n)})` };
 }
 
+/** The menu entry of a number_or_rule control that shows its typed number (its other entries are the rules). */
+export const NUMBER_MODE = 'number';
+
+/**
+ * What a number_or_rule control shows for a form value: {mode: the rule} for one of the field's
+ * alternatives ("auto"), else {mode: NUMBER_MODE, number: the text}.
+ */
+export function ruleControlState(field, text) {
+  return field.alternatives.includes(text) ? { mode: text } : { mode: NUMBER_MODE, number: text };
+}
+
+/** The form value of a number_or_rule control: its rule, or the number typed when it shows one. */
+export function ruleControlValue({ mode, number }) {
+  return mode === NUMBER_MODE ? number : mode;
+}
+
 /** One control's value as the config holds it: {value} or {error} (a message naming the field by its label). */
 function readField(field, raw) {
   switch (field.type) {
@@ -239,7 +260,7 @@ function readField(field, raw) {
       const n = parseNumber(String(raw ?? ''));
       return Number.isNaN(n) ? { error: `${field.label} must be a number such as 1e-60 or 0.5 (got “${raw}”)` } : ranged(field, n);
     }
-    case 'em_gate_variance': {
+    case 'number_or_rule': {
       const text = String(raw ?? '').trim();
       if (field.alternatives.includes(text)) return { value: text };
       const n = parseNumber(text);

@@ -4,7 +4,7 @@
 
 import { parseNumber, parseInteger, formatNumber } from './sci.js';
 
-const PLAIN = new Set(['bool', 'int', 'number', 'sci', 'enum']);
+const PLAIN = new Set(['bool', 'int', 'number', 'number_or_rule', 'sci', 'enum']);
 
 /** The fields the form can vary in a sweep (of the field list of config.js fieldsFromSchema): every one holding a plain value. */
 export function sweepable(fields) {
@@ -38,7 +38,8 @@ export function metricLabel(metric, fields) {
 /**
  * The values typed for a grid key, separated by commas, semicolons or spaces:
  * "1e-50, 1e-60 1e-100" → {values: [1e-50, 1e-60, 1e-100]}. Each is read as the field's
- * type reads it (numbers, whole numbers, true/false, the menu's values); {error} otherwise.
+ * type reads it (numbers, whole numbers, true/false, the menu's values, a number or one of its
+ * rules: "auto, 25"); {error} otherwise.
  */
 export function parseGridValues(fields, key, text) {
   const field = sweepField(fields, key);
@@ -58,12 +59,16 @@ export function parseGridValues(fields, key, text) {
       case 'enum':
         value = field.values.includes(word) ? word : undefined;
         break;
+      case 'number_or_rule':
+        value = field.alternatives.includes(word) ? word : parseNumber(word);
+        break;
       default:
         value = parseNumber(word);
     }
     if (value === undefined || Number.isNaN(value)) {
       const expected = field.type === 'bool' ? 'true or false' : field.type === 'int' ? 'a whole number'
-        : field.type === 'enum' ? `one of ${field.values.join(', ')}` : 'a number such as 1e-60';
+        : field.type === 'enum' ? `one of ${field.values.join(', ')}`
+          : field.type === 'number_or_rule' ? `${field.alternatives.join(', ')} or a number` : 'a number such as 1e-60';
       return { error: `${field.label}: “${word}” is not ${expected}` };
     }
     values.push(value);
@@ -95,7 +100,8 @@ const RANGE_KIND_NAMES = RANGE_KINDS.map((r) => r.kind);
 export function rangeKindsFor(fields, key) {
   switch (sweepField(fields, key)?.type) {
     case 'sci': return ['log_uniform', 'uniform', 'choice'];
-    case 'number': return ['uniform', 'log_uniform', 'choice'];
+    case 'number':
+    case 'number_or_rule': return ['uniform', 'log_uniform', 'choice'];
     case 'int': return ['int_uniform', 'choice'];
     case 'bool':
     case 'enum': return ['choice'];
@@ -230,7 +236,7 @@ export function cellMetric(cell, metric) {
 
 /**
  * Whether a varied key is on a log scale whatever its values span: a threshold (a key the form sets
- * with a log10 slider: the splitting, pruning and active thresholds, the gate variance) or a key of a
+ * with a log10 slider: the splitting, pruning and active thresholds) or a key of a
  * random search drawn log-uniformly.
  */
 export function logScaled(fields, sweep, key) {
