@@ -42,6 +42,7 @@ let form = null; // built once the config schema has loaded (loadStartData)
 const runView = new RunView({
   notify,
   presets: () => presets,
+  fields: () => form?.fields ?? null,
   onSelected: (id) => runsPanel.setSelected(id),
   onRunChanged: (run) => runsPanel.updateRun(run),
   onEnded: (run) => {

@@ -7,6 +7,8 @@ import { api, ApiError, downloadRunFile } from './api.js';
 import { followRun, TERMINAL } from './events.js';
 import { progressFraction, progressDetail, formatTime } from './runs.js';
 import { renderSummary } from './summary.js';
+import { renderLearned } from './learned-table.js';
+import { learnedValues } from './lib/learned.js';
 import { el, clear } from './dom.js';
 import { CurveStore, parseCsv } from './lib/curves.js';
 import { toOriginalUnits } from './lib/gaussian.js';
@@ -28,7 +30,8 @@ const noModelYet = (error) => error instanceof ApiError && (error.status === 404
 
 export class RunView {
   /**
-   * @param {{notify(text, kind), presets(): object[], onSelected(id | null), onRunChanged(run), onEnded(run)}} hooks
+   * @param {{notify(text, kind), presets(): object[], fields(): object | null, onSelected(id | null), onRunChanged(run), onEnded(run)}} hooks
+   *   fields: the form's field list (lib/config.js fieldsFromSchema), null until the schema has loaded;
    *   onRunChanged: the run's status or progress moved (for its row in the list); onEnded: it ended.
    */
   constructor(hooks) {
@@ -81,6 +84,7 @@ export class RunView {
     for (const id of ['run-status', 'run-live', 'run-progress-wrap', 'run-controls', 'run-error']) $(id).hidden = true;
     renderSummary($('summary-table'), []);
     $('summary-table').closest('.table-wrap').hidden = true;
+    renderLearned($('learned-table'), []);
     this.charts?.clear();
   }
 
@@ -340,6 +344,7 @@ export class RunView {
       caption: row ? `Summary over ${plural(run.summary.trials, 'trial')} on the test set${row.published ? '; beneath, the thesis’ figures as printed (in Tables 6.1–6.4 its “RMSE” behaves like an MSE)' : ''}` : '',
     });
     $('summary-table').closest('.table-wrap').hidden = !row;
+    renderLearned($('learned-table'), learnedValues(this.hooks.fields(), run));
   }
 
   // ---------------------------------------------------------------- rendering (throttled)
