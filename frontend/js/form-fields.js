@@ -14,8 +14,9 @@ const textInput = (inputmode, attrs) => el('input', { type: 'text', inputmode, a
 /**
  * Builds `field`: {root (the .field element), controls: [[key, control]]} — one control per key it
  * holds (init_model also holds init_model.trial). A control is an element, or for a number that may
- * also name a rule (number_or_rule: its alternatives, "auto", …) {mode, number, field, focus()}. `buildDataset(root, field, attrs)` builds the dataset control;
- * `onSlider(key)` is called when a threshold's slider moves.
+ * also name a rule (number_or_rule: one of its alternatives, "auto", …) {mode (the menu), number
+ * (the text beside it), field, focus()}. `buildDataset(root, field, attrs)` builds the dataset
+ * control; `onSlider(key)` is called when a threshold's slider moves.
  */
 export function buildField(field, { buildDataset, onSlider }) {
   const id = idFor(field.key);

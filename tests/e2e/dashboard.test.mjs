@@ -126,6 +126,18 @@ test('starting a run shows its progress and live charts, then the finished summa
   for (const [key, value] of cells) {
     assert.equal(Number(value), finished.summary[key], `${key}: table ${value}, API ${finished.summary[key]}`);
   }
+
+  // The values its trials learned with: trial 0's as its row in GET /api/runs/{id} has them, "auto" where its config says so.
+  await page.waitForSelector(`${tid('learned-table')} tbody tr`);
+  const learned = await page.locator(`${tid('learned-table')} tbody tr`).evaluateAll((trs) =>
+    trs.map((tr) => [tr.dataset.key, tr.dataset.rule, tr.querySelector('td[data-value]').dataset.value]));
+  assert.deepEqual(learned.map(([key]) => key).sort(), ['online.expert_variance', 'online.gate_variance', 'online.p_init', 'online.window']);
+  const trial0 = finished.trials.find((t) => t.trial === 0);
+  for (const [key, rule, value] of learned) {
+    const column = key.slice('online.'.length);
+    assert.equal(Number(value), trial0[column], `${key}: table ${value}, API ${trial0[column]}`);
+    assert.equal(rule, finished.config.online[column] === 'auto' ? 'auto' : '', key);
+  }
 });
 
 test('curves.csv downloads through fetch with its header', async () => {

@@ -238,6 +238,9 @@ export function ruleControlState(field, text) {
   return field.alternatives.includes(text) ? { mode: text } : { mode: NUMBER_MODE, number: text };
 }
 
+/** What a number_or_rule key takes, in words: "auto, per_input or a number". */
+export const ruleOrNumberText = (field) => `${field.alternatives.join(', ')} or a number`;
+
 /** The form value of a number_or_rule control: its rule, or the number typed when it shows one. */
 export function ruleControlValue({ mode, number }) {
   return mode === NUMBER_MODE ? number : mode;
@@ -264,7 +267,7 @@ function readField(field, raw) {
       const text = String(raw ?? '').trim();
       if (field.alternatives.includes(text)) return { value: text };
       const n = parseNumber(text);
-      return Number.isNaN(n) ? { error: `${field.label} must be ${field.alternatives.join(', ')} or a number (got “${raw}”)` } : ranged(field, n);
+      return Number.isNaN(n) ? { error: `${field.label} must be ${ruleOrNumberText(field)} (got “${raw}”)` } : ranged(field, n);
     }
     default:
       throw new Error(`readField: ${field.key} is read with its dataset or init_model`);

@@ -15,8 +15,8 @@ const SECTION = 'online.';
  * The rows of the "values learned with" table of `run` (with its resolved `config` and `trials`),
  * in the schema's order: [{key, label, rule: the rule its config names ("auto") or null when it sets
  * a number, first: trial 0's value, min, max, firstText, rangeText: "min … max", null when every
- * trial learned with the same}]; the texts to 4 significant digits. A key is left out when some trial row lacks its
- * number (a run from before the rows carried them has none: then []).
+ * trial learned with the same}]; the texts to DIGITS significant digits. A key is left out when some
+ * trial row lacks its number (a run from before the rows carried them has none: then []).
  * @param {object | null} fields the form's field list (lib/config.js fieldsFromSchema); null before it loads
  */
 export function learnedValues(fields, run) {

@@ -3,6 +3,7 @@
 // Pure (unit tested).
 
 import { parseNumber, parseInteger, formatNumber } from './sci.js';
+import { ruleOrNumberText } from './config.js';
 
 const PLAIN = new Set(['bool', 'int', 'number', 'number_or_rule', 'sci', 'enum']);
 
@@ -68,7 +69,7 @@ export function parseGridValues(fields, key, text) {
     if (value === undefined || Number.isNaN(value)) {
       const expected = field.type === 'bool' ? 'true or false' : field.type === 'int' ? 'a whole number'
         : field.type === 'enum' ? `one of ${field.values.join(', ')}`
-          : field.type === 'number_or_rule' ? `${field.alternatives.join(', ')} or a number` : 'a number such as 1e-60';
+          : field.type === 'number_or_rule' ? ruleOrNumberText(field) : 'a number such as 1e-60';
       return { error: `${field.label}: “${word}” is not ${expected}` };
     }
     values.push(value);
