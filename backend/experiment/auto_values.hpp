@@ -3,20 +3,22 @@
 /// seen when it starts (its first day), in the units the model learns in, so that one rule fits data of
 /// any scale (docs/config.md, *Automatic values*).
 ///
-/// With D inputs, N points on the first day, v̄ = tr Cov(x)/D its mean input variance and s̄² = tr Cov(y)/M
-/// its mean output variance (model units: z-scores under `standardize`, where both are 1):
+/// With D inputs and N points on the first day and T days (model units: z-scores under `standardize`):
 ///
-///   online.gate_variance   = v̄ · K^(−2/D),  K = max(1, N / (kPointsPerParameter · (D + 1)))
-///   online.expert_variance = kExpertVarianceShare · s̄²
+///   online.gate_variance   = r² / (D + 2), r² the median over the day's points of the squared distance to
+///                            the m-th nearest neighbour, m = kPointsPerParameter · (D + 1)
+///   online.expert_variance = kExpertVarianceShare · s̄²,  s̄² = tr Cov(y) / M over the day
 ///   online.p_init          = 1 / (kPriorPoints · gate_variance)
-///   online.window          = N · T  (T days)
+///   online.window          = N · T
 ///
-/// - Gate variance: a gate whose split test (radius r = √(q·v) at the test's tail probability) is K^(1/D)
-///   times narrower than the same test on the day's data as one Gaussian covers that data with about K
-///   gates (volumes scale as r^D); K gives each expert kPointsPerParameter points per parameter of its
-///   line (D + 1), so each line is determined by its own points.
-/// - Expert variance: σ² of every expert, a share of the outputs' variance (the noise a local line
-///   leaves).
+/// - Gate variance: a Gaussian gate with the second moment of a ball around a point that holds m of the
+///   day's points (a ball of radius r in D dimensions has D·r²/(D+2), the gate D·v), so each expert has
+///   kPointsPerParameter points per parameter of its line, whatever the scale of the inputs and however
+///   they are spread: measured by neighbours, not by the covariance, a task whose inputs lie along
+///   trajectories (a robot's) gets gates as narrow as its trajectories need.
+/// - Expert variance: σ² of every expert, the outputs' mean variance: the responsibilities h_j then
+///   follow the gates more than the experts' errors, so an expert is fitted to its own region (a locally
+///   weighted fit) instead of losing its points to a neighbour whose line happens to be closer.
 /// - p_init: P = p_init·I is the RLS prior's covariance; its precision 1/p_init against the Gram matrix a
 ///   point adds to a slope (≈ gate_variance for inputs spread as the gate) is a prior worth kPriorPoints
 ///   points, whatever the scale of the inputs.
@@ -33,8 +35,9 @@
 
 namespace wsmoe {
 
-inline constexpr double kPointsPerParameter = 10.0;
-inline constexpr double kExpertVarianceShare = 0.1;
+/// The rules' constants, chosen on the suite's tasks (docs/config.md, *Automatic values*).
+inline constexpr double kPointsPerParameter = 3.0;
+inline constexpr double kExpertVarianceShare = 1.0;
 inline constexpr double kPriorPoints = 1.0;
 
 /// What the rules see: the first day's data in model units and the number of days of the run.

@@ -26,13 +26,19 @@ enum class Profile { default_, thesis };
 inline constexpr EnumName<Profile> kProfileNames[] = {{Profile::default_, "default"}, {Profile::thesis, "thesis"}};
 constexpr std::span<const EnumName<Profile>> enum_names(Profile) { return kProfileNames; }
 
+/// The share of a CSV's rows the `default` profile holds out as its test set when it has none.
+inline constexpr double kDefaultHoldoutFraction = 0.2;
+
 /// `dataset`: a built-in ("sine", "nelson") or uploaded name, or (CLI only) CSV paths.
 struct DatasetSpec {
   std::string name = "sine";          ///< built-in or uploaded name; empty when `path` is used
   std::string path;                   ///< CLI only: training CSV
   std::string test_name;              ///< an uploaded name used as the test set
   std::string test_path;              ///< CLI only: test CSV
-  std::optional<double> test_fraction;  ///< hold out this fraction of the training rows as the test set
+  std::optional<double> test_fraction;  ///< hold out this fraction of the training rows as the test set (0: none)
+  /// The fraction held out when no test set is given and the data has none of its own (0: test on the
+  /// training points): the profile's, kDefaultHoldoutFraction in `default`, 0 in `thesis`.
+  double untested_holdout = 0.0;
   int outputs = 1;                    ///< number of target columns (the last ones)
   /// The header name of the column that labels each row's day: neither input nor output (empty: none,
   /// or the built-in task's own). Its values are the days of `split: column`.

@@ -68,6 +68,8 @@ const RunConfig& profile_defaults(Profile profile) {
     RunConfig config = thesis;
     read_keys(default_profile_overrides(), ConfigSource::cli, config);
     config.profile = Profile::default_;
+    // Metrics on points the model did not learn, unless the data brings its test set (docs/config.md).
+    config.dataset.untested_holdout = kDefaultHoldoutFraction;
     return config;
   }();
   return profile == Profile::thesis ? thesis : defaults;

@@ -371,13 +371,16 @@ std::vector<ConfigKey> build_keys() {
   dataset_test_path.value = [](const RunConfig& c) { return text_or_null(c.dataset.test_path); };
   keys.push_back(child(std::move(dataset_test_path)));
   ConfigKey test_fraction{.path = "dataset.test_fraction", .type = KeyType::number,
-                          .meaning = "hold out this fraction of the training rows as the test set",
-                          .range = open_interval(0.0, 1.0),
-                          .ui = ui("Test fraction", "data", "number", "In (0, 1), held out when chosen above")};
+                          .meaning = "hold out this fraction of the training rows as the test set; 0 tests on the "
+                                     "training points. Absent, a dataset without a test set of its own is tested "
+                                     "on a holdout of " + format_number(kDefaultHoldoutFraction) +
+                                     " of its rows in the `default` profile and on its training points in `thesis`",
+                          .range = right_open_interval(0.0, 1.0),
+                          .ui = ui("Test fraction", "data", "number", "In [0, 1), held out when chosen above; 0: the training points")};
   test_fraction.ui->initial = 0.25;
   test_fraction.read = [](JsonReader& r, RunConfig& c, ConfigSource) {
     if (const json* value = r.find("test_fraction"))
-      c.dataset.test_fraction = r.number(*value, r.path("test_fraction"), open_interval(0.0, 1.0));
+      c.dataset.test_fraction = r.number(*value, r.path("test_fraction"), right_open_interval(0.0, 1.0));
   };
   test_fraction.value = [](const RunConfig& c) { return c.dataset.test_fraction ? json(*c.dataset.test_fraction) : json(); };
   keys.push_back(child(std::move(test_fraction)));

@@ -273,13 +273,22 @@ void set_test_table(TrialData& data, SourcedTable test, Eigen::Index train_colum
   });
 }
 
+/// Whether hold_out can split `data`: at least 2 rows in all, and in each day when it has a day column.
+bool can_hold_out(const TrialData& data) {
+  if (data.train.size() < 2) return false;
+  if (data.day_column.empty()) return true;
+  const std::vector<std::vector<int>> groups = rows_by_day(data.train_days);
+  return std::all_of(groups.begin(), groups.end(), [](const std::vector<int>& rows) { return rows.size() >= 2; });
+}
+
 /// Holds out round(fraction·n) rows of each group of n rows (at least 1, leaving at least 1) chosen by
 /// Rng(seed); both parts keep the original row order. The groups are the days when the data has a day
 /// column, else all the rows.
 void hold_out(TrialData& data, double fraction, const std::string& source, std::uint64_t seed) {
   const auto n = static_cast<int>(data.train.size());
   if (!(fraction > 0.0 && fraction < 1.0))
-    throw ConfigError("dataset.test_fraction", "test_fraction must lie strictly between 0 and 1");
+    throw ConfigError("dataset.test_fraction",
+                      "test_fraction must be 0 (test on the training points) or lie strictly between 0 and 1");
   if (n < 2) throw ConfigError("dataset.test_fraction", "test_fraction needs at least 2 training rows");
   std::vector<std::vector<int>> groups;
   if (data.day_column.empty()) {
@@ -540,17 +549,22 @@ TrialData load_trial_data(const DatasetSpec& spec, std::uint64_t seed, const Dat
     set_test_table(result, named_table(spec.test_name, "dataset.test", lookup, day_column), columns, spec.outputs);
   } else if (!spec.test_path.empty()) {
     set_test_table(result, file_table(spec.test_path, day_column), columns, spec.outputs);
-  } else if (spec.test_fraction) {
+  } else if (spec.test_fraction && *spec.test_fraction != 0.0) {
     hold_out(result, *spec.test_fraction, source, seed);
-  } else if (default_test) {
+    result.test_set = TestSet::holdout;
+  } else if (default_test && !spec.test_fraction) {
     result.test = std::move(*default_test);
     result.test_days = std::move(default_test_days);
     check_test_days(result, [&](std::size_t row, const std::string& message) {
       throw ConfigError(kDayColumnField, source + ": test row " + std::to_string(row + 1) + ": " + message);
     });
+  } else if (!spec.test_fraction && spec.untested_holdout > 0.0 && can_hold_out(result)) {
+    hold_out(result, spec.untested_holdout, source, seed);
+    result.test_set = TestSet::holdout;
   } else {
     result.test = result.train;
     result.test_days = result.train_days;
+    result.test_set = TestSet::train;
   }
   return result;
 }

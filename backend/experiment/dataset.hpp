@@ -95,8 +95,19 @@ std::vector<std::vector<int>> rows_by_day(const std::vector<double>& row_days);
 
 /// The data of one trial: training points, test points, the column names, and the day of each row
 /// when the data has a day column (DatasetSpec::day_column or the built-in task's own).
+/// Which points a trial's metrics are on.
+enum class TestSet {
+  given,    ///< a test set: the built-in task's own, `dataset.test` or `test_path`
+  holdout,  ///< rows of the training data held out (`test_fraction`, or the profile's when none is given)
+  train,    ///< the training points themselves
+};
+inline constexpr EnumName<TestSet> kTestSetNames[] = {
+    {TestSet::given, "given"}, {TestSet::holdout, "holdout"}, {TestSet::train, "train"}};
+constexpr std::span<const EnumName<TestSet>> enum_names(TestSet) { return kTestSetNames; }
+
 struct TrialData {
   std::string name;
+  TestSet test_set = TestSet::given;
   Data train;
   Data test;
   std::vector<std::string> input_names;  ///< without the day column; split_column indexes these

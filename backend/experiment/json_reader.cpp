@@ -156,6 +156,7 @@ Range at_least(double low) { return {low, false, kInfinity, false}; }
 Range positive() { return {0.0, true, kInfinity, false}; }
 Range open_interval(double low, double high) { return {low, true, high, true}; }
 Range left_open_interval(double low, double high) { return {low, true, high, false}; }
+Range right_open_interval(double low, double high) { return {low, false, high, true}; }
 
 std::string IntRange::text() const {
   return high ? "between " + std::to_string(low) + " and " + std::to_string(*high) : "at least " + std::to_string(low);

@@ -79,6 +79,7 @@ Range at_least(double low);
 Range positive();
 Range open_interval(double low, double high);       ///< (low, high)
 Range left_open_interval(double low, double high);  ///< (low, high]
+Range right_open_interval(double low, double high); ///< [low, high)
 
 /// An interval for an integer field; without `high` the field's type sets the limit.
 struct IntRange {

@@ -290,6 +290,7 @@ TrialResult run_trial(const RunConfig& run_config, const RunOptions& options, in
       first_non_finite_row(result.predictions))
     throw NumericalFault(fault + "its test figures or predictions are not finite; the run cannot go on");
   result.test = std::move(data.test);
+  result.test_set = data.test_set;
   result.seconds = seconds_since(start);
   if (options.listener != nullptr) options.listener->on_trial_finished(result);
   return result;
@@ -337,6 +338,7 @@ Summary summarize(const RunConfig& config, const std::string& dataset_name, cons
   s.trials = static_cast<int>(trials.size());
   s.seconds = seconds;
   if (trials.empty()) return s;
+  s.test_set = to_string(trials.front().test_set);
   std::vector<double> size, ll, rmse, mse;
   for (const auto& t : trials) {
     size.push_back(t.model_size);

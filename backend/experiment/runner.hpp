@@ -51,12 +51,14 @@ struct TrialResult {
   std::vector<RetentionRow> retention;
   std::vector<SnapshotRecord> snapshots;
   Data test;           ///< the trial's test set (original units)
+  TestSet test_set = TestSet::given;  ///< which points `test` is
   Matrix predictions;  ///< the model's predictions on test.inputs
 };
 
 /// The per-configuration figures of §6 (summary.csv).
 struct Summary {
   std::string dataset;
+  std::string test_set;  ///< which points the metrics are on (TestSet's name)
   std::string method;
   int days = 1;
   bool bounds = true;

@@ -170,6 +170,9 @@ const std::vector<SummaryField>& summary_fields() {
        .label = "worst output's normalised MSE, mean",
        .title = "The worst output's normalised MSE, averaged over trials",
        .column = {14, "worst", "nMSE"}, .metric_order = 16},
+      {.name = "test_set", .member = &Summary::test_set, .label = "test set",
+       .title = "The points the metrics are on: given (a test set of the task's own or named), holdout (rows of "
+                "the training data held out) or train (the training points)"},
   };
   return fields;
 }

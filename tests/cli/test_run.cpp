@@ -23,9 +23,11 @@ TEST_CASE("wsmoe run writes every output file with the contract's columns") {
     CHECK_MESSAGE(std::filesystem::exists(dir.path() / "out" / name), name);
   CHECK(lines(slurp(dir.path() / "out/summary.csv")).at(0) ==
         "dataset,method,days,bounds,splitting_threshold,trials,model_size_avg,ll_best,ll_avg,ll_std,rmse_best,"
-        "rmse_avg,rmse_std,mse_best,mse_avg,mse_std,seconds,bwt_avg,bwt_rel_avg,learning_avg,nmse_avg,nmse_max_avg");
+        "rmse_avg,rmse_std,mse_best,mse_avg,mse_std,seconds,bwt_avg,bwt_rel_avg,learning_avg,nmse_avg,nmse_max_avg,"
+        "test_set");
   CHECK(lines(slurp(dir.path() / "out/trials.csv")).at(0) ==
-        "trial,seed,model_size,ll,rmse,mse,seconds,bwt,bwt_rel,learning,nmse,nmse_max");
+        "trial,seed,model_size,ll,rmse,mse,seconds,bwt,bwt_rel,learning,nmse,nmse_max,gate_variance,expert_variance,"
+        "p_init,window");
   const auto errors = lines(slurp(dir.path() / "out/output_errors.csv"));
   CHECK(errors.at(0) == "trial,output,rmse,nmse");
   CHECK(errors.size() == 3);  // 2 trials, 1 output

@@ -59,13 +59,13 @@ TEST_CASE("a grid sweep writes sweep.csv and each configuration's own files, ide
   CHECK(csv[0] ==
         "cell,param.online.splitting_threshold,param.days,dataset,method,days,bounds,splitting_threshold,trials,"
         "model_size_avg,ll_best,ll_avg,ll_std,rmse_best,rmse_avg,rmse_std,mse_best,mse_avg,mse_std,seconds,bwt_avg,"
-        "bwt_rel_avg,learning_avg,nmse_avg,nmse_max_avg,status,message");
+        "bwt_rel_avg,learning_avg,nmse_avg,nmse_max_avg,test_set,status,message");
   const char* const starts[] = {"1,1e-50,1,sine,wake_sleep,1,1,1e-50,1,", "2,1e-50,2,sine,wake_sleep,2,1,1e-50,1,",
                                 "3,1e-60,1,sine,wake_sleep,1,1,1e-60,1,", "4,1e-60,2,sine,wake_sleep,2,1,1e-60,1,"};
   for (std::size_t c = 0; c < 4; ++c) {
     CHECK(csv[c + 1].rfind(starts[c], 0) == 0);
     CHECK(csv[c + 1].ends_with(",finished,"));
-    CHECK(split(csv[c + 1]).size() == 27);
+    CHECK(split(csv[c + 1]).size() == 28);
   }
   // The best configurations, printed as a table.
   CHECK(result.out.find("4 cell(s), 4 finished, 0 failed; best by rmse_avg (lower is better)") != std::string::npos);
@@ -106,7 +106,7 @@ TEST_CASE("a cell that fails is a failed row; the others still run") {
   const auto csv = lines(slurp(files.dir.path() / "out/sweep.csv"));
   REQUIRE(csv.size() == 3);
   CHECK(csv[1].ends_with(",finished,"));
-  CHECK(csv[2].rfind("2,100000,,,,,,,,,,,,,,,,,,,,,,,failed,", 0) == 0);
+  CHECK(csv[2].rfind("2,100000,,,,,,,,,,,,,,,,,,,,,,,,failed,", 0) == 0);
   CHECK(csv[2].find("exceeds the number of training samples") != std::string::npos);
   CHECK(fs::exists(files.dir.path() / "out/cell-0001/model.json"));
   CHECK_FALSE(fs::exists(files.dir.path() / "out/cell-0002"));
@@ -238,8 +238,8 @@ TEST_CASE("under mpirun, losing a rank aborts the sweep, naming it, after writin
   for (std::size_t r = 1; r < csv.size(); ++r) {
     const auto cells = split(csv[r]);
     CAPTURE(csv[r]);
-    REQUIRE(cells.size() == 26);
-    CHECK(cells.at(24) == "finished");
+    REQUIRE(cells.size() == 27);
+    CHECK(cells.at(25) == "finished");
     const int cell = std::stoi(cells.at(0));
     const fs::path folder = out / wsmoe::cell_directory(cell);
     for (const char* name : {"config.json", "summary.csv", "trials.csv", "curves.csv", "retention.csv",

@@ -166,7 +166,7 @@ TEST_CASE("parse_config(config_to_json(c)) round-trips") {
 TEST_CASE("values on the edges of their ranges are accepted") {
   check_accepted({
       R"({"online": {"window": 1, "forgetting_factor": 1, "init_experts": 0, "active_threshold": 0}})",
-      R"({"online": {"init_experts": 10000, "splitting_threshold": 1e300}})",
+      R"({"online": {"init_experts": 10000, "split_test": "density", "splitting_threshold": 1e300}})",
       R"({"online": {"split_test": "mahalanobis", "splitting_threshold": 0.999999}})",
       R"({"online": {"split_test": "density", "splitting_threshold": 5}})",
       R"({"trials": 1, "threads": 0, "days": 1, "epochs": 1})",

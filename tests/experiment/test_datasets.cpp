@@ -203,7 +203,7 @@ TEST_CASE("test_fraction holds out a seeded random part of the rows") {
   CHECK(sorted_rows(other.test) != sorted_rows(a.test));
 }
 
-TEST_CASE("test_fraction keeps at least one row on each side and must lie in (0, 1)") {
+TEST_CASE("test_fraction keeps at least one row on each side, must lie in [0, 1), and 0 tests on the training set") {
   DatasetSpec spec = named("nelson");
   spec.test_fraction = 0.001;
   CHECK(load_trial_data(spec, 1, nullptr).test.size() == 1);
@@ -211,7 +211,12 @@ TEST_CASE("test_fraction keeps at least one row on each side and must lie in (0,
   const TrialData most = load_trial_data(spec, 1, nullptr);
   CHECK(most.train.size() == 1);
   CHECK(most.test.size() == 127);
-  for (const double bad : {0.0, 1.0, -0.5, 1.5, std::nan("")}) {
+  spec.test_fraction = 0.0;
+  const TrialData none = load_trial_data(spec, 1, nullptr);
+  CHECK(none.test_set == TestSet::train);
+  CHECK(none.train.size() == 128);
+  CHECK(none.test.inputs == none.train.inputs);
+  for (const double bad : {1.0, -0.5, 1.5, std::nan("")}) {
     spec.test_fraction = bad;
     CHECK(config_error_field(spec, nullptr) == "dataset.test_fraction");
   }

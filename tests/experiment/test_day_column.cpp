@@ -194,8 +194,8 @@ TEST_CASE("a run by the day column: its days, config.json and retention on each 
   CHECK(json::parse(run_file(run, "config.json")).at("config").at("days") == 3);
   CHECK(run.input_names == std::vector<std::string>{"x"});
 
-  const TrialData data = load_trial_data(run.config.dataset, run.trials[0].seed, lookup);
   for (const TrialResult& trial : run.trials) {
+    const TrialData data = load_trial_data(run.config.dataset, trial.seed, lookup);  // the trial's own test rows
     REQUIRE(trial.retention.size() == 1 + 2 + 3);
     std::set<int> days;
     for (const CurveRow& row : trial.curves) days.insert(row.point.day);
@@ -209,7 +209,8 @@ TEST_CASE("a run by the day column: its days, config.json and retention on each 
       for (Eigen::Index n = 0; n < data.test.size(); ++n)
         if (data.test_days[static_cast<std::size_t>(n)] == values[static_cast<std::size_t>(row.region_day - 1)])
           rows.push_back(n);
-      const Matrix predictions = predict_original(trial.model, nullptr, data.test.inputs(rows, Eigen::all));
+      const Standardizer* standardizer = trial.standardizer ? &*trial.standardizer : nullptr;
+      const Matrix predictions = predict_original(trial.model, standardizer, data.test.inputs(rows, Eigen::all));
       const double rmse = std::sqrt(mean_squared_error(predictions, data.test.targets(rows, Eigen::all)));
       CHECK(row.rmse == doctest::Approx(rmse).epsilon(1e-12));
     }

@@ -62,7 +62,8 @@ const std::map<std::string, Degenerate>& degenerate_data() {
 RunConfig config_for(const std::string& dataset, const json& overrides) {
   const Degenerate& data = degenerate_data().at(dataset);
   const auto rows = static_cast<int>(std::count(data.csv.begin(), data.csv.end(), '\n')) - 1;
-  json document = {{"dataset", dataset}, {"trials", 2}, {"threads", 1}, {"days", data.days},
+  // Every row is learned (test_fraction 0: tested on the training points), so each case's days fit its rows.
+  json document = {{"dataset", {{"name", dataset}, {"test_fraction", 0}}}, {"trials", 2}, {"threads", 1}, {"days", data.days},
                    {"em", {{"experts", std::min(10, rows)}}}};
   document.merge_patch(overrides);
   return parse_config(document, ConfigSource::rest);

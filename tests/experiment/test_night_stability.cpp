@@ -15,15 +15,15 @@ using nlohmann::json;
 
 namespace {
 
-RunResult run(const std::string& method, const std::string& expert_kl, const json& validation = json::object()) {
+RunResult run(const std::string& method, const std::string& expert_kl) {
   json config = {
       {"dataset", "arm2"},    {"method", method},         {"trials", 3},
       {"days", 5},            {"split", "contiguous"},    {"split_column", 0},
       {"standardize", true},  {"optimization", {{"expert_kl", expert_kl}}},
       {"online",
        {{"split_test", "mahalanobis"}, {"splitting_threshold", 0.0123}, {"gate_variance", 0.19},
-        {"expert_variance", 0.003}, {"forgetting_factor", 1}, {"p_init", 520}, {"gate_adaptation", "fixed"}}}};
-  if (!validation.empty()) config["validation"] = validation;
+        {"expert_variance", 0.003}, {"forgetting_factor", 1}, {"p_init", 520}, {"window", 25},
+        {"gate_adaptation", "fixed"}}}};
   return run_experiment(parse_config(config, ConfigSource::rest), {});
 }
 
@@ -39,16 +39,16 @@ double output_spread(const RunResult& result) {
 TEST_CASE("arm2 in five days along q1: the bounded night ends no worse than 1.25 × online-only") {
   const RunResult online = run("online", "gate");
   const RunResult gate = run("wake_sleep", "gate");
-  // The thesis' bound under the thesis' validation (relative, on the test set), as issue 14 met it.
-  const RunResult data = run("wake_sleep", "data", {{"rule", "relative"}, {"data", "test"}});
+  // With the thesis' bound under the thesis' validation this set-up ended several times worse than online
+  // while the statistics came from all days; from the first day only (issue 16) it no longer shows that
+  // (avg 0.146 against online 0.142), and core_trust_region pins the defect itself.
   const double spread = output_spread(online);
   for (std::size_t t = 0; t < online.trials.size(); ++t) {
     CAPTURE(t);
     const double base = online.trials[t].evaluation.rmse;
-    MESSAGE("trial ", t, ": online ", base, ", wake_sleep gate ", gate.trials[t].evaluation.rmse, ", data ",
-            data.trials[t].evaluation.rmse, " (test outputs' std ", spread, ")");
+    MESSAGE("trial ", t, ": online ", base, ", wake_sleep gate ", gate.trials[t].evaluation.rmse,
+            " (test outputs' std ", spread, ")");
     CHECK(gate.trials[t].evaluation.rmse <= 1.25 * base);
     CHECK(gate.trials[t].evaluation.rmse <= 3.0 * spread);
   }
-  CHECK(data.summary.rmse_avg > 1.25 * online.summary.rmse_avg);  // the thesis' bound: the defect this fixes
 }

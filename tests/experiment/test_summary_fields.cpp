@@ -24,6 +24,7 @@ constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 Summary sample_summary() {
   Summary s;
   s.dataset = "sine";
+  s.test_set = "holdout";
   s.method = "wake_sleep";
   s.days = 4;
   s.bounds = false;
@@ -44,9 +45,10 @@ TEST_CASE("the columns of summary.csv and trials.csv, in the documented order") 
                                                       "trials", "model_size_avg", "ll_best", "ll_avg", "ll_std",
                                                       "rmse_best", "rmse_avg", "rmse_std", "mse_best", "mse_avg",
                                                       "mse_std", "seconds", "bwt_avg", "bwt_rel_avg", "learning_avg",
-                                                      "nmse_avg", "nmse_max_avg"});
+                                                      "nmse_avg", "nmse_max_avg", "test_set"});
   CHECK(trial_columns() == std::vector<std::string>{"trial", "seed", "model_size", "ll", "rmse", "mse", "seconds", "bwt",
-                                                    "bwt_rel", "learning", "nmse", "nmse_max"});
+                                                    "bwt_rel", "learning", "nmse", "nmse_max", "gate_variance",
+                                                    "expert_variance", "p_init", "window"});
 }
 
 TEST_CASE("the summary table is consistent: metrics are numbers with a place, columns have headings") {
@@ -83,19 +85,25 @@ TEST_CASE("a summary's cells: text as it is, booleans 1/0, numbers as format_num
   CHECK(summary_cells(sample_summary()) ==
         std::vector<std::string>{"sine", "wake_sleep", "4", "0", "1e-60", "3", "21.5", "40.25", "-inf", "0.5",
                                  "0.0625", "0.30000000000000004", "inf", "0.00390625", "0.125", "nan", "1.5",
-                                 "", "", "", "", ""});  // the continual-learning figures: undefined, empty
+                                 "", "", "", "", "",  // the continual-learning figures: undefined, empty
+                                 "holdout"});
   TrialResult trial;
   trial.trial = 2;
   trial.seed = 18446744073709551615ULL;
   trial.model_size = 7;
   trial.evaluation = {-kInf, 0.25, 0.0625};
   trial.seconds = 0.5;
-  CHECK(trial_cells(trial) ==
-        std::vector<std::string>{"2", "18446744073709551615", "7", "-inf", "0.25", "0.0625", "0.5", "", "", "", "", ""});
+  trial.online.gate_variance = 0.375;
+  trial.online.expert_variance = 1.5;
+  trial.online.p_init = 2.0 / 3.0;
+  trial.online.window = 2000;
+  CHECK(trial_cells(trial) == std::vector<std::string>{"2", "18446744073709551615", "7", "-inf", "0.25", "0.0625", "0.5",
+                                                       "", "", "", "", "", "0.375", "1.5", "0.6666666666666666", "2000"});
   CHECK(trial_to_json(trial) == json::parse(R"({"trial": 2, "seed": 18446744073709551615, "model_size": 7,
                                                 "ll": "-inf", "rmse": 0.25, "mse": 0.0625, "seconds": 0.5,
                                                 "bwt": null, "bwt_rel": null, "learning": null, "nmse": null,
-                                                "nmse_max": null})"));
+                                                "nmse_max": null, "gate_variance": 0.375, "expert_variance": 1.5,
+                                                "p_init": 0.6666666666666666, "window": 2000})"));
 }
 
 TEST_CASE("a summary as JSON: every field, non-finite numbers as strings, read back exactly") {

@@ -167,7 +167,7 @@ TEST_CASE("spec errors name their field") {
         "random.ranges.days.uniform");
   CHECK(message.find("days must be an integer") != std::string::npos);
   // A combination at fault names the base key it breaks, and the message the cell's values.
-  CHECK(request_error(R"({"config": {"online": {"splitting_threshold": 2}},
+  CHECK(request_error(R"({"config": {"profile": "thesis", "online": {"splitting_threshold": 2}},
                           "grid": {"online.split_test": ["density", "mahalanobis"]}})", &message) ==
         "config.online.splitting_threshold");
   CHECK(message.find("cell 2 (online.split_test=\"mahalanobis\")") != std::string::npos);
@@ -176,7 +176,7 @@ TEST_CASE("spec errors name their field") {
 }
 
 TEST_CASE("a cell runs like run_experiment; a cell the data rejects is a failed row") {
-  const json base = {{"trials", 1}, {"optimization", {{"iterations", 2}}}, {"sleep", {{"max_cycles", 1}}}};
+  const json base = {{"profile", "thesis"}, {"trials", 1}, {"optimization", {{"iterations", 2}}}, {"sleep", {{"max_cycles", 1}}}};
   const SweepSpec spec = grid_spec(R"({"days": [2, 100000]})", base);
   const auto cells = expand_sweep(spec);
   REQUIRE(cells.size() == 2);
@@ -196,10 +196,10 @@ TEST_CASE("a cell runs like run_experiment; a cell the data rejects is a failed 
   CHECK(csv[0] ==
         "cell,param.days,dataset,method,days,bounds,splitting_threshold,trials,model_size_avg,ll_best,ll_avg,ll_std,"
         "rmse_best,rmse_avg,rmse_std,mse_best,mse_avg,mse_std,seconds,bwt_avg,bwt_rel_avg,learning_avg,nmse_avg,"
-        "nmse_max_avg,status,message");
+        "nmse_max_avg,test_set,status,message");
   CHECK(csv[1].rfind("1,2,sine,wake_sleep,2,1,1e-60,1,", 0) == 0);
   CHECK(csv[1].ends_with(",finished,"));
-  CHECK(csv[2].rfind("2,100000,,,,,,,,,,,,,,,,,,,,,,,failed,", 0) == 0);
+  CHECK(csv[2].rfind("2,100000,,,,,,,,,,,,,,,,,,,,,,,,failed,", 0) == 0);
 
   const auto ranked = rank_rows({bad.row, good.row}, parse_rank_metric("ll_avg"));
   REQUIRE(ranked.size() == 1);

@@ -177,7 +177,7 @@ inline bool eventually(const std::function<bool()>& condition,
 
 /// A run that takes long (tens of seconds) unless cancelled; cancellation is quick.
 inline json slow_config() {
-  return {{"trials", 1}, {"threads", 1}, {"days", 500}, {"optimization", {{"iterations", 200}}}};
+  return {{"profile", "thesis"}, {"trials", 1}, {"threads", 1}, {"days", 500}, {"optimization", {{"iterations", 200}}}};
 }
 
 /// One parsed Server-Sent Event.

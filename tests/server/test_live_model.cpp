@@ -73,7 +73,7 @@ TEST_CASE("the live model of a trial without standardize has no statistics") {
   TempDir dir;
   server::Store store(dir.str());
   server::EventHub hub;
-  const json document = {{"trials", 1}, {"days", 1}};
+  const json document = {{"trials", 1}, {"days", 1}, {"standardize", false}};
   const RunConfig config = parse_config(document, ConfigSource::cli);
   server::LiveRun live(store.create_run(document, std::nullopt), config, store, hub, {});
   RunOptions options;
