@@ -683,8 +683,7 @@ const json& default_profile_overrides() {
         {"gate_variance", "auto"},
         {"expert_variance", "auto"},
         {"p_init", "auto"},
-        {"window", "auto"},
-        {"forgetting_factor", 1.0}}},
+        {"window", "auto"}}},
       // Issue 14: a night's expert KL over today's data lets old experts' lines turn in their own regions,
       // and plain EM refits experts that only far points reach.
       {"optimization", {{"expert_kl", "gate"}, {"keep_underdetermined", true}}},
@@ -750,7 +749,9 @@ void add_bounds(json& out, const ConfigKey& key) {
 json schema_to_json() {
   json profiles = json::array();
   for (const EnumName<Profile>& profile : enum_names(Profile{}))
-    profiles.push_back({{"name", profile.name}, {"title", profile_title(profile.value)}});
+    profiles.push_back({{"name", profile.name},
+                        {"title", profile_title(profile.value)},
+                        {"untested_holdout", profile_defaults(profile.value).dataset.untested_holdout}});
   json groups = json::array();
   for (const ConfigGroup& group : config_groups()) {
     json out = {{"id", group.id}, {"title", group.title}};

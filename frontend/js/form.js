@@ -6,6 +6,7 @@
 import { configToValues, valuesToConfig, givenKeys, fieldForError, describeConfig, ruleControlState, ruleControlValue } from './lib/config.js';
 import { api, ApiError } from './api.js';
 import { el, clear } from './dom.js';
+import { formatNumber } from './lib/sci.js';
 import { buildField, idFor } from './form-fields.js';
 import { SweepFields } from './sweep-form.js';
 import { sweepErrorTarget } from './lib/sweep.js';
@@ -44,7 +45,7 @@ export class RunForm {
 
     // Preset menu.
     this.presetSelect = el('select', { id: 'f-preset', 'data-testid': 'preset' },
-      el('option', { value: '' }, 'Defaults (thesis sine set-up)'));
+      el('option', { value: '' }, 'Defaults (the profile’s)'));
     form.append(el('div', { class: 'field preset-field' },
       el('label', { for: 'f-preset' }, 'Preset'),
       this.presetSelect,
@@ -131,6 +132,7 @@ export class RunForm {
     const defaults = Object.entries(configToValues(this.fields, { profile }));
     this.setValues(Object.fromEntries(defaults.filter(([key]) => !keep(key))));
     if (!this.edited.has('dataset')) this.hooks.onDatasetChange?.(this.value('dataset'));
+    this.renderTestOptions();  // what a dataset without a test set is tested on depends on the profile
   }
 
   buildDataset(root, field, common) {
@@ -214,7 +216,7 @@ export class RunForm {
     const select = this.presetSelect;
     const current = select.value;
     clear(select);
-    select.append(el('option', { value: '' }, 'Defaults (thesis sine set-up)'));
+    select.append(el('option', { value: '' }, 'Defaults (the profile’s)'));
     for (const { label, presets: list } of presetGroups(presets)) {
       select.append(el('optgroup', { label }, ...list.map((p) => el('option', { value: p.name, title: p.name }, p.title ?? p.name))));
     }
@@ -277,8 +279,13 @@ export class RunForm {
     clear(select);
     const name = this.datasetSelect?.value ?? 'sine';
     const d = this.datasets.find((x) => x.name === name);
+    const profile = this.fields.profiles.find((p) => p.name === (this.value('profile') || this.fields.profile));
+    const holdout = profile?.untestedHoldout ?? 0;
     select.append(el('option', { value: 'default' },
-      d?.test_set ? `Its own test set (${d.test_rows} points)` : 'Its training points (as the thesis for Nelson)'));
+      d?.test_set ? `Its own test set (${d.test_rows} points)`
+        : holdout > 0 ? `A holdout of ${formatNumber(100 * holdout)} % of its rows (the profile’s)`
+          : 'Its training points (the profile’s, as the thesis for Nelson)'));
+    select.append(el('option', { value: 'train' }, 'Its training points'));
     select.append(el('option', { value: 'fraction' }, 'Hold out a fraction of it'));
     for (const d of this.datasets) if (!d.builtin && d.name !== name) select.append(el('option', { value: `named:${d.name}` }, `Uploaded: ${d.name}`));
     if (![...select.options].some((o) => o.value === current)) select.append(el('option', { value: current }, current.replace('named:', 'Uploaded: ')));

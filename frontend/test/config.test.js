@@ -187,6 +187,12 @@ test('dataset objects and init_model round trip', () => {
   assert.deepEqual(errors, []);
   assert.deepEqual(config.dataset, { name: 'mine', test_fraction: 0.2, outputs: 2 });
   assert.deepEqual(config.init_model, { run: 7, trial: 3 });
+  // test_fraction 0 is the choice "its training points", and back.
+  const own = configToValues(fields, { dataset: { name: 'mine', test_fraction: 0 } });
+  assert.equal(own['dataset.test'], 'train');
+  assert.deepEqual(valuesToConfig(fields, own).config.dataset, { name: 'mine', test_fraction: 0 });
+  assert.equal(configToValues(fields, { dataset: 'mine' })['dataset.test'], 'default');
+  assert.deepEqual(fields.profiles.map((p) => [p.name, p.untestedHoldout]), [['default', 0.2], ['thesis', 0]]);
   const named = valuesToConfig(fields, configToValues(fields, { dataset: { name: 'a', test: 'b' } })).config;
   assert.deepEqual(named.dataset, { name: 'a', test: 'b' });
   // Without a trial, init_model names the run and the server takes its trial 0 (its default).
@@ -234,7 +240,7 @@ test('the range checks word each range as the server does, naming the field by i
   assert.deepEqual(check('dataset.test_fraction', '1'), []);
   const fraction = configToValues(fields, { dataset: { name: 'sine', test_fraction: 0.2 } });
   fraction['dataset.test_fraction'] = '1';
-  assert.deepEqual(valuesToConfig(fields, fraction).errors, [{ field: 'dataset.test_fraction', message: 'Test fraction must be in (0, 1) (got 1)' }]);
+  assert.deepEqual(valuesToConfig(fields, fraction).errors, [{ field: 'dataset.test_fraction', message: 'Test fraction must be in [0, 1) (got 1)' }]);
   assert.equal(rangeText(fields.byKey.get('online.window')), 'at least 1');
   assert.equal(rangeText(fields.byKey.get('optimization.bounds')), '');
 });

@@ -25,7 +25,7 @@ const strings = (value, where) => expectArray(value, where).map((s, i) => expect
 
 /**
  * The form's field list from the served schema (format: the schema's own documentation):
- * {profiles: [{name, title}], profile (the one a config without "profile" uses), groups: [{id,
+ * {profiles: [{name, title, untested_holdout}], profile (the one a config without "profile" uses), groups: [{id,
  * title, open, methods}], fields, byKey}. Each field: {key, type (the control), valueType, label,
  * group, testid, help, methods, slider, values, options: [[value, label]], alternatives, defaults:
  * {profile: value} | undefined, initial, min, minOpen, max, maxOpen}; only keys the form shows
@@ -36,6 +36,7 @@ export function fieldsFromSchema(schema) {
   const profiles = expectArray(schema.profiles, `${WHERE} profiles`).map((p, i) => ({
     name: expectString(expectObject(p, `${WHERE} profiles[${i}]`).name, `${WHERE} profiles[${i}].name`),
     title: expectString(p.title, `${WHERE} profiles[${i}].title`),
+    untestedHoldout: expectNumber(p.untested_holdout, `${WHERE} profiles[${i}].untested_holdout`),
   }));
   const names = profiles.map((p) => p.name);
   const profile = expectString(schema.profile, `${WHERE} profile`);
@@ -150,7 +151,7 @@ const asText = (field, value) => (field.type === 'bool' ? Boolean(value)
 /**
  * Form values for every field from a config document, absent keys taking the defaults of its
  * profile: {key: text | boolean}. Numbers become text in the shortest form; the dataset spec is
- * spread over dataset, dataset.test ("default", "fraction" or "named:<name>"), dataset.test_fraction
+ * spread over dataset, dataset.test ("default", "train", "fraction" or "named:<name>"), dataset.test_fraction
  * and dataset.outputs; init_model over init_model (the run id) and init_model.trial.
  */
 export function configToValues(fields, config = {}) {
@@ -166,7 +167,9 @@ export function configToValues(fields, config = {}) {
   } else if (dataset !== null && typeof dataset === 'object') {
     if (dataset.name !== undefined) values.dataset = dataset.name;
     if (dataset.test !== undefined) values['dataset.test'] = `named:${dataset.test}`;
-    if (dataset.test_fraction !== undefined) {
+    if (dataset.test_fraction === 0) {
+      values['dataset.test'] = 'train';
+    } else if (dataset.test_fraction !== undefined) {
       values['dataset.test'] = 'fraction';
       values['dataset.test_fraction'] = formatNumber(dataset.test_fraction);
     }
@@ -315,6 +318,8 @@ function datasetSpec(fields, values, read, errors, profile) {
   if (test === 'fraction') {
     const fraction = read('dataset.test_fraction');
     if (fraction !== undefined) spec.test_fraction = fraction;
+  } else if (test === 'train') {
+    spec.test_fraction = 0;
   } else if (test.startsWith('named:')) {
     spec.test = test.slice('named:'.length);
   }
