@@ -10,6 +10,7 @@
 #include "core/rng.hpp"
 #include "experiment/auto_values.hpp"
 #include "experiment/config_json.hpp"
+#include "experiment/model_json.hpp"
 #include "experiment/number_text.hpp"
 #include "experiment/runner.hpp"
 #include "experiment/splits.hpp"
@@ -165,4 +166,25 @@ TEST_CASE("a CSV without a test set is tested on a holdout in the default profil
   CHECK(zero.trials[0].test.size() == 200);
   const RunResult sine = run_experiment(parse_config({{"trials", 1}, {"method", "online"}}, ConfigSource::rest), {});
   CHECK(sine.summary.test_set == "given");
+}
+
+TEST_CASE("model.json keeps the values a model learned with, and a run continued from it takes them") {
+  const std::string csv = scaled_csv(200, 1.0);
+  const RunResult first = run_on(csv, {{"method", "online"}, {"trials", 1}});
+  const TrialResult& trial = first.trials[0];
+  const SavedModel saved = model_from_json(model_to_json(trial.model, trial.standardizer, trial.online), 1.0);
+  REQUIRE(saved.online);
+  for (const AutoKey& key : auto_keys()) CHECK((*saved.online).*key.value == trial.online.*key.value);
+
+  // Continued on data of another scale: its own first day would give other values; the model's are kept.
+  RunOptions options;
+  options.lookup = uploads({{"data", scaled_csv(200, 3.0)}});
+  options.init_model = saved;
+  const RunConfig config = parse_config({{"dataset", "data"}, {"trials", 1}, {"method", "online"}}, ConfigSource::rest);
+  const RunResult continued = run_experiment(config, options);
+  for (const AutoKey& key : auto_keys()) {
+    CAPTURE(key.path);
+    CHECK(continued.trials[0].online.*key.value == trial.online.*key.value);
+  }
+  CHECK(continued.trials[0].standardizer->input_std == trial.standardizer->input_std);
 }
