@@ -33,18 +33,20 @@ namespace {
 
 std::string summary_table(const RunResult& run) {
   const Summary& s = run.summary;
+  const TrialResult& best = run.trials[static_cast<std::size_t>(run.best_trial)];
   char buffer[1024];
   std::snprintf(buffer, sizeof buffer,
                 "%s, %s, %d day(s), %d trial(s) in %.2f s\n"
+                "  tested on   %s (%lld points)\n"
                 "  model size  %.2f (mean)\n"
                 "  test LL     best %.6g  avg %.6g  std %.4g\n"
                 "  RMSE        best %.6g  avg %.6g  std %.4g\n"
                 "  MSE         best %.6g  avg %.6g  std %.4g\n"
                 "  best trial  %d (seed %llu)\n",
-                s.dataset.c_str(), s.method.c_str(), s.days, s.trials, s.seconds, s.model_size_avg, s.ll_best,
-                s.ll_avg, s.ll_std, s.rmse_best, s.rmse_avg, s.rmse_std, s.mse_best, s.mse_avg, s.mse_std,
-                run.best_trial,
-                static_cast<unsigned long long>(run.trials[static_cast<std::size_t>(run.best_trial)].seed));
+                s.dataset.c_str(), s.method.c_str(), s.days, s.trials, s.seconds, describe(best.test_set).c_str(),
+                static_cast<long long>(best.test.size()), s.model_size_avg, s.ll_best, s.ll_avg, s.ll_std, s.rmse_best,
+                s.rmse_avg, s.rmse_std, s.mse_best, s.mse_avg, s.mse_std, run.best_trial,
+                static_cast<unsigned long long>(best.seed));
   return buffer;
 }
 

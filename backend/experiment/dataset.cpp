@@ -498,6 +498,15 @@ TrialData generated_task_data(const BuiltinTask& task, std::uint64_t seed) {
   return data;
 }
 
+std::string describe(TestSet test_set) {
+  switch (test_set) {
+    case TestSet::given: return "its test set";
+    case TestSet::holdout: return "a holdout of its training rows";
+    case TestSet::train: return "its training points";
+  }
+  return "";
+}
+
 std::string builtin_dataset_dir() {
   if (const char* dir = std::getenv("WSMOE_DATASET_DIR"); dir != nullptr && *dir != '\0') return dir;
   return WSMOE_SOURCE_DATASET_DIR;

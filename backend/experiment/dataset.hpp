@@ -104,6 +104,8 @@ enum class TestSet {
 inline constexpr EnumName<TestSet> kTestSetNames[] = {
     {TestSet::given, "given"}, {TestSet::holdout, "holdout"}, {TestSet::train, "train"}};
 constexpr std::span<const EnumName<TestSet>> enum_names(TestSet) { return kTestSetNames; }
+/// "its test set", "a holdout of its training rows", "its training points".
+std::string describe(TestSet test_set);
 
 struct TrialData {
   std::string name;
