@@ -21,7 +21,8 @@
 ///   weighted fit) instead of losing its points to a neighbour whose line happens to be closer.
 /// - p_init: P = p_init·I is the RLS prior's covariance; its precision 1/p_init against the Gram matrix a
 ///   point adds to a slope (≈ gate_variance for inputs spread as the gate) is a prior worth kPriorPoints
-///   points, whatever the scale of the inputs.
+///   points, whatever the scale of the inputs: a tenth of a point only keeps RLS well posed until the
+///   expert's own points determine its line.
 /// - Window: α_j of (4.1) averages h_j over the last L points; over a run of T days like the first, L = N·T
 ///   makes it the share of everything the run learns, so the experts of earlier days keep their prior
 ///   (with L = 25, the thesis' value, they lose it within a day of 400 points and are forgotten).
@@ -38,7 +39,7 @@ namespace wsmoe {
 /// The rules' constants, chosen on the suite's tasks (docs/config.md, *Automatic values*).
 inline constexpr double kPointsPerParameter = 3.0;
 inline constexpr double kExpertVarianceShare = 1.0;
-inline constexpr double kPriorPoints = 1.0;
+inline constexpr double kPriorPoints = 0.1;
 
 /// What the rules see: the first day's data in model units and the number of days of the run.
 struct AutoInputs {

@@ -6,7 +6,7 @@
 import { api, ApiError, downloadRunFile } from './api.js';
 import { followRun, TERMINAL } from './events.js';
 import { progressFraction, progressDetail, formatTime } from './runs.js';
-import { renderSummary } from './summary.js';
+import { renderSummary, testedOn } from './summary.js';
 import { renderLearned } from './learned-table.js';
 import { learnedValues } from './lib/learned.js';
 import { el, clear } from './dom.js';
@@ -341,7 +341,7 @@ export class RunView {
     const run = v.run;
     const row = run.summary ? summaryRow(run, this.hooks.presets()) : null;
     renderSummary($('summary-table'), row ? [row] : [], {
-      caption: row ? `Summary over ${plural(run.summary.trials, 'trial')} on the test set${row.published ? '; beneath, the thesis’ figures as printed (in Tables 6.1–6.4 its “RMSE” behaves like an MSE)' : ''}` : '',
+      caption: row ? `Summary over ${plural(run.summary.trials, 'trial')} on ${testedOn(run.summary)}${row.published ? '; beneath, the thesis’ figures as printed (in Tables 6.1–6.4 its “RMSE” behaves like an MSE)' : ''}` : '',
     });
     $('summary-table').closest('.table-wrap').hidden = !row;
     renderLearned($('learned-table'), learnedValues(this.hooks.fields(), run));

@@ -33,6 +33,13 @@ export function summaryLayout(fields) {
  * thesis' figures (a preset's `published`), shown in a row beneath, the thesis' "RMSE"
  * column beside our MSE (see docs/design.md §7).
  */
+/** The points a run's metrics are on, from its summary's `test_set` (docs/config.md); a run from before the
+ * field says "the test set". */
+const TESTED_ON = { given: 'its test set', holdout: 'a holdout of its training rows', train: 'its training points' };
+export function testedOn(summary) {
+  return TESTED_ON[summary?.test_set] ?? 'the test set';
+}
+
 export async function renderSummary(table, rows, { caption } = {}) {
   let fields;
   try {

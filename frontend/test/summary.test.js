@@ -1,7 +1,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
-import { summaryLayout } from '../js/summary.js';
+import { summaryLayout, testedOn } from '../js/summary.js';
 import { summaryFields } from '../js/api.js';
 
 /** GET /api/summary/fields as the server sends it (tests/server/test_summary_fields.cpp keeps it so). */
@@ -64,4 +64,11 @@ test('the fields are asked of the server once per page, and again after a failur
   } finally {
     globalThis.fetch = realFetch;
   }
+});
+
+test('the caption says which points the metrics are on, and an older run says the test set', () => {
+  assert.equal(testedOn({ test_set: 'holdout' }), 'a holdout of its training rows');
+  assert.equal(testedOn({ test_set: 'train' }), 'its training points');
+  assert.equal(testedOn({ test_set: 'given' }), 'its test set');
+  assert.equal(testedOn({}), 'the test set');
 });

@@ -95,13 +95,13 @@ TEST_CASE("the default profile derives the four values; the thesis profile keeps
 
 TEST_CASE("the rules on a day whose neighbours are known") {
   // 0, 1, …, 99: m = 3·(D+1) = 6, and an inner point's 6th neighbour is 3 away, so r² = 9 and
-  // v = r²/(D+2) = 3. The targets ±1 have variance 1.
+  // v = r²/(D+2) = 3, p_init = 1/(0.1·v). The targets ±1 have variance 1.
   const Data day = evenly_spaced(100);
   RunConfig config = profile_defaults(Profile::default_);
   const OnlineOptions online = resolve_online(config, {day, 4});
   CHECK(online.gate_variance == doctest::Approx(3.0).epsilon(1e-15));
   CHECK(online.expert_variance == doctest::Approx(1.0).epsilon(1e-15));
-  CHECK(online.p_init == doctest::Approx(1.0 / 3.0).epsilon(1e-15));
+  CHECK(online.p_init == doctest::Approx(10.0 / 3.0).epsilon(1e-15));  // a prior worth 0.1 point
   CHECK(online.window == 400.0);  // 100 points × 4 days
   // A key set to a number keeps it; a continued run's values take the place of the rules.
   config.online_auto.expert_variance = false;
