@@ -11,6 +11,14 @@
 namespace wsmoe {
 namespace {
 
+/// log Γ(a) for a > 0. std::lgamma writes the global `signgam` (POSIX), a data race when trials or runs
+/// learn in parallel; lgamma_r computes the same value into a local sign instead.
+double log_gamma(double a) {
+  int sign = 0;
+  return ::lgamma_r(a, &sign);
+}
+
+
 constexpr double kLog2Pi = 1.8378770664093454835606594728112;  // log(2π)
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 
@@ -45,7 +53,7 @@ double lower_gamma_series(double a, double x) {
     sum += term;
     if (std::abs(term) < std::abs(sum) * 1e-16) break;
   }
-  return std::exp(-x + a * std::log(x) - std::lgamma(a) + std::log(sum));
+  return std::exp(-x + a * std::log(x) - log_gamma(a) + std::log(sum));
 }
 
 }  // namespace
@@ -138,7 +146,7 @@ double log_chi2_survival(double value, int dof) {
   const double a = 0.5 * dof;
   const double x = 0.5 * value;
   if (x < a + 1.0) return std::log1p(-lower_gamma_series(a, x));
-  return log_upper_gamma_cf(a, x) - std::lgamma(a);
+  return log_upper_gamma_cf(a, x) - log_gamma(a);
 }
 
 double log_isotropic_normal(const Eigen::Ref<const Vector>& y, const Eigen::Ref<const Vector>& mean,
