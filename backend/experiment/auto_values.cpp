@@ -22,11 +22,11 @@ constexpr Eigen::Index kMaxNeighbourPoints = 1000;
 
 double auto_gate_variance(const AutoInputs& inputs, const OnlineOptions&) {
   const Matrix& x = inputs.first_day.inputs;
+  if (x.rows() < 2) return 1.0;
   const Eigen::Index d = x.cols();
   const Eigen::Index step = (x.rows() + kMaxNeighbourPoints - 1) / kMaxNeighbourPoints;
   const Matrix points = x(Eigen::seq(0, x.rows() - 1, step), Eigen::all);
   const Eigen::Index n = points.rows();
-  if (n < 2) return 1.0;
   // m: the points one expert gets (kPointsPerParameter per parameter of its line), counted among the sample.
   const double share = kPointsPerParameter * static_cast<double>(d + 1) / static_cast<double>(x.rows());
   const auto m = std::clamp<Eigen::Index>(static_cast<Eigen::Index>(std::lround(share * static_cast<double>(n))), 1,

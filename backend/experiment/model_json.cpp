@@ -209,11 +209,11 @@ SavedModel model_from_json(const nlohmann::json& document, double p_init) {
   SavedModel saved{Model(d, m), std::nullopt, std::nullopt};
   if (const json* online = root.find("online")) {
     JsonReader values = object_at(*online, "online");
+    // Every value or none: a continued run takes each of them in place of its rule.
     saved.online = OnlineOptions{};
     for (const AutoKey& key : auto_keys())
-      if (values.has(std::string(key.column)))
-        (*saved.online).*key.value = number(values, std::string(key.column), positive());
-    if (values.has("p_init")) p_init = saved.online->p_init;
+      (*saved.online).*key.value = number(values, std::string(key.column), positive());
+    p_init = saved.online->p_init;
   }
   saved.model.set_day(count(root, "day", 0));
   for (std::size_t k = 0; k < gates.size(); ++k) {

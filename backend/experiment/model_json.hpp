@@ -48,8 +48,8 @@ nlohmann::json model_to_json(const Model& model, const std::optional<Standardize
 /// same length ≥ 1; per gate alpha ≥ 0, mean (D), covariance (D×D, symmetric within 1e-9 of
 /// its largest entry, positive definite), age ≥ 1, swa ≥ 0; per expert beta ((D+1)×M) and
 /// variance > 0. Optional: rls_p ((D+1)×(D+1); absent: p_init·I), rls_denominator (≥ 0;
-/// absent: 1), standardize (every std > 0), online (each value > 0; its p_init replaces the
-/// argument for experts without rls_p). Priors summing to within 1e-12 of 1 are kept as
+/// absent: 1), standardize (every std > 0), online (all four values, each > 0; its p_init
+/// replaces the argument for experts without rls_p). Priors summing to within 1e-12 of 1 are kept as
 /// they are, within 1e-6 renormalised, otherwise rejected (field "gates"). Keys the schema
 /// does not know (a snapshot's epsilon, accepted) are ignored. Throws ModelFormatError with
 /// the JSON path of the first bad field ("" for the document itself, "gates[2].covariance",

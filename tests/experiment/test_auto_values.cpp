@@ -175,6 +175,15 @@ TEST_CASE("model.json keeps the values a model learned with, and a run continued
   const SavedModel saved = model_from_json(model_to_json(trial.model, trial.standardizer, trial.online), 1.0);
   REQUIRE(saved.online);
   for (const AutoKey& key : auto_keys()) CHECK((*saved.online).*key.value == trial.online.*key.value);
+  // All four or none: a model without one of them would hand a continued run a thesis value for an "auto" key.
+  json partial = model_to_json(trial.model, trial.standardizer, trial.online);
+  partial["online"].erase("window");
+  try {
+    (void)model_from_json(partial, 1.0);
+    FAIL("a partial \"online\" was accepted");
+  } catch (const ModelFormatError& e) {
+    CHECK(e.field() == "online.window");
+  }
 
   // Continued on data of another scale: its own first day would give other values; the model's are kept.
   RunOptions options;
