@@ -8,7 +8,9 @@ add_library(wsmoe_core
   rls.cpp
   online_experts.cpp
   online.cpp
+  expert_statistics.cpp
   em.cpp
+  evidence.cpp
   trust_region.cpp
   em_init.cpp
   pruning.cpp

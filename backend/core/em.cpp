@@ -4,18 +4,11 @@
 #include <limits>
 
 #include "core/batch.hpp"
+#include "core/evidence.hpp"
 #include "core/linalg.hpp"
 
 namespace wsmoe {
 namespace {
-
-/// [[I, from − to], [0, 1]]: maps z = [x − from; 1] to z' = [x − to; 1].
-Matrix shift_matrix(const Vector& from, const Vector& to) {
-  const auto d = from.size();
-  Matrix t = Matrix::Identity(d + 1, d + 1);
-  t.topRightCorner(d, 1) = from - to;
-  return t;
-}
 
 /// Every expert's weighted moments over a pass (add_weighted_moments of batch.hpp), one record of
 /// F(F+1)/2 values per expert and chunk, F = D + 1 + M; chunks are combined in chunk order.
@@ -187,11 +180,6 @@ Matrix input_gram(const Data& data, const Vector& centre) {
   return acc.finish().front().gram;
 }
 
-Matrix recentre_gram(const Matrix& gram, const Vector& from, const Vector& to) {
-  const Matrix t = shift_matrix(from, to);
-  return t * gram * t.transpose();
-}
-
 Matrix beta_to_centred(const Matrix& beta, const Vector& centre) {
   Matrix out = beta;
   const auto d = centre.size();
@@ -260,7 +248,9 @@ void m_step(Model& model, const std::vector<ExpertStatistics>& stats, const MSte
 
 double em_iteration(Model& model, const Data& data, const MStepOptions& options) {
   double before = 0.0;
-  m_step(model, streamed_statistics(model, data, Weights::joint, &before), options);
+  std::vector<ExpertStatistics> stats = streamed_statistics(model, data, Weights::joint, &before);
+  if (options.remembered_evidence) add_remembered_evidence(model, stats);
+  m_step(model, stats, options);
   return before;
 }
 

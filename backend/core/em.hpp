@@ -20,18 +20,10 @@
 /// however far the data lie from the origin.
 #include <vector>
 
+#include "core/expert_statistics.hpp"
 #include "core/model.hpp"
 
 namespace wsmoe {
-
-/// Σ_n h_nk z zᵀ and friends for one expert, z = [x − centre; 1].
-struct ExpertStatistics {
-  Vector centre;  ///< c_k
-  double weight = 0.0;  ///< N_k
-  Matrix gram;    ///< Σ h z zᵀ, (D+1)×(D+1); its last diagonal entry is N_k
-  Matrix cross;   ///< Σ h z yᵀ, (D+1)×M
-  double target_energy = 0.0;  ///< Σ h ‖y‖²
-};
 
 /// The E-step: fills `responsibilities` (N×K) with h_nk and returns Σ_n log p(x_n, y_n)
 /// under the model as it was (the joint log likelihood EM ascends).
@@ -59,9 +51,6 @@ std::vector<ExpertStatistics> streamed_statistics(const Model& model, const Data
 /// Σ_n z zᵀ with z = [x − centre; 1] (no weights): X̃ᵀX̃ in those coordinates.
 Matrix input_gram(const Data& data, const Vector& centre);
 
-/// Re-expresses a gram matrix of z = [x − from; 1] in the coordinates z' = [x − to; 1].
-Matrix recentre_gram(const Matrix& gram, const Vector& from, const Vector& to);
-
 /// β (rows: inputs, then bias) for x̃ = [x; 1] ↔ β' for z = [x − centre; 1].
 Matrix beta_to_centred(const Matrix& beta, const Vector& centre);
 Matrix beta_from_centred(const Matrix& beta_centred, const Vector& centre);
@@ -82,6 +71,8 @@ struct MStepOptions {
   /// (far from its gate) would set its whole line. Keeping them is a generalised EM step, as for a Σ
   /// that does not factorise, so the joint likelihood still cannot fall.
   bool keep_underdetermined = false;
+  /// Adds each expert's remembered evidence to today's statistics before the M-step (evidence.hpp).
+  bool remembered_evidence = false;
 };
 
 /// α of (2.14) with the keep rule for experts under `min_weight`.
@@ -90,7 +81,8 @@ void update_priors(Model& model, const std::vector<ExpertStatistics>& stats, dou
 /// The plain M-step (2.14)–(2.17) with weighted least squares for β.
 void m_step(Model& model, const std::vector<ExpertStatistics>& stats, const MStepOptions& options);
 
-/// One EM iteration (E then M, streamed: no N×K matrix) in place; returns the joint log likelihood before it.
+/// One EM iteration (E then M, streamed: no N×K matrix) in place; returns the joint log likelihood of
+/// `data` before it (the remembered evidence, when used, is not in it).
 double em_iteration(Model& model, const Data& data, const MStepOptions& options);
 
 }  // namespace wsmoe

@@ -6,6 +6,7 @@
 
 #include "core/em.hpp"
 #include "core/em_init.hpp"
+#include "core/evidence.hpp"
 #include "core/pruning.hpp"
 #include "core/trust_region.hpp"
 #include "core/validation.hpp"
@@ -48,7 +49,8 @@ class TrustRegionEm final : public OptimizationPhase {
   void optimise(Model& model, const Data& today, const Vector& epsilon,
                 const std::function<void(int)>& after_iteration) override {
     if (options_.bounds) {
-      const TrustRegion region{model, epsilon, options_.expert_kl};  // the reference: the model as it began
+      const TrustRegion region{model, epsilon, options_.expert_kl,  // the reference: the model as it began
+                               options_.evidence == Evidence::remembered};
       for (int i = 1; i <= options_.iterations; ++i) {
         bounded_em_iteration(model, today, region, kMinExpertWeight);
         after_iteration(i);
@@ -56,6 +58,7 @@ class TrustRegionEm final : public OptimizationPhase {
     } else {
       MStepOptions m_options{options_.learn_expert_variance, kMinExpertWeight};
       m_options.keep_underdetermined = options_.keep_underdetermined;
+      m_options.remembered_evidence = options_.evidence == Evidence::remembered;
       for (int i = 1; i <= options_.iterations; ++i) {
         em_iteration(model, today, m_options);
         after_iteration(i);
@@ -269,6 +272,9 @@ void WakeSleepLearner::sleep(const Data& data, int day_number) {
 
     if (accepted == 0 || model_.size() == size_before) break;
   }
+  // With archiving the night already sleeps on every day's points, which is that evidence exactly.
+  if (options_.optimization.evidence == Evidence::remembered && !options_.archiving)
+    remember_evidence(model_, data, options_.optimization.evidence_decay);
 }
 
 Model fit_em(const Data& train, const EmOptions& options, std::uint64_t seed, const Evaluator& evaluator,

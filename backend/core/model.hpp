@@ -6,7 +6,8 @@
 ///  - a linear model β_j ∈ R^{(D+1)×M} (rows: the D inputs, then the bias;
 ///    columns: the outputs) with isotropic noise σ_j²;
 ///  - online state: the RLS matrix P_j and the gating denominator D_j (4.4);
-///  - bookkeeping: age t_j in days (≥ 1) and slow wave activity ζ_j.
+///  - bookkeeping: age t_j in days (≥ 1) and slow wave activity ζ_j;
+///  - the evidence it remembers of earlier nights (evidence.hpp; empty unless that option is on).
 ///
 ///   g_j(x)   = α_j p_j(x) / Σ_i α_i p_i(x)                          (2.3, 2.6)
 ///   ŷ(x)     = Σ_j g_j(x) β_jᵀ x̃
@@ -17,6 +18,7 @@
 /// Everything is computed in log space.
 #include <vector>
 
+#include "core/expert_statistics.hpp"
 #include "core/gaussian.hpp"
 #include "core/types.hpp"
 
@@ -31,6 +33,7 @@ struct Expert {
   double rls_denominator = 1.0;  ///< D_j of (4.4)
   double age = 1.0;         ///< t_j in days
   double swa = 0.0;         ///< slow wave activity ζ_j, accumulated during the day
+  ExpertStatistics evidence;  ///< what the nights so far fitted it to (evidence.hpp); empty: nothing
 
   /// β_jᵀ x̃.
   [[nodiscard]] Vector predict(const Eigen::Ref<const Vector>& x) const;

@@ -100,6 +100,14 @@ enum class ExpertKl {
 inline constexpr EnumName<ExpertKl> kExpertKlNames[] = {{ExpertKl::data, "data"}, {ExpertKl::gate, "gate"}};
 constexpr std::span<const EnumName<ExpertKl>> enum_names(ExpertKl) { return kExpertKlNames; }
 
+/// What the night's M-step fits each expert to (evidence.hpp).
+enum class Evidence {
+  today,       ///< today's points only (the thesis)
+  remembered,  ///< today's points and the statistics the expert kept from earlier nights (incremental EM)
+};
+inline constexpr EnumName<Evidence> kEvidenceNames[] = {{Evidence::today, "today"}, {Evidence::remembered, "remembered"}};
+constexpr std::span<const EnumName<Evidence>> enum_names(Evidence) { return kEvidenceNames; }
+
 struct OptimizationOptions {
   bool enabled = true;
   bool bounds = true;              ///< KL trust regions (§4 step 2); off = plain EM
@@ -113,6 +121,9 @@ struct OptimizationOptions {
   /// Unbounded EM: an expert with fewer effective points than D + 1 keeps its line (em.hpp).
   bool keep_underdetermined = false;
   bool learn_expert_variance = false;  ///< unbounded EM only
+  Evidence evidence = Evidence::today;
+  /// With remembered evidence: the factor a night's statistics are multiplied by at each later night.
+  double evidence_decay = 1.0;
 };
 
 struct SleepOptions {

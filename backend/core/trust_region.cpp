@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/evidence.hpp"
 #include "core/linalg.hpp"
 
 namespace wsmoe {
@@ -132,6 +133,9 @@ double bounded_expert_step(Matrix& beta, const Matrix& reference_beta, double va
   const Matrix ref_c = beta_to_centred(reference_beta, stats.centre);
   auto candidate = [&](double eta) {  // (4.30)–(4.31), in the expert's centred coordinates
     const Matrix lhs = stats.gram + (eta / n) * kl_gram;
+    // An η so large that the system overflows is its limit η → ∞, the reference (raw inputs of size
+    // 10¹² reach it when round-off keeps the KL above ε: test_faults).
+    if (!lhs.allFinite()) return ref_c;
     const Matrix rhs = stats.cross + (eta / n) * kl_gram * ref_c;
     return Matrix(solve_spd(lhs, rhs));
   };
@@ -143,7 +147,8 @@ double bounded_expert_step(Matrix& beta, const Matrix& reference_beta, double va
 
 double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& region, double min_weight) {
   double before = 0.0;
-  const auto stats = streamed_statistics(model, data, Weights::joint, &before);
+  std::vector<ExpertStatistics> stats = streamed_statistics(model, data, Weights::joint, &before);
+  if (region.remembered_evidence) add_remembered_evidence(model, stats);
   const Vector data_centre = data.inputs.colwise().mean().transpose();
   const Matrix gram = region.expert_kl == ExpertKl::data ? input_gram(data, data_centre) : Matrix();
   update_priors(model, stats, min_weight);

@@ -37,6 +37,9 @@ struct TrustRegion {
   Model reference;
   Vector epsilon;  ///< ε_k per expert, same order as the model's experts
   ExpertKl expert_kl = ExpertKl::data;  ///< the inputs each expert's KL averages over
+  /// The M-step's statistics are today's plus each expert's remembered evidence (evidence.hpp); the
+  /// bounds still measure the change against the reference on today's N points.
+  bool remembered_evidence = false;
 };
 
 /// ε_k = max_bound · ζ_k, divided by t_k² with time consolidation ("Slow Wave Activity Bounds").

@@ -566,6 +566,18 @@ std::vector<ConfigKey> build_keys() {
       "optimization.learn_expert_variance", [](auto& c) -> auto& { return c.optimization.learn_expert_variance; },
       "learn σ_k² (unbounded EM and method `em` only)",
       ui("Learn expert variance", "optimization", "bool", "Unbounded EM and method em only")));
+  keys.push_back(enumeration(
+      "optimization.evidence", [](auto& c) -> auto& { return c.optimization.evidence; },
+      "what the night's M-step fits each expert to: `today`'s points (the thesis) or `remembered`, today's "
+      "points plus the weighted sufficient statistics the expert kept from earlier nights (incremental EM, no "
+      "data stored; docs/continual.md)",
+      labelled(ui("Evidence", "optimization", "enum"), {{"today", "Today’s points (thesis)"}, {"remembered", "Remembered"}})));
+  keys.push_back(number(
+      "optimization.evidence_decay", [](auto& c) -> auto& { return c.optimization.evidence_decay; },
+      left_open_interval(0.0, 1.0),
+      "with `evidence: remembered`, the factor a night's statistics are multiplied by at each later night (1: "
+      "every night counts the same; below 1 the model can follow a task that changes)",
+      ui("Evidence decay", "optimization", "number", "In (0, 1]")));
 
   // sleep, validation (docs/design.md §4 step 3)
   keys.push_back(integer(
@@ -685,8 +697,9 @@ const json& default_profile_overrides() {
         {"p_init", "auto"},
         {"window", "auto"}}},
       // Issue 14: a night's expert KL over today's data lets old experts' lines turn in their own regions,
-      // and plain EM refits experts that only far points reach.
-      {"optimization", {{"expert_kl", "gate"}, {"keep_underdetermined", true}}},
+      // and plain EM refits experts that only far points reach. Issue 15: the night fits each expert to
+      // what earlier nights fitted it to as well as to today's points (evidence.hpp).
+      {"optimization", {{"expert_kl", "gate"}, {"keep_underdetermined", true}, {"evidence", "remembered"}}},
       // Judge a night by the mean prediction too, on points neither the day nor the night learned (docs/config.md).
       {"validation", {{"rule", "per_point_rmse"}, {"data", "holdout"}}},
   };

@@ -146,6 +146,28 @@ Standardizer read_standardizer(JsonReader& in, int input_dim, int output_dim) {
   return s;
 }
 
+/// An expert's remembered evidence (evidence.hpp): centre (D), gram ((D+1)×(D+1), symmetric, positive
+/// semidefinite, its last diagonal entry — the weight — positive), cross ((D+1)×M), target_energy ≥ 0.
+ExpertStatistics read_evidence(JsonReader& in, int input_dim, int output_dim) {
+  ExpertStatistics s;
+  s.centre = vector(in, "centre", input_dim);
+  s.gram = matrix(in, "gram", input_dim + 1, input_dim + 1);
+  const std::string gram_path = in.path("gram");
+  const double scale = s.gram.cwiseAbs().maxCoeff();
+  if ((s.gram - s.gram.transpose()).cwiseAbs().maxCoeff() > kSymmetryTolerance * scale)
+    raise_model_error(FieldErrorKind::invalid, gram_path, gram_path + " must be symmetric");
+  const Eigen::SelfAdjointEigenSolver<Matrix> eigen(0.5 * (s.gram + s.gram.transpose()), Eigen::EigenvaluesOnly);
+  if (eigen.info() != Eigen::Success || eigen.eigenvalues().minCoeff() < -kSymmetryTolerance * scale)
+    raise_model_error(FieldErrorKind::invalid, gram_path, gram_path + " must be positive semidefinite");
+  s.weight = s.gram(input_dim, input_dim);
+  if (!(s.weight > 0.0))
+    raise_model_error(FieldErrorKind::invalid, gram_path,
+                      gram_path + ": its last diagonal entry (the weight) must be positive, found " + json(s.weight).dump());
+  s.cross = matrix(in, "cross", input_dim + 1, output_dim);
+  s.target_energy = number(in, "target_energy", at_least(0.0));
+  return s;
+}
+
 /// The priors are kept when they sum to 1, renormalised when nearly so, and rejected otherwise.
 void check_priors(Model& model) {
   double total = 0.0;
@@ -170,9 +192,16 @@ nlohmann::json model_to_json(const Model& model, const std::optional<Standardize
     json expert = {{"beta", matrix_to_json(e.beta)}, {"variance", e.variance}};
     if (e.rls_p.size() > 0) expert["rls_p"] = matrix_to_json(e.rls_p);
     expert["rls_denominator"] = e.rls_denominator;
+    if (!e.evidence.empty()) {
+      expert["evidence"] = {{"centre", vector_to_json(e.evidence.centre)},
+                            {"gram", matrix_to_json(e.evidence.gram)},
+                            {"cross", matrix_to_json(e.evidence.cross)},
+                            {"target_energy", e.evidence.target_energy}};
+    }
     experts.push_back(std::move(expert));
   }
-  json out = {{"input_dim", model.input_dim()},
+  json out = {{"schema_version", kModelSchemaVersion},
+              {"input_dim", model.input_dim()},
               {"output_dim", model.output_dim()},
               {"day", model.day()},
               {"gates", std::move(gates)},
@@ -194,6 +223,13 @@ nlohmann::json model_to_json(const Model& model, const std::optional<Standardize
 SavedModel model_from_json(const nlohmann::json& document, double p_init) {
   if (!(p_init > 0.0) || !std::isfinite(p_init)) throw std::invalid_argument("model_from_json: p_init must be positive");
   JsonReader root = object_at(document, "");
+  if (root.has("schema_version")) {
+    const int version = count(root, "schema_version", 1);
+    if (version > kModelSchemaVersion)
+      root.raise(FieldErrorKind::invalid, "schema_version",
+                 "schema_version " + std::to_string(version) + " is newer than this wsmoe reads (up to " +
+                     std::to_string(kModelSchemaVersion) + "): upgrade wsmoe to load the model");
+  }
   const int d = count(root, "input_dim", 1);
   const int m = count(root, "output_dim", 1);
   const json& gates = root.required("gates");
@@ -231,6 +267,10 @@ SavedModel model_from_json(const nlohmann::json& document, double p_init) {
     e.variance = number(out, "variance", positive());
     e.rls_p = out.has("rls_p") ? matrix(out, "rls_p", d + 1, d + 1) : Matrix(p_init * Matrix::Identity(d + 1, d + 1));
     e.rls_denominator = out.has("rls_denominator") ? number(out, "rls_denominator", at_least(0.0)) : 1.0;
+    if (const json* evidence = out.find("evidence")) {
+      JsonReader statistics = object_at(*evidence, out.path("evidence"));
+      e.evidence = read_evidence(statistics, d, m);
+    }
     saved.model.add_expert(std::move(e));
   }
   check_priors(saved.model);

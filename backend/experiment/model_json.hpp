@@ -1,6 +1,6 @@
 #pragma once
 /// model.json ⇄ Model, the schema of docs/experiments.md:
-///   {"input_dim", "output_dim", "day",
+///   {"schema_version", "input_dim", "output_dim", "day",
 ///    "gates":   [{"alpha", "mean", "covariance", "age", "swa"}],
 ///    "experts": [{"beta", "variance"}],
 ///    "standardize": {"input_mean", "input_std", "output_mean", "output_std"}   (when used),
@@ -8,7 +8,11 @@
 /// gates[k] and experts[k] describe expert k; covariance is a D×D list of rows,
 /// beta a (D+1)×M list of rows (inputs, then bias). Extensions: experts[k]
 /// may carry "rls_p" ((D+1)×(D+1)) and "rls_denominator"; a model read without
-/// them restarts RLS at P = p_init·I, D_j = 1.
+/// them restarts RLS at P = p_init·I, D_j = 1; experts[k] may carry "evidence" {"centre", "gram",
+/// "cross", "target_energy"}, what the expert remembers of earlier nights (evidence.hpp).
+///
+/// Schema versions: 1, the files before "schema_version" existed (read as version 1); 2 adds
+/// "schema_version" and "evidence". Every version-1 file is a valid version-2 file.
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -29,6 +33,9 @@ class ModelFormatError : public FieldError {
   using FieldError::FieldError;
 };
 
+/// The schema version model_to_json writes and the newest model_from_json reads.
+inline constexpr int kModelSchemaVersion = 2;
+
 struct SavedModel {
   Model model;
   std::optional<Standardizer> standardizer;
@@ -44,12 +51,15 @@ nlohmann::json model_to_json(const Model& model, const std::optional<Standardize
                              const std::optional<OnlineOptions>& online = std::nullopt);
 /// Validates shapes, finiteness, α ≥ 0, σ² > 0 and positive definite covariances.
 ///
+/// Optional: schema_version (an integer from 1 to kModelSchemaVersion; a newer one is refused).
 /// Required: input_dim, output_dim ≥ 1, day ≥ 0 (integers); gates and experts, arrays of the
 /// same length ≥ 1; per gate alpha ≥ 0, mean (D), covariance (D×D, symmetric within 1e-9 of
 /// its largest entry, positive definite), age ≥ 1, swa ≥ 0; per expert beta ((D+1)×M) and
 /// variance > 0. Optional: rls_p ((D+1)×(D+1); absent: p_init·I), rls_denominator (≥ 0;
 /// absent: 1), standardize (every std > 0), online (all four values, each > 0; its p_init
-/// replaces the argument for experts without rls_p). Priors summing to within 1e-12 of 1 are kept as
+/// replaces the argument for experts without rls_p), per expert evidence (centre (D), gram
+/// ((D+1)×(D+1), symmetric, positive semidefinite, last diagonal entry > 0), cross ((D+1)×M),
+/// target_energy ≥ 0). Priors summing to within 1e-12 of 1 are kept as
 /// they are, within 1e-6 renormalised, otherwise rejected (field "gates"). Keys the schema
 /// does not know (a snapshot's epsilon, accepted) are ignored. Throws ModelFormatError with
 /// the JSON path of the first bad field ("" for the document itself, "gates[2].covariance",

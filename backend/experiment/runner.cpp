@@ -132,6 +132,8 @@ std::optional<std::string> non_finite_part(const Model& model) {
     if (!e.beta.allFinite()) return expert + "beta";
     if (!std::isfinite(e.variance) || !(e.variance > 0.0)) return expert + "variance";
     if (!e.rls_p.allFinite() || !std::isfinite(e.rls_denominator)) return expert + "RLS state";
+    if (!e.evidence.gram.allFinite() || !e.evidence.cross.allFinite() || !std::isfinite(e.evidence.target_energy))
+      return expert + "remembered evidence";
   }
   return std::nullopt;
 }

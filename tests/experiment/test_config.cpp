@@ -61,7 +61,7 @@ const char* const kDefaults = R"({
   "pruning": { "enabled": true, "threshold": 1e-6, "rule": "protected" },
   "optimization": { "enabled": true, "bounds": true, "max_bound": 1.0, "iterations": 40,
                     "time_consolidation": true, "expert_kl": "data", "keep_underdetermined": false,
-                    "learn_expert_variance": false },
+                    "learn_expert_variance": false, "evidence": "today", "evidence_decay": 1.0 },
   "sleep": { "max_cycles": 3 },
   "validation": { "enabled": true, "tolerance": 0.05, "rule": "relative", "data": "test",
                   "rmse_tolerance": 0.05, "holdout_fraction": 0.1 },
@@ -83,7 +83,7 @@ const char* const kEverythingChanged = R"({
   "pruning": { "enabled": false, "threshold": 0.5, "rule": "swa" },
   "optimization": { "enabled": false, "bounds": false, "max_bound": 2.5, "iterations": 0,
                     "time_consolidation": false, "expert_kl": "gate", "keep_underdetermined": true,
-                    "learn_expert_variance": true },
+                    "learn_expert_variance": true, "evidence": "remembered", "evidence_decay": 0.5 },
   "sleep": { "max_cycles": 7 },
   "validation": { "enabled": false, "tolerance": 0.0, "rule": "per_point", "data": "day",
                   "rmse_tolerance": 0.25, "holdout_fraction": 0.3 },
@@ -375,6 +375,8 @@ TEST_CASE("learner_options and em_options follow the config") {
   CHECK(options.optimization.max_bound == 2.5);
   CHECK(options.optimization.expert_kl == wsmoe::ExpertKl::gate);
   CHECK(options.optimization.keep_underdetermined);
+  CHECK(options.optimization.evidence == wsmoe::Evidence::remembered);
+  CHECK(options.optimization.evidence_decay == 0.5);
   CHECK(options.sleep.max_cycles == 7);
   CHECK(options.validation.data == wsmoe::ValidationData::day);
 

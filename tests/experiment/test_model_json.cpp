@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <string>
@@ -196,3 +197,60 @@ TEST_CASE("a covariance within 1e-9 of symmetric is accepted and symmetrised") {
   CHECK(c(0, 1) == c(1, 0));
 }
 
+
+TEST_CASE("remembered evidence round-trips bit-exactly; the schema version is written") {
+  Model model = sample_model();
+  Rng rng(99);
+  for (Expert& e : model.experts()) {
+    e.evidence.centre = random_matrix(rng, 2, 1);
+    e.evidence.gram = random_spd(rng, 3);
+    e.evidence.weight = e.evidence.gram(2, 2);
+    e.evidence.cross = random_matrix(rng, 3, 2);
+    e.evidence.target_energy = rng.uniform(0.0, 10.0);
+  }
+  model.expert(1).evidence = ExpertStatistics{};  // an expert created today remembers nothing
+  const json document = model_to_json(model, std::nullopt);
+  CHECK(document.at("schema_version") == kModelSchemaVersion);
+  CHECK_FALSE(document["experts"][1].contains("evidence"));
+  const SavedModel saved = model_from_json(json::parse(document.dump()), kPInit);
+  for (int j = 0; j < model.size(); ++j) {
+    const ExpertStatistics& a = model.expert(j).evidence;
+    const ExpertStatistics& b = saved.model.expert(j).evidence;
+    CHECK(b.empty() == a.empty());
+    if (a.empty()) continue;
+    CHECK(b.centre == a.centre);
+    CHECK(b.gram == a.gram);
+    CHECK(b.weight == a.weight);
+    CHECK(b.cross == a.cross);
+    CHECK(b.target_energy == a.target_energy);
+  }
+  CHECK(model_to_json(saved.model, std::nullopt).dump() == document.dump());
+}
+
+TEST_CASE("a model written before schema_version existed loads and predicts what it predicted then") {
+  // tests/golden/models: a run's model.json and predictions.csv as the version before issue 15 wrote them.
+  std::ifstream model_file("tests/golden/models/v1-sine-standardized.json");
+  REQUIRE(model_file.good());
+  const json document = json::parse(model_file);
+  REQUIRE_FALSE(document.contains("schema_version"));
+  const SavedModel saved = model_from_json(document, kPInit);
+  REQUIRE(saved.standardizer.has_value());
+
+  std::ifstream predictions("tests/golden/models/v1-sine-standardized-predictions.csv");
+  std::string line;
+  std::getline(predictions, line);
+  REQUIRE(line == "x,y,pred_y");
+  std::vector<double> x, recorded;
+  while (std::getline(predictions, line)) {
+    const auto first = line.find(','), second = line.rfind(',');
+    x.push_back(std::stod(line.substr(0, first)));
+    recorded.push_back(std::stod(line.substr(second + 1)));
+  }
+  REQUIRE(x.size() == 200);
+  const Matrix inputs = Eigen::Map<const Vector>(x.data(), static_cast<Eigen::Index>(x.size()));
+  const Matrix predicted = predict_original(saved.model, &*saved.standardizer, inputs);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    CAPTURE(i);
+    CHECK(predicted(static_cast<Eigen::Index>(i), 0) == doctest::Approx(recorded[i]).epsilon(1e-12));  // round-off only
+  }
+}
