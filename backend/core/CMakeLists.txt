@@ -13,6 +13,7 @@ add_library(wsmoe_core
   evidence.cpp
   trust_region.cpp
   em_init.cpp
+  merging.cpp
   pruning.cpp
   validation.cpp
   learner.cpp

@@ -81,15 +81,20 @@ struct OnlineOptions {
 enum class PruneRule {
   protected_,  ///< default "protected": prune k if Σ_n g_k(x_n) ≥ 1 on today's data and ζ_k < threshold
   swa,         ///< the thesis' §6.1.3: prune k if ζ_k / t_k² < threshold
+  merge,       ///< merge neighbouring experts when one explains their points almost as well (merging.hpp)
 };
 inline constexpr EnumName<PruneRule> kPruneRuleNames[] = {
-    {PruneRule::protected_, "protected"}, {PruneRule::swa, "swa"}};
+    {PruneRule::protected_, "protected"}, {PruneRule::swa, "swa"}, {PruneRule::merge, "merge"}};
 constexpr std::span<const EnumName<PruneRule>> enum_names(PruneRule) { return kPruneRuleNames; }
 
 struct PruningOptions {
   bool enabled = true;
-  double threshold = 1e-6;
+  double threshold = 1e-6;  ///< protected and swa; merge has no threshold
   PruneRule rule = PruneRule::protected_;
+  /// merge: the level of the likelihood-ratio test (merging.hpp); higher merges less. 0.2 rather than
+  /// the customary 0.05: a wrong merge loses what an expert knew, a missed one costs only its parameters
+  /// (the suite: docs/continual.md).
+  double merge_level = 0.2;
 };
 
 /// The inputs an expert's KL bound (4.31) averages its predictive change over.

@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include "core/em.hpp"
+#include "core/evidence.hpp"
+#include "core/merging.hpp"
 
 namespace wsmoe {
 
@@ -38,7 +40,9 @@ std::vector<bool> experts_to_prune(const Model& model, const Vector& zeta, const
   int kept = k;
   for (int j = 0; j < k; ++j) {
     bool prune_it = false;
-    if (options.rule == PruneRule::swa) {
+    if (options.rule == PruneRule::merge) {
+      prune_it = false;  // merging removes experts by merging them (merging.hpp)
+    } else if (options.rule == PruneRule::swa) {
       const double age = model.expert(j).age;
       prune_it = zeta(j) / (age * age) < options.threshold;
     } else {
@@ -56,6 +60,11 @@ std::vector<bool> experts_to_prune(const Model& model, const Vector& zeta, const
 }
 
 int prune(Model& model, Vector& zeta, const Data& today, const PruningOptions& options) {
+  if (options.rule == PruneRule::merge) {
+    std::vector<ExpertStatistics> stats = streamed_statistics(model, today, Weights::joint);
+    add_remembered_evidence(model, stats);
+    return merge_experts(model, zeta, stats, options.merge_level);
+  }
   const std::vector<bool> remove = experts_to_prune(model, zeta, today, options);
   Vector survivors(model.size());
   int count = 0;

@@ -7,6 +7,8 @@
 ///  - `protected` (default, §4.1.2 "prune all experts that are not protected"): prune k
 ///    only when its gate covers some of today's data, Σ_n g_k(x_n) ≥ 1 (g ignores y), and
 ///    ζ_k < threshold; an expert whose region today's data never reached is kept.
+///  - `merge` (issue 15): no expert is deleted; neighbours whose points one expert explains almost as
+///    well are merged into one (merging.hpp), on today's statistics plus the remembered ones.
 /// The last expert is never pruned; α is renormalised over the survivors.
 #include <vector>
 

@@ -526,8 +526,18 @@ std::vector<ConfigKey> build_keys() {
   keys.push_back(enumeration(
       "pruning.rule", [](auto& c) -> auto& { return c.pruning.rule; },
       "`protected`: prune k when its gate covers today's data (Σ_n g_k(x_n) ≥ 1) and ζ_k < threshold; `swa` "
-      "(the thesis): prune k when ζ_k/t_k² < threshold",
-      labelled(ui("Rule", "pruning", "enum"), {{"protected", "Protected"}, {"swa", "ζ/t² (thesis)"}})));
+      "(the thesis): prune k when ζ_k/t_k² < threshold; `merge`: prune nothing, merge neighbouring experts "
+      "when a likelihood-ratio test on their sufficient statistics cannot tell one line from two (at "
+      "`merge_level`; docs/continual.md)",
+      labelled(ui("Rule", "pruning", "enum"),
+               {{"protected", "Protected"}, {"swa", "ζ/t² (thesis)"}, {"merge", "Merge neighbours"}})));
+
+  keys.push_back(number(
+      "pruning.merge_level", [](auto& c) -> auto& { return c.pruning.merge_level; }, open_interval(0.0, 1.0),
+      "`rule: merge`: the level of the likelihood-ratio test; a pair merges when the extra residual of one "
+      "line over two, in units of the model's residual variance, stays below the χ² quantile with this tail "
+      "(higher merges less)",
+      ui("Merge test level", "pruning", "number", "In (0, 1); higher merges less")));
 
   // optimization (docs/design.md §4 step 2)
   keys.push_back(boolean(
@@ -700,6 +710,8 @@ const json& default_profile_overrides() {
       // and plain EM refits experts that only far points reach. Issue 15: the night fits each expert to
       // what earlier nights fitted it to as well as to today's points (evidence.hpp).
       {"optimization", {{"expert_kl", "gate"}, {"keep_underdetermined", true}, {"evidence", "remembered"}}},
+      // Issue 15: merge neighbours that one line explains, so the model's size follows the evidence (merging.hpp).
+      {"pruning", {{"rule", "merge"}}},
       // Judge a night by the mean prediction too, on points neither the day nor the night learned (docs/config.md).
       {"validation", {{"rule", "per_point_rmse"}, {"data", "holdout"}}},
   };

@@ -58,7 +58,7 @@ const char* const kDefaults = R"({
               "forgetting_factor": 0.95, "window": 25.0, "p_init": 200.0, "gate_variance": 0.001,
               "expert_variance": 0.1, "init_experts": 1, "gate_adaptation": "fixed",
               "new_expert": "own_point", "forgetting": "weighted", "active_threshold": 1e-10 },
-  "pruning": { "enabled": true, "threshold": 1e-6, "rule": "protected" },
+  "pruning": { "enabled": true, "threshold": 1e-6, "rule": "protected", "merge_level": 0.2 },
   "optimization": { "enabled": true, "bounds": true, "max_bound": 1.0, "iterations": 40,
                     "time_consolidation": true, "expert_kl": "data", "keep_underdetermined": false,
                     "learn_expert_variance": false, "evidence": "today", "evidence_decay": 1.0 },
@@ -80,7 +80,7 @@ const char* const kEverythingChanged = R"({
               "forgetting_factor": 0.5, "window": 7.5, "p_init": 10.0, "gate_variance": 0.02,
               "expert_variance": 0.3, "init_experts": 0, "gate_adaptation": "full",
               "new_expert": "random", "forgetting": "literal", "active_threshold": 0.0 },
-  "pruning": { "enabled": false, "threshold": 0.5, "rule": "swa" },
+  "pruning": { "enabled": false, "threshold": 0.5, "rule": "swa", "merge_level": 0.5 },
   "optimization": { "enabled": false, "bounds": false, "max_bound": 2.5, "iterations": 0,
                     "time_consolidation": false, "expert_kl": "gate", "keep_underdetermined": true,
                     "learn_expert_variance": true, "evidence": "remembered", "evidence_decay": 0.5 },
@@ -372,6 +372,7 @@ TEST_CASE("learner_options and em_options follow the config") {
   CHECK(options.online.window == 7.5);
   CHECK(options.online.expert_init_range == 0.5);  // from em.expert_init_range
   CHECK(options.pruning.rule == wsmoe::PruneRule::swa);
+  CHECK(options.pruning.merge_level == 0.5);
   CHECK(options.optimization.max_bound == 2.5);
   CHECK(options.optimization.expert_kl == wsmoe::ExpertKl::gate);
   CHECK(options.optimization.keep_underdetermined);

@@ -1,0 +1,147 @@
+#include "core/merging.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/em.hpp"
+#include "core/gaussian.hpp"
+#include "core/linalg.hpp"
+
+namespace wsmoe {
+namespace {
+
+constexpr double kMinWeight = 1e-8;  // statistics lighter than this are none (em.hpp's keep rule)
+
+/// The weighted least squares line of `s` in its centred coordinates and its residual Σ h ‖y − β̂ᵀz‖².
+struct LineFit {
+  Matrix beta_centred;
+  double residual = 0.0;
+};
+
+LineFit fit_line(const ExpertStatistics& s) {
+  LineFit fit;
+  fit.beta_centred = solve_spd(s.gram, s.cross);
+  fit.residual = std::max(s.target_energy - (fit.beta_centred.transpose() * s.cross).trace(), 0.0);
+  return fit;
+}
+
+/// q with P(χ²_dof > q) = level, by bisection on log_chi2_survival (gaussian.hpp) to a relative 1e-12.
+double chi2_quantile(double dof, double level) {
+  const double log_level = std::log(level);
+  double lo = 0.0, hi = dof + 10.0 * std::sqrt(2.0 * dof) + 100.0;  // far beyond any level in (1e-300, 1)
+  while (log_chi2_survival(hi, static_cast<int>(dof)) > log_level) hi *= 2.0;
+  while (hi - lo > 1e-12 * hi) {
+    const double mid = 0.5 * (lo + hi);
+    (log_chi2_survival(mid, static_cast<int>(dof)) > log_level ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+Gaussian moment_matched(const Gaussian& a, double na, const Gaussian& b, double nb) {
+  const double n = na + nb;
+  const Vector mean = (na * a.mean() + nb * b.mean()) / n;
+  const Vector da = a.mean() - mean, db = b.mean() - mean;
+  const Matrix covariance =
+      (na * (a.covariance() + da * da.transpose()) + nb * (b.covariance() + db * db.transpose())) / n;
+  return Gaussian(mean, covariance);
+}
+
+/// The expert's index of the nearest other gate mean under its own gate's metric; −1 when there is none.
+int nearest_neighbour(const Model& model, int k, const std::vector<bool>& eligible) {
+  int best = -1;
+  double best_distance = std::numeric_limits<double>::infinity();
+  const Gaussian& gate = model.expert(k).gate;
+  for (int j = 0; j < model.size(); ++j) {
+    if (j == k || !eligible[static_cast<std::size_t>(j)]) continue;
+    const double distance = gate.mahalanobis2(model.expert(j).gate.mean());
+    if (distance < best_distance) best_distance = distance, best = j;
+  }
+  return best;
+}
+
+}  // namespace
+
+double merge_gain(const ExpertStatistics& sa, const ExpertStatistics& sb, double pooled_variance, double level) {
+  const auto coefficients = static_cast<double>(sa.cross.size());  // (D+1)·M
+  const double statistic =
+      (fit_line(sum(sa, sb)).residual - fit_line(sa).residual - fit_line(sb).residual) / pooled_variance;
+  return chi2_quantile(coefficients, level) - statistic;
+}
+
+Expert merged_expert(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb) {
+  const double na = sa.weight, nb = sb.weight;
+  const ExpertStatistics s = sum(sa, sb);
+  Expert out;
+  out.alpha = a.alpha + b.alpha;
+  out.gate = moment_matched(a.gate, na, b.gate, nb);
+  if (s.weight >= static_cast<double>(s.gram.rows())) {
+    out.beta = beta_from_centred(fit_line(s).beta_centred, s.centre);
+  } else {
+    out.beta = (na * a.beta + nb * b.beta) / (na + nb);
+  }
+  out.variance = (na * a.variance + nb * b.variance) / (na + nb);
+  out.rls_p = solve_spd(solve_spd(a.rls_p, Matrix::Identity(a.rls_p.rows(), a.rls_p.cols())) +
+                            solve_spd(b.rls_p, Matrix::Identity(b.rls_p.rows(), b.rls_p.cols())),
+                        Matrix::Identity(a.rls_p.rows(), a.rls_p.cols()));
+  out.rls_denominator = a.rls_denominator + b.rls_denominator;
+  out.age = std::max(a.age, b.age);
+  out.swa = a.swa + b.swa;
+  out.evidence = sum(a.evidence, b.evidence);
+  return out;
+}
+
+int merge_experts(Model& model, Vector& zeta, const std::vector<ExpertStatistics>& stats, double level) {
+  const int k = model.size();
+  if (k < 2) return 0;
+  std::vector<bool> eligible(static_cast<std::size_t>(k));
+  double total_weight = 0.0, residual = 0.0;  // for σ̂²
+  for (int j = 0; j < k; ++j) {
+    const ExpertStatistics& s = stats[static_cast<std::size_t>(j)];
+    eligible[static_cast<std::size_t>(j)] = s.weight >= kMinWeight;
+    if (!eligible[static_cast<std::size_t>(j)]) continue;
+    total_weight += s.weight;
+    residual += fit_line(s).residual;
+  }
+  const double outputs = static_cast<double>(model.output_dim());
+  const double pooled_variance = residual / (outputs * total_weight);
+  if (!(pooled_variance > 0.0) || !std::isfinite(pooled_variance)) return 0;
+
+  struct Candidate {
+    int a, b;
+    double gain;
+  };
+  std::vector<Candidate> candidates;
+  for (int a = 0; a < k; ++a) {
+    if (!eligible[static_cast<std::size_t>(a)]) continue;
+    const int b = nearest_neighbour(model, a, eligible);
+    if (b < 0) continue;
+    const double gain =
+        merge_gain(stats[static_cast<std::size_t>(a)], stats[static_cast<std::size_t>(b)], pooled_variance, level);
+    if (gain > 0.0) candidates.push_back({a, b, gain});
+  }
+  // Largest gain first; ties by index, so the order never depends on the sort's implementation.
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) {
+    return x.gain != y.gain ? x.gain > y.gain : (x.a != y.a ? x.a < y.a : x.b < y.b);
+  });
+  std::vector<bool> used(static_cast<std::size_t>(k), false), remove(static_cast<std::size_t>(k), false);
+  for (const Candidate& c : candidates) {
+    if (used[static_cast<std::size_t>(c.a)] || used[static_cast<std::size_t>(c.b)]) continue;
+    used[static_cast<std::size_t>(c.a)] = used[static_cast<std::size_t>(c.b)] = true;
+    const int keep = std::min(c.a, c.b), drop = std::max(c.a, c.b);
+    model.expert(keep) = merged_expert(model.expert(keep), model.expert(drop), stats[static_cast<std::size_t>(keep)],
+                                       stats[static_cast<std::size_t>(drop)]);
+    zeta(keep) += zeta(drop);
+    remove[static_cast<std::size_t>(drop)] = true;
+  }
+  int removed = 0;
+  Vector survivors(k);
+  for (int j = 0; j < k; ++j)
+    if (!remove[static_cast<std::size_t>(j)]) survivors(j - removed) = zeta(j);
+    else ++removed;
+  model.remove_experts(remove);
+  zeta = survivors.head(k - removed);
+  return removed;
+}
+
+}  // namespace wsmoe

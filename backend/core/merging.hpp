@@ -1,0 +1,41 @@
+#pragma once
+/// Merging at night (issue 15, `pruning.rule: merge`): two neighbouring experts become one when one
+/// explains their points almost as well, so the model's size follows the evidence.
+///
+/// Every quantity comes from each expert's weighted sufficient statistics s_k (em.hpp: today's under
+/// the current model plus what it remembers, evidence.hpp), never from stored points. With β̂_k the
+/// weighted least squares line of s_k and RSS_k = Σ h ‖y − β̂_kᵀz‖² its residual (both from s_k alone),
+/// a pair (a, b) merges when a likelihood-ratio test cannot tell one line from two (the Chow test):
+///   T = (RSS(s_a + s_b) − RSS_a − RSS_b) / σ̂²,   merge when T < q,  P(χ²_p > q) = level,
+/// p = (D+1)·M the coefficients the second line adds, σ̂² = Σ_k RSS_k / (M Σ_k n_k) the model's pooled
+/// residual variance (the test does not depend on the output units nor on the expert variance the model
+/// was given). The merged expert takes the moment-matched gate (Runnalls 2007)
+///   μ = (n_a μ_a + n_b μ_b)/n,   Σ = Σ_{i ∈ {a,b}} (n_i/n) (Σ_i + (μ_i − μ)(μ_i − μ)ᵀ),  n = n_a + n_b,
+/// which covers both regions, and the line of s_a + s_b. The gates do not enter the test: where each
+/// expert is responsible is the gates' business, whether one line explains both regions is the test's.
+/// Each expert is tested against its nearest neighbour (the Mahalanobis distance of the other's mean
+/// under its own gate); pairs merge in order of gain q − T, each expert at most once per call. An expert
+/// without statistics (untouched today, nothing remembered) is never merged: without evidence the test
+/// cannot tell whether it is redundant.
+#include <vector>
+
+#include "core/expert_statistics.hpp"
+#include "core/model.hpp"
+
+namespace wsmoe {
+
+/// q − T for the pair with statistics sa and sb (any centres): positive when the pair merges.
+double merge_gain(const ExpertStatistics& sa, const ExpertStatistics& sb, double pooled_variance, double level);
+
+/// The expert that replaces a and b: the moment-matched gate, α_a + α_b, the line of s_a + s_b (the
+/// n-weighted mean of the two lines while s_a + s_b has fewer effective points than D + 1), the RLS
+/// information of both, (P_a⁻¹ + P_b⁻¹)⁻¹, the older age, the summed slow wave activity and gating
+/// denominators, and both remembered evidences.
+Expert merged_expert(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb);
+
+/// One round of merging at test level `level` with `stats` (the experts' statistics, in the model's
+/// order); `zeta` (normalised ζ) follows: a merged expert's is the sum of the two. Returns how many
+/// experts were removed.
+int merge_experts(Model& model, Vector& zeta, const std::vector<ExpertStatistics>& stats, double level);
+
+}  // namespace wsmoe
