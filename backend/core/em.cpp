@@ -6,6 +6,7 @@
 #include "core/batch.hpp"
 #include "core/evidence.hpp"
 #include "core/linalg.hpp"
+#include "core/rls.hpp"
 
 namespace wsmoe {
 namespace {
@@ -233,7 +234,9 @@ void m_step(Model& model, const std::vector<ExpertStatistics>& stats, const MSte
     const ExpertStatistics& s = stats[static_cast<std::size_t>(j)];
     if (s.weight < options.min_weight) continue;
     Expert& e = model.expert(j);
+    const Vector old_mean = e.gate.mean();
     e.gate.set_mean(weighted_mean(s));  // (2.16)
+    follow_gate_mean(model, e, old_mean);
     // (2.17); a covariance collapsed onto fewer than D+1 points does not factorise: the gate then keeps
     // its Σ (μ still moves). That is a generalised EM step, so the likelihood still cannot fall.
     e.gate.try_set_covariance(weighted_scatter(s) / s.weight);

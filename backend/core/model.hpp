@@ -5,7 +5,8 @@
 ///  - a gate: prior α_j, Gaussian N(x; μ_j, Σ_j) (2.5);
 ///  - a linear model β_j ∈ R^{(D+1)×M} (rows: the D inputs, then the bias;
 ///    columns: the outputs) with isotropic noise σ_j²;
-///  - online state: the RLS matrix P_j and the gating denominator D_j (4.4);
+///  - online state: the RLS matrix P_j and the gating denominator D_j (4.4); P_j is in the coordinates
+///    the model's rls_centre() names (rls.hpp);
 ///  - bookkeeping: age t_j in days (≥ 1) and slow wave activity ζ_j;
 ///  - the evidence it remembers of earlier nights (evidence.hpp; empty unless that option is on).
 ///
@@ -20,6 +21,7 @@
 
 #include "core/expert_statistics.hpp"
 #include "core/gaussian.hpp"
+#include "core/options.hpp"
 #include "core/types.hpp"
 
 namespace wsmoe {
@@ -29,7 +31,7 @@ struct Expert {
   Gaussian gate;            ///< N(x; μ_j, Σ_j)
   Matrix beta;              ///< (D+1)×M linear map
   double variance = 0.1;    ///< output noise σ_j²
-  Matrix rls_p;             ///< (D+1)×(D+1) RLS matrix P_j (3.8)
+  Matrix rls_p;             ///< (D+1)×(D+1) RLS matrix P_j (3.8), in the model's rls_centre() coordinates
   double rls_denominator = 1.0;  ///< D_j of (4.4)
   double age = 1.0;         ///< t_j in days
   double swa = 0.0;         ///< slow wave activity ζ_j, accumulated during the day
@@ -51,6 +53,11 @@ class Model {
   /// Days completed so far (a model that has slept through one night has day 1).
   [[nodiscard]] int day() const { return day_; }
   void set_day(int day) { day_ = day; }
+  /// The coordinates every expert's rls_p is in: x̃ = [x; 1] (origin) or z = [x − μ_j; 1] for the gate's
+  /// current mean μ_j (gate). Day learning sets it to its online.rls_centre; whatever moves a gate's mean
+  /// keeps it true with follow_gate_mean (rls.hpp).
+  [[nodiscard]] RlsCentre rls_centre() const { return rls_centre_; }
+  void set_rls_centre(RlsCentre centre) { rls_centre_ = centre; }
 
   [[nodiscard]] const std::vector<Expert>& experts() const { return experts_; }
   [[nodiscard]] std::vector<Expert>& experts() { return experts_; }
@@ -92,6 +99,7 @@ class Model {
   int input_dim_ = 0;
   int output_dim_ = 0;
   int day_ = 0;
+  RlsCentre rls_centre_ = RlsCentre::origin;
   std::vector<Expert> experts_;
 };
 

@@ -115,6 +115,7 @@ void OnlineLearner::update(OnlineExperts& experts, const double* x, const double
   experts.activity() += h_;                                           // step 5
 
   const bool weighted = options_.forgetting == Forgetting::weighted;
+  const bool centred = options_.rls_centre == RlsCentre::gate;
   x_aug_.resize(d + 1);
   x_aug_.head(d) = Eigen::Map<const Vector>(x, d);
   x_aug_(d) = 1.0;
@@ -129,9 +130,14 @@ void OnlineLearner::update(OnlineExperts& experts, const double* x, const double
       if (options_.gate_adaptation == GateAdaptation::full)
         e.gate.set_covariance(e.gate.covariance() + step * (diff * diff.transpose() - e.gate.covariance()));  // (4.3)
       e.gate.set_mean(e.gate.mean() + step * diff);  // (4.2)
+      if (centred) recentre_rls(e.rls_p, step * diff);  // P_z for the new μ_j (rls.hpp)
       experts.refresh_gate(j);
     }
-    rls_update(e.beta, e.rls_p, x_aug_, target, h, effective_forgetting(options_.forgetting_factor, h, weighted));
+    const double forgetting = effective_forgetting(options_.forgetting_factor, h, weighted);
+    if (centred)
+      centred_rls_update(e.beta, e.rls_p, x_aug_, e.gate.mean(), target, h, forgetting);
+    else
+      rls_update(e.beta, e.rls_p, x_aug_, target, h, forgetting);
     experts.refresh_beta(j);
   }
 }
@@ -139,7 +145,7 @@ void OnlineLearner::update(OnlineExperts& experts, const double* x, const double
 int OnlineLearner::learn_pass(Model& model, const Data& data, std::span<const int> order, Rng& rng, int forced) {
   if (data.input_dim() != model.input_dim() || data.output_dim() != model.output_dim())
     throw std::invalid_argument("online learning: the data's dimensions do not match the model");
-  OnlineExperts experts(model);
+  OnlineExperts experts = pack(model);
   x_.resize(data.input_dim());
   y_.resize(data.output_dim());
   int created = 0;
@@ -154,6 +160,11 @@ int OnlineLearner::learn_pass(Model& model, const Data& data, std::span<const in
   return created;
 }
 
+OnlineExperts OnlineLearner::pack(Model& model) const {
+  model.set_rls_centre(options_.rls_centre);  // the coordinates this learner's rls_p are in
+  return OnlineExperts(model);
+}
+
 bool OnlineLearner::needs_new_expert(const Model& model, const Eigen::Ref<const Vector>& x) const {
   OnlineExperts experts(model);
   Eigen::ArrayXd distance;
@@ -164,18 +175,18 @@ bool OnlineLearner::needs_new_expert(const Model& model, const Eigen::Ref<const 
 
 void OnlineLearner::add_expert(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y,
                                Rng& rng) const {
-  OnlineExperts experts(model);
+  OnlineExperts experts = pack(model);
   add_expert(experts, x.data(), y.data(), rng);
 }
 
 bool OnlineLearner::learn(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y,
                           Rng& rng, bool force_new) {
-  OnlineExperts experts(model);
+  OnlineExperts experts = pack(model);
   return learn(experts, x.data(), y.data(), rng, force_new);
 }
 
 void OnlineLearner::update(Model& model, const Eigen::Ref<const Vector>& x, const Eigen::Ref<const Vector>& y) {
-  OnlineExperts experts(model);
+  OnlineExperts experts = pack(model);
   update(experts, x.data(), y.data());
 }
 

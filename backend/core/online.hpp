@@ -4,7 +4,7 @@
 /// For a sample (x, y):
 ///  1. split test: when no gate covers x (density ≥ threshold, or χ² tail probability ≥ threshold,
 ///     measured with the covariance SplitCovariance names), add an expert at μ = x, Σ = gate_variance·I,
-///     P = p_init·I, D_j = 1, age 1, α_new = 1/(K+1) and the others scaled by K/(K+1);
+///     P = p_init·I (in step 4's coordinates), D_j = 1, age 1, α_new = 1/(K+1) and the others scaled by K/(K+1);
 ///  2. responsibilities h_j (2.12);
 ///  3. gating, for every expert
 ///       α_j += (1/L)(h_j − α_j)                                  (4.1)
@@ -12,7 +12,8 @@
 ///     and, as GateAdaptation allows, for the active ones
 ///       Σ_j += λ_j ((x − μ_j)(x − μ_j)ᵀ − Σ_j)   with the old μ_j (4.3)
 ///       μ_j += λ_j (x − μ_j)                                      (4.2)
-///  4. RLS (3.7)–(3.8) with weight h_j for the active experts;
+///  4. RLS (3.7)–(3.8) with weight h_j for the active experts, on x̃ = [x; 1] or, with
+///     rls_centre = gate, on z = [x − μ_j; 1] (rls.hpp);
 ///  5. ζ_j += h_j.
 /// "Active" means h_j ≥ active_threshold.
 ///
@@ -63,6 +64,8 @@ class OnlineLearner {
   void add_expert(OnlineExperts& experts, const double* x, const double* y, Rng& rng) const;
   bool learn(OnlineExperts& experts, const double* x, const double* y, Rng& rng, bool force_new);
   void update(OnlineExperts& experts, const double* x, const double* y);
+  /// Marks `model`'s RLS state as in this learner's rls_centre coordinates and packs it.
+  [[nodiscard]] OnlineExperts pack(Model& model) const;
   /// The χ² split test's bound on d² for `dof` inputs (found once per dof, by bisection).
   double split_chi2_bound(int dof);
 

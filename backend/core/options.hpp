@@ -56,6 +56,14 @@ inline constexpr EnumName<Forgetting> kForgettingNames[] = {
     {Forgetting::weighted, "weighted"}, {Forgetting::literal, "literal"}};
 constexpr std::span<const EnumName<Forgetting>> enum_names(Forgetting) { return kForgettingNames; }
 
+/// The coordinates an expert's RLS regresses on (rls.hpp). β is stored in x̃ = [x; 1] coordinates either way.
+enum class RlsCentre {
+  origin,  ///< the thesis: x̃ = [x; 1], so P = p_init·I is a prior on the intercept at x = 0
+  gate,    ///< z = [x − μ_j; 1] (RFWR's centring), so P = p_init·I is a prior on the intercept at the gate
+};
+inline constexpr EnumName<RlsCentre> kRlsCentreNames[] = {{RlsCentre::origin, "origin"}, {RlsCentre::gate, "gate"}};
+constexpr std::span<const EnumName<RlsCentre>> enum_names(RlsCentre) { return kRlsCentreNames; }
+
 struct OnlineOptions {
   double splitting_threshold = 1e-60;
   SplitTest split_test = SplitTest::density;
@@ -72,6 +80,9 @@ struct OnlineOptions {
   GateAdaptation gate_adaptation = GateAdaptation::fixed;
   NewExpert new_expert = NewExpert::own_point;
   Forgetting forgetting = Forgetting::weighted;
+  /// With `origin` on raw inputs far from 0, p_init·I leaves a slope along a direction the expert's data
+  /// do not vary in free to absorb intercept corrections of size |x|; `gate` keeps it at its prior.
+  RlsCentre rls_centre = RlsCentre::origin;
   double expert_init_range = 1.0;   ///< for new_expert = random
   /// Experts with h_j below this skip the μ, Σ and RLS updates (α_j and D_j decay for all),
   /// which makes a step cost O(active experts) after the O(K) split test and normalisation.

@@ -5,6 +5,7 @@
 
 #include "core/evidence.hpp"
 #include "core/linalg.hpp"
+#include "core/rls.hpp"
 
 namespace wsmoe {
 
@@ -157,7 +158,9 @@ double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& r
     if (s.weight < min_weight) continue;
     Expert& e = model.expert(j);
     const Expert& ref = region.reference.expert(j);
+    const Vector old_mean = e.gate.mean();
     bounded_gate_step(e.gate, ref.gate, s, region.epsilon(j));
+    follow_gate_mean(model, e, old_mean);
     const Matrix kl_gram = region.expert_kl == ExpertKl::gate ? gate_gram(ref.gate, s.centre, data.size())
                                                               : recentre_gram(gram, data_centre, s.centre);
     bounded_expert_step(e.beta, ref.beta, ref.variance, s, kl_gram, data.size(), region.epsilon(j));

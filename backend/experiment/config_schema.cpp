@@ -508,6 +508,13 @@ std::vector<ConfigKey> build_keys() {
       "online.forgetting", [](auto& c) -> auto& { return c.online.forgetting; },
       "RLS forgetting λ_eff = 1 − (1−λ)·h_j, or λ for every step (literal)",
       labelled(ui("RLS forgetting", "online", "enum"), {{"weighted", "Weighted by h_j"}, {"literal", "Literal λ"}})));
+  keys.push_back(enumeration(
+      "online.rls_centre", [](auto& c) -> auto& { return c.online.rls_centre; },
+      "the coordinates an expert's RLS regresses on (β is stored in x̃ = [x; 1] either way): `origin` (the "
+      "thesis), x̃ = [x; 1], so P = p_init·I is a prior on the intercept at x = 0 and on raw inputs far from 0 "
+      "a slope along a direction the expert's data do not vary in absorbs intercept corrections; `gate` (RFWR's "
+      "centring), z = [x − μ_j; 1], so p_init means the same wherever the data lie and such a slope keeps its prior",
+      labelled(ui("RLS centre", "online", "enum"), {{"origin", "Origin [x; 1] (thesis)"}, {"gate", "Gate mean [x − μ; 1]"}})));
   keys.push_back(number(
       "online.active_threshold", [](auto& c) -> auto& { return c.online.active_threshold; }, at_least(0.0),
       "experts with h_j below it skip the μ, Σ and RLS updates (α_j and D_j still decay)",
