@@ -1,6 +1,7 @@
 #include "experiment/presets.hpp"
 
 #include "experiment/config.hpp"
+#include "experiment/config_schema.hpp"
 
 namespace wsmoe {
 namespace {
@@ -87,8 +88,8 @@ std::vector<Preset> build_presets() {
                   {"online", {{"splitting_threshold", 1e-60}}}},
                  std::nullopt});
   // Table 6.5: Nelson.
-  p.push_back({"table-6.5-online", "Nelson, online", "6.5",
-               {{"dataset", "nelson"}, {"method", "online"}, {"online", nelson_online()}},
+  const json nelson_online_run = {{"dataset", "nelson"}, {"method", "online"}, {"online", nelson_online()}};
+  p.push_back({"table-6.5-online", "Nelson, online", "6.5", nelson_online_run,
                PublishedFigures{0, -5.06e7, -4193.4, 96.04, 1.826}});
   p.push_back({"table-6.5-em", "Nelson, EM (10 experts)", "6.5",
                {{"dataset", "nelson"},
@@ -96,13 +97,24 @@ std::vector<Preset> build_presets() {
                 {"online", {{"expert_variance", 1.0}}},
                 {"em", {{"experts", 10}, {"gate_variance", "per_input"}, {"expert_init_range", 1.0}}}},
                PublishedFigures{0, -3290.7, -2347.8, 1.619, 1.376}});
-  p.push_back({"table-6.5-wake-sleep", "Nelson, wake-sleep (2 days)", "6.5",
-               {{"dataset", "nelson"},
-                {"method", "wake_sleep"},
-                {"days", 2},
-                {"online", nelson_online()},
-                {"pruning", {{"threshold", 1e-6}}}},
+  const json nelson_wake_sleep = {{"dataset", "nelson"},
+                                  {"method", "wake_sleep"},
+                                  {"days", 2},
+                                  {"online", nelson_online()},
+                                  {"pruning", {{"threshold", 1e-6}}}};
+  p.push_back({"table-6.5-wake-sleep", "Nelson, wake-sleep (2 days)", "6.5", nelson_wake_sleep,
                PublishedFigures{0, -10525.2, -4616.5, 2.850, 1.914}});
+  // Beside them, the thesis' hyperparameters with the improved algorithm (issue 15, docs/reproduction.md):
+  // centred RLS by day and, for wake-sleep, the default profile's night.
+  json improved_online = nelson_online_run;
+  improved_online["online"]["rls_centre"] = to_string(RlsCentre::gate);
+  p.push_back({"table-6.5-online-improved", "Nelson, online, centred RLS", "6.5", improved_online, std::nullopt});
+  json improved_wake_sleep = nelson_wake_sleep;
+  improved_wake_sleep["online"]["rls_centre"] = to_string(RlsCentre::gate);
+  for (const char* section : {"optimization", "validation"})
+    improved_wake_sleep[section] = default_profile_overrides().at(section);
+  p.push_back({"table-6.5-wake-sleep-improved", "Nelson, wake-sleep, centred RLS + night", "6.5", improved_wake_sleep,
+               std::nullopt});
   // The thesis' presets keep the thesis' defaults whatever the default profile becomes.
   for (Preset& preset : p) preset.config["profile"] = to_string(Profile::thesis);
   return p;

@@ -1,5 +1,6 @@
 // The validation keys in the profiles: the `default` profile validates by per_point_rmse on a holdout,
-// the `thesis` profile (and every preset) keeps the thesis' relative rule on the test set.
+// the `thesis` profile (and every preset but Table 6.5's improved wake-sleep row) keeps the thesis' relative
+// rule on the test set.
 #include <doctest/doctest.h>
 
 #include "experiment/config_json.hpp"
@@ -22,8 +23,10 @@ TEST_CASE("the default profile validates by per_point_rmse on a holdout; the the
   for (const Preset& preset : thesis_presets()) {
     CAPTURE(preset.name);
     const RunConfig config = parse_config(preset.config, ConfigSource::rest);
-    CHECK(config.validation.rule == ValidationRule::relative);
-    CHECK(config.validation.data == ValidationData::test);
+    // Table 6.5's improved wake-sleep row runs the default profile's night beside the thesis' rows.
+    const bool improved_night = preset.name == "table-6.5-wake-sleep-improved";
+    CHECK(config.validation.rule == (improved_night ? defaults.validation.rule : ValidationRule::relative));
+    CHECK(config.validation.data == (improved_night ? defaults.validation.data : ValidationData::test));
   }
 }
 
