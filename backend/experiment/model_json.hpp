@@ -8,8 +8,12 @@
 /// gates[k] and experts[k] describe expert k; covariance is a D×D list of rows,
 /// beta a (D+1)×M list of rows (inputs, then bias). Extensions: experts[k]
 /// may carry "rls_p" ((D+1)×(D+1)) and "rls_denominator"; a model read without
-/// them restarts RLS at P = p_init·I, D_j = 1; experts[k] may carry "evidence" {"centre", "gram",
-/// "cross", "target_energy"}, what the expert remembers of earlier nights (evidence.hpp).
+/// them restarts RLS at P = p_init·I, D_j = 1. rls_p is P_j in the coordinates of the run's
+/// online.rls_centre (rls.hpp): x̃ = [x; 1] for `origin` (every file written before that key), z = [x − μ_j; 1]
+/// with μ_j the gate's "mean" in the same file for `gate`; a run continued from the file reads it in its own
+/// value's coordinates (continued with the other value, the saved P acts as another prior). experts[k] may
+/// carry "evidence" {"centre", "gram", "cross", "target_energy"}, what the expert remembers of earlier
+/// nights (evidence.hpp).
 ///
 /// Schema versions: 1, the files before "schema_version" existed (read as version 1); 2 adds
 /// "schema_version" and "evidence". Every version-1 file is a valid version-2 file.
