@@ -138,12 +138,15 @@ WakeSleepLearner::WakeSleepLearner(LearnerOptions options, int input_dim, int ou
       wake_(make_wake_phase(options.online)),
       pruning_(make_pruning_phase(options.pruning)),
       optimization_(make_optimization_phase(options.optimization)),
-      validation_(make_validation_phase(options.validation)) {}
+      validation_(make_validation_phase(options.validation)) {
+  model_.set_rls_centre(options_.online.rls_centre);  // so a night without a day before it knows them too
+}
 
 void WakeSleepLearner::start_from(Model model) {
   if (model.input_dim() != model_.input_dim() || model.output_dim() != model_.output_dim())
     throw std::invalid_argument("init_model: its input/output dimensions do not match the data");
   model_ = std::move(model);
+  model_.set_rls_centre(options_.online.rls_centre);  // the coordinates its rls_p are read in (model_json.hpp)
 }
 
 void WakeSleepLearner::check_stop() const {

@@ -7,6 +7,7 @@
 #include "core/em.hpp"
 #include "core/gaussian.hpp"
 #include "core/linalg.hpp"
+#include "core/rls.hpp"
 
 namespace wsmoe {
 namespace {
@@ -69,7 +70,8 @@ double merge_gain(const ExpertStatistics& sa, const ExpertStatistics& sb, double
   return chi2_quantile(coefficients, level) - statistic;
 }
 
-Expert merged_expert(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb) {
+Expert merged_expert(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb,
+                     RlsCentre rls_centre) {
   const double na = sa.weight, nb = sb.weight;
   const ExpertStatistics s = sum(sa, sb);
   Expert out;
@@ -81,9 +83,13 @@ Expert merged_expert(const Expert& a, const Expert& b, const ExpertStatistics& s
     out.beta = (na * a.beta + nb * b.beta) / (na + nb);
   }
   out.variance = (na * a.variance + nb * b.variance) / (na + nb);
-  out.rls_p = solve_spd(solve_spd(a.rls_p, Matrix::Identity(a.rls_p.rows(), a.rls_p.cols())) +
-                            solve_spd(b.rls_p, Matrix::Identity(b.rls_p.rows(), b.rls_p.cols())),
-                        Matrix::Identity(a.rls_p.rows(), a.rls_p.cols()));
+  Matrix pa = a.rls_p, pb = b.rls_p;  // both in the merged gate's coordinates (rls.hpp)
+  if (rls_centre == RlsCentre::gate) {
+    recentre_rls(pa, out.gate.mean() - a.gate.mean());
+    recentre_rls(pb, out.gate.mean() - b.gate.mean());
+  }
+  const Matrix identity = Matrix::Identity(pa.rows(), pa.cols());
+  out.rls_p = solve_spd(solve_spd(pa, identity) + solve_spd(pb, identity), identity);
   out.rls_denominator = a.rls_denominator + b.rls_denominator;
   out.age = std::max(a.age, b.age);
   out.swa = a.swa + b.swa;
@@ -130,7 +136,7 @@ int merge_experts(Model& model, Vector& zeta, const std::vector<ExpertStatistics
     used[static_cast<std::size_t>(c.a)] = used[static_cast<std::size_t>(c.b)] = true;
     const int keep = std::min(c.a, c.b), drop = std::max(c.a, c.b);
     model.expert(keep) = merged_expert(model.expert(keep), model.expert(drop), stats[static_cast<std::size_t>(keep)],
-                                       stats[static_cast<std::size_t>(drop)]);
+                                       stats[static_cast<std::size_t>(drop)], model.rls_centre());
     zeta(keep) += zeta(drop);
     remove[static_cast<std::size_t>(drop)] = true;
   }

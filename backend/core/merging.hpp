@@ -29,9 +29,11 @@ double merge_gain(const ExpertStatistics& sa, const ExpertStatistics& sb, double
 
 /// The expert that replaces a and b: the moment-matched gate, α_a + α_b, the line of s_a + s_b (the
 /// n-weighted mean of the two lines while s_a + s_b has fewer effective points than D + 1), the RLS
-/// information of both, (P_a⁻¹ + P_b⁻¹)⁻¹, the older age, the summed slow wave activity and gating
+/// information of both, (P_a⁻¹ + P_b⁻¹)⁻¹ (each P first re-expressed for the merged gate's mean when the
+/// model's RLS is centred, rls.hpp), the older age, the summed slow wave activity and gating
 /// denominators, and both remembered evidences.
-Expert merged_expert(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb);
+Expert merged_expert(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb,
+                     RlsCentre rls_centre);
 
 /// One round of merging at test level `level` with `stats` (the experts' statistics, in the model's
 /// order); `zeta` (normalised ζ) follows: a merged expert's is the sum of the two. Returns how many

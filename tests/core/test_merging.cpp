@@ -80,7 +80,7 @@ TEST_CASE("the merged expert: the moment-matched gate, summed priors and evidenc
   a.alpha = 0.3, b.alpha = 0.2, a.age = 4.0, b.age = 2.0, a.swa = 1.5, b.swa = 0.5;
   const ExpertStatistics sa = statistics(0.0, kLine, 5), sb = statistics(2.0, kLine, 6);
   a.evidence = sa;
-  const Expert m = merged_expert(a, b, sa, sb);
+  const Expert m = merged_expert(a, b, sa, sb, RlsCentre::origin);
   CHECK(m.alpha == doctest::Approx(0.5));
   CHECK(m.gate.mean()(0) == doctest::Approx(1.0));  // equal weights: halfway
   CHECK(m.gate.covariance()(0, 0) == doctest::Approx(0.25 + 1.0));  // Σ_i + (μ_i − μ)² averaged
