@@ -228,11 +228,12 @@ void update_priors(Model& model, const std::vector<ExpertStatistics>& stats, dou
   }
 }
 
-void m_step(Model& model, const std::vector<ExpertStatistics>& stats, const MStepOptions& options) {
+void m_step(Model& model, const std::vector<ExpertStatistics>& stats, const MStepOptions& options,
+            const std::vector<bool>* refit) {
   update_priors(model, stats, options.min_weight);
   for (int j = 0; j < model.size(); ++j) {
     const ExpertStatistics& s = stats[static_cast<std::size_t>(j)];
-    if (s.weight < options.min_weight) continue;
+    if (s.weight < options.min_weight || (refit != nullptr && !(*refit)[static_cast<std::size_t>(j)])) continue;
     Expert& e = model.expert(j);
     const Vector old_mean = e.gate.mean();
     e.gate.set_mean(weighted_mean(s));  // (2.16)
@@ -252,8 +253,12 @@ void m_step(Model& model, const std::vector<ExpertStatistics>& stats, const MSte
 double em_iteration(Model& model, const Data& data, const MStepOptions& options) {
   double before = 0.0;
   std::vector<ExpertStatistics> stats = streamed_statistics(model, data, Weights::joint, &before);
-  if (options.remembered_evidence) add_remembered_evidence(model, stats);
-  m_step(model, stats, options);
+  if (options.remembered_evidence) {
+    const std::vector<bool> reached = add_remembered_evidence(model, stats, options.min_weight);
+    m_step(model, stats, options, &reached);
+  } else {
+    m_step(model, stats, options);
+  }
   return before;
 }
 

@@ -78,8 +78,10 @@ struct MStepOptions {
 /// α of (2.14) with the keep rule for experts under `min_weight`.
 void update_priors(Model& model, const std::vector<ExpertStatistics>& stats, double min_weight);
 
-/// The plain M-step (2.14)–(2.17) with weighted least squares for β.
-void m_step(Model& model, const std::vector<ExpertStatistics>& stats, const MStepOptions& options);
+/// The plain M-step (2.14)–(2.17) with weighted least squares for β. With `refit`, only the experts it
+/// flags move their gate and line (α follows (2.14) for all): evidence.hpp's experts today reaches.
+void m_step(Model& model, const std::vector<ExpertStatistics>& stats, const MStepOptions& options,
+            const std::vector<bool>* refit = nullptr);
 
 /// One EM iteration (E then M, streamed: no N×K matrix) in place; returns the joint log likelihood of
 /// `data` before it (the remembered evidence, when used, is not in it).

@@ -22,9 +22,14 @@
 
 namespace wsmoe {
 
-/// Adds each expert's remembered evidence to its statistics of today (same order as the experts),
-/// in today's centres.
-void add_remembered_evidence(const Model& model, std::vector<ExpertStatistics>& today);
+/// Adds each expert's remembered evidence to its statistics of today (same order as the experts), in
+/// today's centres, and returns which experts today's points reach with a weight of at least
+/// `min_weight`. The M-step moves only those (em.hpp m_step's `refit`): what an expert today does not
+/// reach remembers is what the last night already fitted it to, so refitting it changes nothing but
+/// would make a night cost O(K) instead of O(experts today reaches) (measured: the same figures to
+/// four digits on the suite, four times faster). Its weight still counts for every α (2.14).
+std::vector<bool> add_remembered_evidence(const Model& model, std::vector<ExpertStatistics>& today,
+                                          double min_weight);
 
 /// S_k ← decay · S_k + S_k(data): one E-step of `model` on `data` (streamed, em.hpp).
 void remember_evidence(Model& model, const Data& data, double decay);

@@ -62,7 +62,7 @@ std::vector<bool> experts_to_prune(const Model& model, const Vector& zeta, const
 int prune(Model& model, Vector& zeta, const Data& today, const PruningOptions& options) {
   if (options.rule == PruneRule::merge) {
     std::vector<ExpertStatistics> stats = streamed_statistics(model, today, Weights::joint);
-    add_remembered_evidence(model, stats);
+    add_remembered_evidence(model, stats, 0.0);  // every expert's, reached today or not: the test weighs them all
     return merge_experts(model, zeta, stats, options.merge_level);
   }
   const std::vector<bool> remove = experts_to_prune(model, zeta, today, options);

@@ -149,13 +149,14 @@ double bounded_expert_step(Matrix& beta, const Matrix& reference_beta, double va
 double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& region, double min_weight) {
   double before = 0.0;
   std::vector<ExpertStatistics> stats = streamed_statistics(model, data, Weights::joint, &before);
-  if (region.remembered_evidence) add_remembered_evidence(model, stats);
+  const std::vector<bool> reached = region.remembered_evidence ? add_remembered_evidence(model, stats, min_weight)
+                                                                : std::vector<bool>(stats.size(), true);
   const Vector data_centre = data.inputs.colwise().mean().transpose();
   const Matrix gram = region.expert_kl == ExpertKl::data ? input_gram(data, data_centre) : Matrix();
   update_priors(model, stats, min_weight);
   for (int j = 0; j < model.size(); ++j) {
     const ExpertStatistics& s = stats[static_cast<std::size_t>(j)];
-    if (s.weight < min_weight) continue;
+    if (s.weight < min_weight || !reached[static_cast<std::size_t>(j)]) continue;
     Expert& e = model.expert(j);
     const Expert& ref = region.reference.expert(j);
     const Vector old_mean = e.gate.mean();
