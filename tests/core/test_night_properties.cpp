@@ -1,15 +1,15 @@
 // The night's guarantees (issue 14 item 2), as properties over random tasks: D ∈ {1, 2, 4, 6, 8, 12},
 // M ∈ {1, 3}, inputs whose scales differ by up to 10⁷, today's data covering part of yesterday's
 // region and part new, bounds from tiny to loose. For every option that changes the bounded night
-// (optimization.expert_kl), each bounded EM iteration must
-//  - not decrease the joint log likelihood Σ_n log p(x_n, y_n) of today's data (the objective of the
+// (optimization.expert_kl, optimization.evidence), each bounded EM iteration must
+//  - not decrease (with today's evidence) the joint log likelihood Σ_n log p(x_n, y_n) of today's data (the objective of the
 //    generalised EM step: each M-step maximises the expected complete-data LL inside the trust region,
 //    and the current model is inside it) beyond round-off;
 //  - keep every gate KL and every expert KL within ε_k (1e-9 relative plus 1e-12 absolute);
 //  - keep every Σ symmetric positive definite, no eigenvalue of Σ_ref^{-1/2} Σ Σ_ref^{-1/2} below the
 //    floor λ(ε_k) that the gate bound implies (1/λ − 1 + ln λ = 2ε_k: 0.041 at ε = 10, 0.22 at ε = 1, 0.56 at ε = 0.1),
 //    and every β finite;
-// and the night's model must predict finite values everywhere, and within the χ²_D(0.99) ellipsoid of
+// and the night's model (with remembered evidence, after a round of merging too) must predict finite values everywhere, and within the χ²_D(0.99) ellipsoid of
 // any gate holding N_k ≥ 1 of the points learned so far stay within kSpreadMultiple standard deviations
 // of those points' outputs (docs/design.md §4 step 2). On these two-day tasks `expert_kl: data` keeps
 // that too; where it does not (old experts' lines turned about a narrow slab of today's points) is
@@ -18,11 +18,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
 
 #include <Eigen/Eigenvalues>
 
 #include "core/em.hpp"
 #include "core/em_init.hpp"
+#include "core/evidence.hpp"
 #include "core/gaussian.hpp"
 #include "core/pruning.hpp"
 #include "core/rng.hpp"
@@ -147,21 +150,24 @@ struct NightFigures {
   double worst_spread = 0.0;     ///< largest |ŷ − ȳ|/std(y) near a gate with N_k ≥ 1
   int non_finite = 0;            ///< β or predictions not finite, Σ not positive definite
   int below_floor = 0;           ///< Σ below the floor its gate bound puts on it relative to Σ_ref
+  int merged = 0;                ///< experts removed by the round of merging (remembered evidence only)
 };
 
-NightFigures run_night(const RandomTask& task, std::uint64_t seed, ExpertKl expert_kl) {
+NightFigures run_night(const RandomTask& task, std::uint64_t seed, ExpertKl expert_kl, Evidence evidence) {
   Rng rng(seed);
   const Data yesterday = task.sample(40 * (task.d + 1), -1.0, 1.0, rng);
   // Today: a slab along input 0 that starts inside yesterday's range or beyond it, of varying width.
   const double today_lo = rng.uniform(-0.5, 1.5);
   const Data today = task.sample(30 * (task.d + 1), today_lo, today_lo + rng.uniform(0.2, 1.5), rng);
   Model model = yesterday_model(yesterday, rng);
+  const bool remembers = evidence == Evidence::remembered;
+  if (remembers) remember_evidence(model, yesterday, 1.0);  // what yesterday's night fitted each expert to
   const double max_bound = std::pow(10.0, rng.uniform(-3.0, 1.0));
   // ζ as the night sees it: today's responsibility mass, or (as slow wave activity of a day with wide
   // gates can be) spread evenly over the experts.
   const Vector zeta = rng.uniform() < 0.5 ? normalise_activity(responsibility_mass(model, today))
                                           : Vector(Vector::Constant(model.size(), 1.0 / model.size()));
-  const TrustRegion region{model, trust_region_bounds(model, zeta, max_bound, true), expert_kl};
+  const TrustRegion region{model, trust_region_bounds(model, zeta, max_bound, true), expert_kl, remembers};
 
   NightFigures f;
   double previous = -std::numeric_limits<double>::infinity();
@@ -187,6 +193,16 @@ NightFigures run_night(const RandomTask& task, std::uint64_t seed, ExpertKl expe
           (e.gate.covariance() - e.gate.covariance().transpose()).cwiseAbs().maxCoeff() != 0.0)
         ++f.non_finite;
     }
+  }
+  if (remembers) {  // and a round of merging (merging.hpp) on the night's statistics keeps all that
+    Vector merge_zeta = Vector::Constant(model.size(), 1.0 / model.size());
+    f.merged = prune(model, merge_zeta, today, PruningOptions{true, 0.0, PruneRule::merge, 0.2});
+    double alpha = 0.0;
+    for (const Expert& e : model.experts()) {
+      alpha += e.alpha;
+      if (!e.beta.allFinite() || !(smallest_eigenvalue(e.gate.covariance()) > 0.0)) ++f.non_finite;
+    }
+    if (!(std::abs(alpha - 1.0) < 1e-12)) ++f.non_finite;
   }
   // Predictions: finite far away; near every gate that holds at least a point of the data learned so
   // far (yesterday's and today's), within the spread of those points' outputs.
@@ -214,8 +230,13 @@ NightFigures run_night(const RandomTask& task, std::uint64_t seed, ExpertKl expe
 }  // namespace
 
 TEST_CASE("the bounded night: monotone, within every bound, positive definite and finite, on 300 random tasks") {
-  for (const ExpertKl expert_kl : {ExpertKl::data, ExpertKl::gate}) {
+  // With remembered evidence (evidence.hpp) the M-step ascends today's LL plus the remembered statistics'
+  // expected complete-data LL, which today's LL alone does not measure: every other property must hold.
+  for (const auto& [expert_kl, evidence] : {std::pair{ExpertKl::data, Evidence::today},
+                                             std::pair{ExpertKl::gate, Evidence::today},
+                                             std::pair{ExpertKl::gate, Evidence::remembered}}) {
     CAPTURE(static_cast<int>(expert_kl));
+    CAPTURE(static_cast<int>(evidence));
     NightFigures worst;
     std::uint64_t seed = 1;
     for (const int d : {1, 2, 4, 6, 8, 12}) {
@@ -226,8 +247,8 @@ TEST_CASE("the bounded night: monotone, within every bound, positive definite an
           CAPTURE(seed);
           Rng task_rng(1000 + seed);
           const RandomTask task(d, m, task_rng);
-          const NightFigures f = run_night(task, seed, expert_kl);
-          CHECK(f.worst_ll_fall <= 1e-9);
+          const NightFigures f = run_night(task, seed, expert_kl, evidence);
+          if (evidence == Evidence::today) CHECK(f.worst_ll_fall <= 1e-9);
           CHECK(f.kl_violations == 0);
           CHECK(f.non_finite == 0);
           CHECK(f.below_floor == 0);
@@ -236,11 +257,15 @@ TEST_CASE("the bounded night: monotone, within every bound, positive definite an
           worst.kl_violations += f.kl_violations;
           worst.worst_kl_ratio = std::max(worst.worst_kl_ratio, f.worst_kl_ratio);
           worst.worst_spread = std::max(worst.worst_spread, f.worst_spread);
+          worst.merged += f.merged;
         }
       }
     }
-    MESSAGE("expert_kl ", expert_kl == ExpertKl::gate ? "gate" : "data", ": largest LL fall ", worst.worst_ll_fall,
+    MESSAGE("expert_kl ", expert_kl == ExpertKl::gate ? "gate" : "data", ", evidence ",
+            std::string(evidence == Evidence::today ? "today" : "remembered"), ": largest LL fall ", worst.worst_ll_fall,
             ", KL violations ", worst.kl_violations, ", largest KL/ε ", worst.worst_kl_ratio,
-            ", largest |ŷ − ȳ|/std near a gate ", worst.worst_spread, " (at most ", kSpreadMultiple, ")");
+            ", largest |ŷ − ȳ|/std near a gate ", worst.worst_spread, " (at most ", kSpreadMultiple, "), experts merged ",
+            worst.merged);
+    if (evidence == Evidence::remembered) CHECK(worst.merged > 0);  // the merging checks above saw merges
   }
 }
