@@ -232,9 +232,10 @@ NightFigures run_night(const RandomTask& task, std::uint64_t seed, ExpertKl expe
 TEST_CASE("the bounded night: monotone, within every bound, positive definite and finite, on 300 random tasks") {
   // With remembered evidence (evidence.hpp) the M-step ascends today's LL plus the remembered statistics'
   // expected complete-data LL, which today's LL alone does not measure: every other property must hold.
-  for (const auto& [expert_kl, evidence] : {std::pair{ExpertKl::data, Evidence::today},
-                                             std::pair{ExpertKl::gate, Evidence::today},
-                                             std::pair{ExpertKl::gate, Evidence::remembered}}) {
+  for (const auto& variant : {std::pair{ExpertKl::data, Evidence::today}, std::pair{ExpertKl::gate, Evidence::today},
+                              std::pair{ExpertKl::gate, Evidence::remembered}}) {
+    const ExpertKl expert_kl = variant.first;  // not a structured binding: CAPTURE's lambda takes it
+    const Evidence evidence = variant.second;
     CAPTURE(static_cast<int>(expert_kl));
     CAPTURE(static_cast<int>(evidence));
     NightFigures worst;
