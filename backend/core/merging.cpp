@@ -63,11 +63,24 @@ int nearest_neighbour(const Model& model, int k, const std::vector<bool>& eligib
 
 }  // namespace
 
-double merge_gain(const ExpertStatistics& sa, const ExpertStatistics& sb, double pooled_variance, double level) {
-  const auto coefficients = static_cast<double>(sa.cross.size());  // (D+1)·M
+namespace {
+
+/// q − T for a critical value q already computed (one per round of merging, not one per pair).
+double gain_against(const ExpertStatistics& sa, const ExpertStatistics& sb, double pooled_variance, double critical) {
   const double statistic =
       (fit_line(sum(sa, sb)).residual - fit_line(sa).residual - fit_line(sb).residual) / pooled_variance;
-  return chi2_quantile(coefficients, level) - statistic;
+  return critical - statistic;
+}
+
+/// q of the test: P(χ²_p > q) = level with p = (D+1)·M, the coefficients the second line adds.
+double critical_value(Eigen::Index coefficients, double level) {
+  return chi2_quantile(static_cast<double>(coefficients), level);
+}
+
+}  // namespace
+
+double merge_gain(const ExpertStatistics& sa, const ExpertStatistics& sb, double pooled_variance, double level) {
+  return gain_against(sa, sb, pooled_variance, critical_value(sa.cross.size(), level));
 }
 
 Expert merged_expert(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb,
@@ -113,6 +126,7 @@ int merge_experts(Model& model, Vector& zeta, const std::vector<ExpertStatistics
   const double pooled_variance = residual / (outputs * total_weight);
   if (!(pooled_variance > 0.0) || !std::isfinite(pooled_variance)) return 0;
 
+  const double critical = critical_value((model.input_dim() + 1) * model.output_dim(), level);
   struct Candidate {
     int a, b;
     double gain;
@@ -122,8 +136,8 @@ int merge_experts(Model& model, Vector& zeta, const std::vector<ExpertStatistics
     if (!eligible[static_cast<std::size_t>(a)]) continue;
     const int b = nearest_neighbour(model, a, eligible);
     if (b < 0) continue;
-    const double gain =
-        merge_gain(stats[static_cast<std::size_t>(a)], stats[static_cast<std::size_t>(b)], pooled_variance, level);
+    const double gain = gain_against(stats[static_cast<std::size_t>(a)], stats[static_cast<std::size_t>(b)],
+                                     pooled_variance, critical);
     if (gain > 0.0) candidates.push_back({a, b, gain});
   }
   // Largest gain first; ties by index, so the order never depends on the sort's implementation.
