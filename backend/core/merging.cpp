@@ -65,10 +65,11 @@ int nearest_neighbour(const Model& model, int k, const std::vector<bool>& eligib
 
 namespace {
 
-/// q − T for a critical value q already computed (one per round of merging, not one per pair).
-double gain_against(const ExpertStatistics& sa, const ExpertStatistics& sb, double pooled_variance, double critical) {
-  const double statistic =
-      (fit_line(sum(sa, sb)).residual - fit_line(sa).residual - fit_line(sb).residual) / pooled_variance;
+/// q − T for a critical value q and the pair's own residuals RSS_a, RSS_b already computed (once per
+/// round of merging, not once per pair).
+double gain_against(const ExpertStatistics& sa, const ExpertStatistics& sb, double residual_a, double residual_b,
+                    double pooled_variance, double critical) {
+  const double statistic = (fit_line(sum(sa, sb)).residual - residual_a - residual_b) / pooled_variance;
   return critical - statistic;
 }
 
@@ -80,7 +81,8 @@ double critical_value(Eigen::Index coefficients, double level) {
 }  // namespace
 
 double merge_gain(const ExpertStatistics& sa, const ExpertStatistics& sb, double pooled_variance, double level) {
-  return gain_against(sa, sb, pooled_variance, critical_value(sa.cross.size(), level));
+  return gain_against(sa, sb, fit_line(sa).residual, fit_line(sb).residual, pooled_variance,
+                      critical_value(sa.cross.size(), level));
 }
 
 Expert merged_expert(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb,
@@ -114,13 +116,15 @@ int merge_experts(Model& model, Vector& zeta, const std::vector<ExpertStatistics
   const int k = model.size();
   if (k < 2) return 0;
   std::vector<bool> eligible(static_cast<std::size_t>(k));
-  double total_weight = 0.0, residual = 0.0;  // for σ̂²
+  std::vector<double> own_residual(static_cast<std::size_t>(k), 0.0);  // RSS_j of each expert's own line
+  double total_weight = 0.0, residual = 0.0;                           // for σ̂²
   for (int j = 0; j < k; ++j) {
     const ExpertStatistics& s = stats[static_cast<std::size_t>(j)];
     eligible[static_cast<std::size_t>(j)] = s.weight >= kMinWeight;
     if (!eligible[static_cast<std::size_t>(j)]) continue;
     total_weight += s.weight;
-    residual += fit_line(s).residual;
+    own_residual[static_cast<std::size_t>(j)] = fit_line(s).residual;
+    residual += own_residual[static_cast<std::size_t>(j)];
   }
   const double outputs = static_cast<double>(model.output_dim());
   const double pooled_variance = residual / (outputs * total_weight);
@@ -136,8 +140,9 @@ int merge_experts(Model& model, Vector& zeta, const std::vector<ExpertStatistics
     if (!eligible[static_cast<std::size_t>(a)]) continue;
     const int b = nearest_neighbour(model, a, eligible);
     if (b < 0) continue;
-    const double gain = gain_against(stats[static_cast<std::size_t>(a)], stats[static_cast<std::size_t>(b)],
-                                     pooled_variance, critical);
+    const auto ia = static_cast<std::size_t>(a), ib = static_cast<std::size_t>(b);
+    const double gain =
+        gain_against(stats[ia], stats[ib], own_residual[ia], own_residual[ib], pooled_variance, critical);
     if (gain > 0.0) candidates.push_back({a, b, gain});
   }
   // Largest gain first; ties by index, so the order never depends on the sort's implementation.
