@@ -87,6 +87,16 @@ std::vector<Preset> build_presets() {
                   {"epochs", 1},
                   {"online", {{"splitting_threshold", 1e-60}}}},
                  std::nullopt});
+  // Beside them, this version's algorithm on the same sine: the default profile with every key at its
+  // default (issue 15's night: remembered evidence and merging), for claim 7.
+  for (int days : {1, 10})
+    p.push_back({"table-6.4-" + std::to_string(days) + (days == 1 ? "day" : "days") + "-default",
+                 "Wake-sleep, " + std::to_string(days) + (days == 1 ? " day" : " days") + ", default profile", "6.4",
+                 {{"dataset", "sine"}, {"method", "wake_sleep"}, {"days", days}, {"profile", to_string(Profile::default_)}},
+                 std::nullopt, true});
+  p.push_back({"table-6.4-online-10days-default", "Online only, 10 days, default profile", "6.4",
+               {{"dataset", "sine"}, {"method", "online"}, {"days", 10}, {"profile", to_string(Profile::default_)}},
+               std::nullopt, true});
   // Table 6.5: Nelson.
   const json nelson_online_run = {{"dataset", "nelson"}, {"method", "online"}, {"online", nelson_online()}};
   p.push_back({"table-6.5-online", "Nelson, online", "6.5", nelson_online_run,
@@ -108,15 +118,16 @@ std::vector<Preset> build_presets() {
   // centred RLS by day and, for wake-sleep, the default profile's night.
   json improved_online = nelson_online_run;
   improved_online["online"]["rls_centre"] = to_string(RlsCentre::gate);
-  p.push_back({"table-6.5-online-improved", "Nelson, online, centred RLS", "6.5", improved_online, std::nullopt});
+  p.push_back({"table-6.5-online-improved", "Nelson, online, centred RLS", "6.5", improved_online, std::nullopt, true});
   json improved_wake_sleep = nelson_wake_sleep;
   improved_wake_sleep["online"]["rls_centre"] = to_string(RlsCentre::gate);
   for (const char* section : {"optimization", "validation"})
     improved_wake_sleep[section] = default_profile_overrides().at(section);
   p.push_back({"table-6.5-wake-sleep-improved", "Nelson, wake-sleep, centred RLS + night", "6.5", improved_wake_sleep,
-               std::nullopt});
+               std::nullopt, true});
   // The thesis' presets keep the thesis' defaults whatever the default profile becomes.
-  for (Preset& preset : p) preset.config["profile"] = to_string(Profile::thesis);
+  for (Preset& preset : p)
+    if (!preset.config.contains("profile")) preset.config["profile"] = to_string(Profile::thesis);
   return p;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 /// The thesis' configurations, Tables 6.1–6.5 (docs/design.md §6), shared by
 /// `wsmoe reproduce` and GET /api/presets. Each preset is a config document
-/// (JSON, every unnamed key at its default) plus the published figures.
+/// (JSON, every unnamed key at its default) plus the published figures. The thesis' rows and our
+/// baselines run the `thesis` profile; the improved rows name the profile they run.
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,6 +24,9 @@ struct Preset {
   std::string table;  ///< "6.1" … "6.5"
   nlohmann::json config;
   std::optional<PublishedFigures> published;
+  /// A row of this version's algorithm beside the thesis' (issue 15), rather than a baseline the thesis
+  /// did not print; neither has published figures.
+  bool improved = false;
 };
 
 /// The keys of Table 6.4's wake-sleep rows (threshold 1e-60, pruning 1e-6, 40 iterations, tolerance 0.05,

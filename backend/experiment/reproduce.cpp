@@ -133,6 +133,18 @@ std::vector<ClaimVerdict> evaluate_claims(const std::vector<ReproducedRow>& rows
     claims.push_back(verdict(6, s6, r[1]->rmse_std < r[0]->rmse_std,
                              printf_string("RMSE std wake-sleep %.4g vs online %.4g", r[1]->rmse_std, r[0]->rmse_std)));
   else claims.push_back(not_run(6, s6, "6.5"));
+
+  const std::string s7 = "this version's algorithm keeps claim 5 and sleeping beats staying awake (default profile: mean size at 10 days below 1 day; 10-day wake-sleep avg RMSE at most online-only's and 1.1x its 1-day one)";
+  if (auto r = index.all({"table-6.4-1day-default", "table-6.4-10days-default", "table-6.4-online-10days-default"});
+      !r.empty())
+    claims.push_back(verdict(7, s7,
+                             r[1]->model_size_avg < r[0]->model_size_avg && r[1]->rmse_avg <= r[2]->rmse_avg &&
+                                 r[1]->rmse_avg <= 1.1 * r[0]->rmse_avg,
+                             printf_string("size 1 day %.1f, 10 days %.1f; avg RMSE 10 days %.4f, online-only %.4f, "
+                                           "1 day %.4f",
+                                           r[0]->model_size_avg, r[1]->model_size_avg, r[1]->rmse_avg, r[2]->rmse_avg,
+                                           r[0]->rmse_avg)));
+  else claims.push_back(not_run(7, s7, "6.4"));
   return claims;
 }
 
@@ -157,7 +169,7 @@ std::string format_tables(const std::vector<ReproducedRow>& rows) {
       out << (p.size > 0 ? printf_string(" | %6.1f", p.size) : std::string(" | ") + std::string(6, ' '));
       out << printf_string(" %10.4g %10.4g %9.4g %9.4g", p.ll_avg, p.ll_best, p.rmse_avg, p.rmse_best);
     } else {
-      out << " |  (our baseline; not in the thesis)";
+      out << (row.preset.improved ? " |  (improved algorithm; not in the thesis)" : " |  (our baseline; not in the thesis)");
     }
     out << "\n";
   }

@@ -46,11 +46,10 @@ TEST_CASE("reproduce prints tables beside the thesis and verdicts that follow fr
   CHECK(result.out.find("Total time") != std::string::npos);
 }
 
-TEST_CASE("reproduce decides claims 4 and 5 from the printed wake-sleep figures") {
+TEST_CASE("reproduce decides claims 4, 5 and 7 from the printed wake-sleep figures") {
   const auto result = run_wsmoe("reproduce --table 6.4 --trials 2");
   REQUIRE_MESSAGE(result.status == 0, result.err);
   const auto [line4, figures4] = claim(result.out, 4);
-  const auto f4 = numbers(figures4);  // 1 day, 4 days, ratio, 4 days bounds off (plus the "1" and "4" of the labels)
   const std::regex pattern(R"(1 day ([\d.]+), 4 days ([\d.]+) \(ratio [\d.]+\), 4 days bounds off ([\d.]+))");
   std::smatch m;
   REQUIRE(std::regex_search(figures4, m, pattern));
@@ -60,5 +59,14 @@ TEST_CASE("reproduce decides claims 4 and 5 from the printed wake-sleep figures"
   const std::regex sizes(R"(size 1 day ([\d.]+), 10 days ([\d.]+))");
   REQUIRE(std::regex_search(figures5, m, sizes));
   CHECK(held(line5) == (std::stod(m[2]) < std::stod(m[1])));
-  (void)f4;
+  // Claim 7 is claim 5 and more for the default profile's rows, which the table prints as ours.
+  CHECK(result.out.find("Wake-sleep, 10 days, default profile") != std::string::npos);
+  CHECK(result.out.find("(improved algorithm; not in the thesis)") != std::string::npos);
+  const auto [line7, figures7] = claim(result.out, 7);
+  const std::regex figures(
+      R"(size 1 day ([\d.]+), 10 days ([\d.]+); avg RMSE 10 days ([\d.]+), online-only ([\d.]+), 1 day ([\d.]+))");
+  REQUIRE(std::regex_search(figures7, m, figures));
+  const double size1 = std::stod(m[1]), size10 = std::stod(m[2]), rmse10 = std::stod(m[3]),
+               online10 = std::stod(m[4]), rmse1 = std::stod(m[5]);
+  CHECK(held(line7) == (size10 < size1 && rmse10 <= online10 && rmse10 <= 1.1 * rmse1));
 }

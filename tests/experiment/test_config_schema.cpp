@@ -57,17 +57,25 @@ bool dataset_path_key(const ConfigKey& key) { return key.path == "dataset.path" 
 
 }  // namespace
 
-TEST_CASE("the thesis profile is the option structs' defaults and every preset names it") {
+TEST_CASE("the thesis profile is the option structs' defaults and every thesis row and baseline names it") {
   const json thesis = config_to_json(profile_defaults(Profile::thesis));
   CHECK(thesis == config_to_json(RunConfig{}));
   CHECK(thesis.at("profile") == "thesis");
   CHECK(thesis.at("online").at("splitting_threshold") == 1e-60);
   CHECK(thesis.at("online").at("gate_variance") == 0.001);
+  int default_profile_rows = 0;
   for (const Preset& preset : thesis_presets()) {
     CAPTURE(preset.name);
-    CHECK(preset.config.at("profile") == "thesis");
-    CHECK(parse_config(preset.config, ConfigSource::rest).profile == Profile::thesis);
+    const Profile profile = parse_config(preset.config, ConfigSource::rest).profile;
+    CHECK(preset.config.at("profile") == to_string(profile));
+    // Only a row of this version's algorithm may run the default profile, and it is not a thesis row.
+    if (!preset.improved) CHECK(profile == Profile::thesis);
+    if (profile == Profile::default_) {
+      CHECK_FALSE(preset.published.has_value());
+      ++default_profile_rows;
+    }
   }
+  CHECK(default_profile_rows == 3);  // Table 6.4's sine: wake-sleep 1 and 10 days, online-only 10 days
 }
 
 TEST_CASE("a config names its profile; without one it takes the default profile") {

@@ -23,8 +23,9 @@ TEST_CASE("the default profile validates by per_point_rmse on a holdout; the the
   for (const Preset& preset : thesis_presets()) {
     CAPTURE(preset.name);
     const RunConfig config = parse_config(preset.config, ConfigSource::rest);
-    // Table 6.5's improved wake-sleep row runs the default profile's night beside the thesis' rows.
-    const bool improved_night = preset.name == "table-6.5-wake-sleep-improved";
+    // Table 6.5's improved wake-sleep row runs the default profile's night beside the thesis' rows, and
+    // Table 6.4's improved rows run the default profile.
+    const bool improved_night = preset.name == "table-6.5-wake-sleep-improved" || config.profile == Profile::default_;
     CHECK(config.validation.rule == (improved_night ? defaults.validation.rule : ValidationRule::relative));
     CHECK(config.validation.data == (improved_night ? defaults.validation.data : ValidationData::test));
   }
