@@ -68,7 +68,7 @@ int run_command(const RunArgs& args) {
     const RunConfig config = resolve_days(parse_config(document, ConfigSource::cli), {});
     RunOptions options;
     options.snapshots = args.snapshots;
-    if (config.init_model) options.init_model = read_model_file(config.init_model->path, config.online.p_init);
+    if (config.init_model) options.init_model = read_model_file(config.init_model->path, config.online.p_init, config.online.rls_centre);
     const RunResult run = run_with_progress(config, options, "run");
     if (!args.out_dir.empty()) write_run_outputs(args.out_dir, run);
     std::cout << summary_table(run);

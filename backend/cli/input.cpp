@@ -39,9 +39,9 @@ nlohmann::ordered_json read_ordered_json_file(const std::string& path) {
   return parse_json_file<nlohmann::ordered_json>(path);
 }
 
-SavedModel read_model_file(const std::string& path, double p_init) {
+SavedModel read_model_file(const std::string& path, double p_init, RlsCentre unnamed_centre) {
   try {
-    return model_from_json(read_json_file(path), p_init);
+    return model_from_json(read_json_file(path), p_init, unnamed_centre);
   } catch (const ModelFormatError& e) {
     throw InputError(path + ": " + (e.field().empty() ? "" : "field '" + e.field() + "': ") + e.what());
   }

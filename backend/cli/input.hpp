@@ -24,7 +24,8 @@ std::string read_text_file(const std::string& path);
 nlohmann::json read_json_file(const std::string& path);
 /// As read_json_file, keeping the order of object keys (sweep specs).
 nlohmann::ordered_json read_ordered_json_file(const std::string& path);
-SavedModel read_model_file(const std::string& path, double p_init);
+/// model_from_json of the file, its errors as InputError naming the file and the field.
+SavedModel read_model_file(const std::string& path, double p_init, RlsCentre unnamed_centre = RlsCentre::origin);
 
 /// Runs `action`, turning every kind of bad input into "error: …" on `err` and exit status 2
 /// (any other exception: status 1).

@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <tuple>
 
 #include "cli/commands.hpp"
 #include "cli/input.hpp"
@@ -131,13 +132,15 @@ class CliSweep final : public SweepJob {
       throw InputError(spec_path + ": " + (field.empty() ? "" : "field '" + field + "': ") + e.what());
     }
     // Each distinct init model is read once, before anything runs.
-    std::map<std::pair<std::string, double>, std::shared_ptr<const SavedModel>> loaded;
+    std::map<std::tuple<std::string, double, RlsCentre>, std::shared_ptr<const SavedModel>> loaded;
     for (const SweepCell& cell : cells_) {
       std::shared_ptr<const SavedModel> model;
       if (cell.config.init_model) {
-        auto& slot = loaded[{cell.config.init_model->path, cell.config.online.p_init}];
-        if (!slot) slot = std::make_shared<const SavedModel>(read_model_file(cell.config.init_model->path,
-                                                                              cell.config.online.p_init));
+        const OnlineOptions& online = cell.config.online;
+        auto& slot = loaded[{cell.config.init_model->path, online.p_init, online.rls_centre}];
+        if (!slot)
+          slot = std::make_shared<const SavedModel>(
+              read_model_file(cell.config.init_model->path, online.p_init, online.rls_centre));
         model = slot;
       }
       models_.push_back(std::move(model));

@@ -8,6 +8,7 @@
 #include "core/em_init.hpp"
 #include "core/evidence.hpp"
 #include "core/pruning.hpp"
+#include "core/rls.hpp"
 #include "core/trust_region.hpp"
 #include "core/validation.hpp"
 
@@ -146,7 +147,7 @@ void WakeSleepLearner::start_from(Model model) {
   if (model.input_dim() != model_.input_dim() || model.output_dim() != model_.output_dim())
     throw std::invalid_argument("init_model: its input/output dimensions do not match the data");
   model_ = std::move(model);
-  model_.set_rls_centre(options_.online.rls_centre);  // the coordinates its rls_p are read in (model_json.hpp)
+  express_rls_in(model_, options_.online.rls_centre);  // its rls_p, saved in its own run's coordinates, in ours
 }
 
 void WakeSleepLearner::check_stop() const {

@@ -73,6 +73,15 @@ void follow_gate_mean(const Model& model, Expert& e, const Vector& old_mean) {
   if (model.rls_centre() == RlsCentre::gate && e.rls_p.size() > 0) recentre_rls(e.rls_p, e.gate.mean() - old_mean);
 }
 
+void express_rls_in(Model& model, RlsCentre centre) {
+  if (model.rls_centre() != centre) {
+    const double sign = centre == RlsCentre::gate ? 1.0 : -1.0;  // origin → gate adds μ_j to the bias row
+    for (Expert& e : model.experts())
+      if (e.rls_p.size() > 0) recentre_rls(e.rls_p, sign * e.gate.mean());
+  }
+  model.set_rls_centre(centre);
+}
+
 double effective_forgetting(double lambda, double weight, bool weighted) {
   return weighted ? 1.0 - (1.0 - lambda) * weight : lambda;
 }

@@ -47,6 +47,11 @@ void recentre_rls(Matrix& p, const Eigen::Ref<const Vector>& shift);
 /// when the model's RLS is centred (nothing for `origin`, whose P does not depend on μ).
 void follow_gate_mean(const Model& model, Expert& e, const Vector& old_mean);
 
+/// Re-expresses every expert's rls_p in `centre`'s coordinates and tags `model` with it: from `origin` to
+/// `gate` P_z = S P Sᵀ, S = [[I, 0], [μ_jᵀ, 1]] (recentre_rls with shift μ_j), and back with −μ_j. Exact up to
+/// round-off, so a model saved by a run with one value continues in a run with the other as it would have.
+void express_rls_in(Model& model, RlsCentre centre);
+
 /// The forgetting factor an expert with activation w uses:
 /// weighted: 1 − (1 − λ) w (windup-safe); literal: λ.
 double effective_forgetting(double lambda, double weight, bool weighted);

@@ -204,6 +204,7 @@ nlohmann::json model_to_json(const Model& model, const std::optional<Standardize
               {"input_dim", model.input_dim()},
               {"output_dim", model.output_dim()},
               {"day", model.day()},
+              {"rls_centre", to_string(model.rls_centre())},
               {"gates", std::move(gates)},
               {"experts", std::move(experts)}};
   if (standardizer) {
@@ -220,7 +221,7 @@ nlohmann::json model_to_json(const Model& model, const std::optional<Standardize
   return out;
 }
 
-SavedModel model_from_json(const nlohmann::json& document, double p_init) {
+SavedModel model_from_json(const nlohmann::json& document, double p_init, RlsCentre unnamed_centre) {
   if (!(p_init > 0.0) || !std::isfinite(p_init)) throw std::invalid_argument("model_from_json: p_init must be positive");
   JsonReader root = object_at(document, "");
   if (root.has("schema_version")) {
@@ -252,6 +253,9 @@ SavedModel model_from_json(const nlohmann::json& document, double p_init) {
     p_init = saved.online->p_init;
   }
   saved.model.set_day(count(root, "day", 0));
+  RlsCentre centre = unnamed_centre;
+  root.read_enum("rls_centre", centre);
+  saved.model.set_rls_centre(centre);
   for (std::size_t k = 0; k < gates.size(); ++k) {
     JsonReader gate = object_at(gates[k], index_path("gates", k));
     JsonReader out = object_at(experts[k], index_path("experts", k));

@@ -1,6 +1,6 @@
 #pragma once
 /// model.json ⇄ Model, the schema of docs/experiments.md:
-///   {"schema_version", "input_dim", "output_dim", "day",
+///   {"schema_version", "input_dim", "output_dim", "day", "rls_centre",
 ///    "gates":   [{"alpha", "mean", "covariance", "age", "swa"}],
 ///    "experts": [{"beta", "variance"}],
 ///    "standardize": {"input_mean", "input_std", "output_mean", "output_std"}   (when used),
@@ -8,10 +8,11 @@
 /// gates[k] and experts[k] describe expert k; covariance is a D×D list of rows,
 /// beta a (D+1)×M list of rows (inputs, then bias). Extensions: experts[k]
 /// may carry "rls_p" ((D+1)×(D+1)) and "rls_denominator"; a model read without
-/// them restarts RLS at P = p_init·I, D_j = 1. rls_p is P_j in the coordinates of the run's
-/// online.rls_centre (rls.hpp): x̃ = [x; 1] for `origin` (every file written before that key), z = [x − μ_j; 1]
-/// with μ_j the gate's "mean" in the same file for `gate`; a run continued from the file reads it in its own
-/// value's coordinates (continued with the other value, the saved P acts as another prior). experts[k] may
+/// them restarts RLS at P = p_init·I, D_j = 1. rls_p is P_j in the coordinates "rls_centre" names, the
+/// online.rls_centre of the run that wrote it (rls.hpp): x̃ = [x; 1] for `origin`, z = [x − μ_j; 1] with μ_j the
+/// gate's "mean" in the same file for `gate`; a file without "rls_centre" (written before it) is read in the
+/// coordinates the reader names, the continuing run's own. A run continued from the file re-expresses each P
+/// in its own value's coordinates (express_rls_in), exactly. experts[k] may
 /// carry "evidence" {"centre", "gram", "cross", "target_energy"}, what the expert remembers of earlier
 /// nights (evidence.hpp).
 ///
@@ -63,13 +64,15 @@ nlohmann::json model_to_json(const Model& model, const std::optional<Standardize
 /// absent: 1), standardize (every std > 0), online (all four values, each > 0; its p_init
 /// replaces the argument for experts without rls_p), per expert evidence (centre (D), gram
 /// ((D+1)×(D+1), symmetric, positive semidefinite, last diagonal entry > 0), cross ((D+1)×M),
-/// target_energy ≥ 0). Priors summing to within 1e-12 of 1 are kept as
+/// target_energy ≥ 0), rls_centre ("origin" or "gate"; absent: `unnamed_centre`, the model's tag either
+/// way). Priors summing to within 1e-12 of 1 are kept as
 /// they are, within 1e-6 renormalised, otherwise rejected (field "gates"). Keys the schema
 /// does not know (a snapshot's epsilon, accepted) are ignored. Throws ModelFormatError with
 /// the JSON path of the first bad field ("" for the document itself, "gates[2].covariance",
 /// "experts[0].beta[1][0]"), a what() that starts with it (but for the document itself) and the
 /// kind missing for an absent required field, conflict for experts that do not match the gates;
 /// std::invalid_argument for p_init ≤ 0.
-SavedModel model_from_json(const nlohmann::json& document, double p_init);
+SavedModel model_from_json(const nlohmann::json& document, double p_init,
+                           RlsCentre unnamed_centre = RlsCentre::origin);
 
 }  // namespace wsmoe

@@ -59,7 +59,7 @@ std::optional<SavedModel> resolve_init_model(const ServerContext& context, const
   if (!text)
     throw ApiError(400, "init_model.trial: run " + std::to_string(run_id) + " has no trial " + std::to_string(trial),
                    "init_model.trial");
-  return model_from_json(json::parse(*text), config.online.p_init);
+  return model_from_json(json::parse(*text), config.online.p_init, config.online.rls_centre);
 }
 
 namespace {
@@ -121,7 +121,7 @@ SavedModel run_model(const ServerContext& context, const RunRecord& run, std::op
   const int t = static_cast<int>(trial.value_or(run.results.value("best_trial", 0)));
   const auto text = context.store.model(run.id, t);
   if (!text) throw ApiError(409, "trial " + std::to_string(t) + " has no stored model", "trial");
-  return model_from_json(json::parse(*text), config.online.p_init);
+  return model_from_json(json::parse(*text), config.online.p_init, config.online.rls_centre);
 }
 
 /// The rows of `x`, checked: an array of arrays of `dim` finite numbers.

@@ -200,6 +200,54 @@ TEST_CASE("the night re-expresses a centred P for the gates' new means (the same
   }
 }
 
+TEST_CASE("a model re-expressed in the other centring continues its RLS as before (1e-10), and back is the identity (1e-12)") {
+  Rng rng(5);
+  const int d = 3, m = 2;
+  Model model(d, m);
+  for (int k = 0; k < 3; ++k) {
+    Expert e;
+    Vector mean(d);
+    for (int i = 0; i < d; ++i) mean(i) = 50.0 * rng.normal();  // far from the origin, where the two differ most
+    e.gate = Gaussian(mean, Matrix::Identity(d, d));
+    e.beta = Matrix(d + 1, m);
+    for (Eigen::Index i = 0; i < e.beta.size(); ++i) e.beta.data()[i] = rng.normal();
+    e.rls_p = random_spd(rng, d + 1);
+    model.add_expert(std::move(e));
+  }
+  model.normalise_priors();
+  Model centred = model;
+  express_rls_in(centred, RlsCentre::gate);
+  CHECK(centred.rls_centre() == RlsCentre::gate);
+  Vector x(d + 1), y(m);
+  for (std::size_t k = 0; k < model.experts().size(); ++k) {
+    CAPTURE(k);
+    Expert origin_expert = model.experts()[k], gate_expert = centred.experts()[k];
+    const Vector mean = origin_expert.gate.mean();
+    CHECK(relative_error(uncentred(gate_expert.rls_p, mean), origin_expert.rls_p) < 1e-10);
+    for (int i = 0; i < d; ++i) x(i) = mean(i) + rng.normal();
+    x(d) = 1.0;
+    for (int i = 0; i < m; ++i) y(i) = rng.normal();
+    rls_update(origin_expert.beta, origin_expert.rls_p, x, y, 0.8, 0.95);
+    centred_rls_update(gate_expert.beta, gate_expert.rls_p, x, mean, y, 0.8, 0.95);
+    CHECK(relative_error(gate_expert.beta, origin_expert.beta) < 1e-10);
+  }
+  Model back = centred;
+  express_rls_in(back, RlsCentre::origin);
+  CHECK(back.rls_centre() == RlsCentre::origin);
+  for (std::size_t k = 0; k < model.experts().size(); ++k)
+    CHECK(relative_error(back.experts()[k].rls_p, model.experts()[k].rls_p) < 1e-12);
+  // Already in the coordinates asked for: nothing moves.
+  Model same = centred;
+  express_rls_in(same, RlsCentre::gate);
+  for (std::size_t k = 0; k < model.experts().size(); ++k) CHECK(same.experts()[k].rls_p == centred.experts()[k].rls_p);
+  // A learner that continues a model saved with the other value re-expresses it so.
+  WakeSleepLearner learner(learner_options(RlsCentre::gate), d, m, 1);
+  learner.start_from(model);
+  CHECK(learner.model().rls_centre() == RlsCentre::gate);
+  for (std::size_t k = 0; k < model.experts().size(); ++k)
+    CHECK(learner.model().experts()[k].rls_p == centred.experts()[k].rls_p);
+}
+
 TEST_CASE("origin is the thesis' value and the default; the thesis profile keeps it") {
   CHECK(OnlineOptions{}.rls_centre == RlsCentre::origin);
   CHECK(profile_defaults(Profile::thesis).online.rls_centre == RlsCentre::origin);

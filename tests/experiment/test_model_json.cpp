@@ -174,6 +174,31 @@ TEST_CASE("without RLS state a model restarts RLS at P = p_init·I, D = 1; unkno
   CHECK_THROWS_AS(model_from_json(document, 0.0), std::invalid_argument);
 }
 
+TEST_CASE("rls_centre names the coordinates of rls_p; a file without it is read in the reader's") {
+  Model model = sample_model();
+  model.set_rls_centre(RlsCentre::gate);
+  json document = model_to_json(model, std::nullopt);
+  CHECK(document.at("rls_centre") == "gate");
+  // The file's value wins over the reader's; the saved P is kept as written (the learner re-expresses it).
+  const SavedModel saved = model_from_json(document, kPInit, RlsCentre::origin);
+  CHECK(saved.model.rls_centre() == RlsCentre::gate);
+  CHECK(saved.model.expert(1).rls_p == model.expert(1).rls_p);
+  CHECK(model_to_json(sample_model(), std::nullopt).at("rls_centre") == "origin");
+  // Written before the key: the reader names the coordinates, the continuing run's own.
+  document.erase("rls_centre");
+  CHECK(model_from_json(document, kPInit, RlsCentre::gate).model.rls_centre() == RlsCentre::gate);
+  CHECK(model_from_json(document, kPInit).model.rls_centre() == RlsCentre::origin);
+  // A value outside the enum is an error that names the field.
+  document["rls_centre"] = "centre";
+  try {
+    (void)model_from_json(document, kPInit);
+    FAIL("accepted rls_centre \"centre\"");
+  } catch (const ModelFormatError& e) {
+    CHECK(e.field() == "rls_centre");
+    CHECK(std::string(e.what()).find("origin") != std::string::npos);  // the allowed values
+  }
+}
+
 TEST_CASE("priors off 1 by at most 1e-6 are renormalised, further off rejected") {
   const json close = mutated([](json& d) { d["gates"][2]["alpha"] = 0.1000005; });
   const SavedModel saved = model_from_json(close, kPInit);
