@@ -120,8 +120,9 @@ int merge_experts(Model& model, Vector& zeta, const std::vector<ExpertStatistics
   double total_weight = 0.0, residual = 0.0;                           // for σ̂²
   for (int j = 0; j < k; ++j) {
     const ExpertStatistics& s = stats[static_cast<std::size_t>(j)];
-    eligible[static_cast<std::size_t>(j)] = s.weight >= kMinWeight;
-    if (!eligible[static_cast<std::size_t>(j)]) continue;
+    if (!(s.weight >= kMinWeight)) continue;
+    // The Chow test needs each line determined by its own statistics: at least D + 1 effective points.
+    eligible[static_cast<std::size_t>(j)] = s.weight >= static_cast<double>(s.gram.rows());
     total_weight += s.weight;
     own_residual[static_cast<std::size_t>(j)] = fit_line(s).residual;
     residual += own_residual[static_cast<std::size_t>(j)];

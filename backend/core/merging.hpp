@@ -15,8 +15,9 @@
 /// expert is responsible is the gates' business, whether one line explains both regions is the test's.
 /// Each expert is tested against its nearest neighbour (the Mahalanobis distance of the other's mean
 /// under its own gate); pairs merge in order of gain q − T, each expert at most once per call. An expert
-/// without statistics (untouched today, nothing remembered) is never merged: without evidence the test
-/// cannot tell whether it is redundant.
+/// whose statistics weigh fewer than D + 1 effective points (untouched today and remembering little) is
+/// never merged: the test needs each line determined by its own points (as Chow's does), and without that
+/// it cannot tell whether the expert is redundant; its residual still counts in σ̂².
 #include <vector>
 
 #include "core/expert_statistics.hpp"

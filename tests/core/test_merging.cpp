@@ -113,3 +113,20 @@ TEST_CASE("a round of merging: pairs merge once, ζ follows, an expert without s
   for (const Expert& e : model.experts()) alpha += e.alpha;
   CHECK(alpha == doctest::Approx(1.0));
 }
+
+TEST_CASE("an expert whose statistics cannot determine its own line (fewer than D + 1 points) is not merged") {
+  // Two neighbours on one line; the second's statistics weigh 1.5 points, fewer than its line's 2 parameters.
+  const ExpertStatistics left = statistics(0.0, kLine, 1);
+  const ExpertStatistics weak = scaled(statistics(2.0, kLine, 2), 1.5 / 40.0);
+  REQUIRE(weak.weight == doctest::Approx(1.5));
+  CHECK(merge_gain(left, weak, pooled(left, statistics(2.0, kLine, 2)), 0.2) > 0.0);  // the test alone would merge
+  Model model(1, 1);
+  model.add_expert(expert_at(0.0, 2.0, -1.0));
+  model.add_expert(expert_at(2.0, 2.0, -1.0));
+  model.normalise_priors();
+  Vector zeta = Vector::Constant(2, 0.5);
+  CHECK(merge_experts(model, zeta, {left, weak}, 0.2) == 0);
+  CHECK(model.size() == 2);
+  // With the weight of 40 points the same pair merges.
+  CHECK(merge_experts(model, zeta, {left, statistics(2.0, kLine, 2)}, 0.2) == 1);
+}
