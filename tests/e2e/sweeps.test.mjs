@@ -116,7 +116,8 @@ test('a configuration opens as an ordinary run, from the table and from the runs
 
   // The runs list: the sweep is one group, unfolding into its six cells.
   const group = page.locator(`li[data-sweep-id="${sweepId}"]`);
-  assert.equal(await group.getAttribute('data-status'), 'finished');
+  // The list refreshes on its own schedule, which a loaded machine can put after the cell opened.
+  await page.waitForFunction((id) => document.querySelector(`li[data-sweep-id="${id}"]`)?.dataset.status === 'finished', sweepId);
   assert.match(await group.locator('.run-title').textContent(), /grid over online\.splitting_threshold × days · 6 cells/);
   assert.equal(await page.locator(`${tid('run-list')} > li[data-run-id]`).count(), 0, 'cells are not listed as runs of their own');
   await group.locator(tid('sweep-toggle')).click();
