@@ -3,7 +3,7 @@
 // compare and results toolbar, and the server status in the top bar.
 
 import { api, ApiError } from './api.js';
-import { RunList } from './runs.js';
+import { RunList, laterRunState } from './runs.js';
 import { ContractError } from './lib/contract.js';
 
 const $ = (id) => document.getElementById(id);
@@ -58,7 +58,7 @@ export class RunsPanel {
   updateRun(run) {
     const i = this.runs.findIndex((r) => r.id === run.id);
     if (i < 0) return;
-    this.runs[i] = { ...this.runs[i], status: run.status, progress: run.progress, error: run.error };
+    this.runs[i] = laterRunState(this.runs[i], { ...this.runs[i], status: run.status, progress: run.progress, error: run.error });
     this.list.update(this.runs, this.sweeps);
   }
 
@@ -66,7 +66,10 @@ export class RunsPanel {
   async refresh() {
     clearTimeout(this.timer);
     try {
-      const [runs, sweeps] = await Promise.all([api.runs({ limit: 100, sweep: 'none' }), api.sweeps({ limit: 50 })]);
+      const [polled, sweeps] = await Promise.all([api.runs({ limit: 100, sweep: 'none' }), api.sweeps({ limit: 50 })]);
+      // A poll can be answered after a live update of a run it predates: keep the later state of each.
+      const known = new Map(this.runs.map((run) => [run.id, run]));
+      const runs = polled.map((run) => laterRunState(known.get(run.id), run));
       this.runs = runs;
       this.sweeps = sweeps;
       this.list.update(runs, sweeps);

@@ -21,6 +21,23 @@ export function progressFraction(run) {
   return Number.isFinite(f) ? Math.min(1, Math.max(0, f)) : 0;
 }
 
+/** How far along its life a status is: a run only moves forward (a retry is a new run). */
+const STAGE = { queued: 0, running: 1 };
+const stage = (status) => STAGE[status] ?? 2;
+
+/**
+ * The later of two views of one run: `incoming` unless it is older than `known`, which a poll answered
+ * after a live update can be (its status earlier in the run's life, or the same status with less
+ * progress). Either may be absent.
+ */
+export function laterRunState(known, incoming) {
+  if (!known || !incoming || known.id !== incoming.id) return incoming ?? known;
+  if (stage(incoming.status) < stage(known.status)) return { ...incoming, status: known.status, progress: known.progress, error: known.error };
+  if (incoming.status === known.status && progressFraction(incoming) < progressFraction(known))
+    return { ...incoming, progress: known.progress };
+  return incoming;
+}
+
 /** "day 2 · optimize" style text of the running trials. */
 export function progressDetail(run) {
   const trials = run?.progress?.trials;
