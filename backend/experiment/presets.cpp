@@ -14,6 +14,11 @@ json nelson_online() {
           {"p_init", 200.0},               {"window", 25.0},         {"forgetting_factor", 0.95}};
 }
 
+/// "10 days" / "1 day" in a title, "10days" / "1day" in a preset name.
+std::string day_count(int days, const char* separator) {
+  return std::to_string(days) + separator + (days == 1 ? "day" : "days");
+}
+
 }  // namespace
 
 json thesis_wake_sleep_keys(bool bounds) {
@@ -79,8 +84,8 @@ std::vector<Preset> build_presets() {
   p.push_back({"table-6.4-4days-bounds-off", "Plain EM by night, 4 days (bounds off)", "6.4", wake_sleep(4, false),
                std::nullopt});
   for (int days : {1, 4, 10})
-    p.push_back({"table-6.4-online-" + std::to_string(days) + (days == 1 ? "day" : "days"),
-                 "Online only, " + std::to_string(days) + (days == 1 ? " day" : " days") + ", data seen once", "6.4",
+    p.push_back({"table-6.4-online-" + day_count(days, ""), "Online only, " + day_count(days, " ") + ", data seen once",
+                 "6.4",
                  {{"dataset", "sine"},
                   {"method", "online"},
                   {"days", days},
@@ -89,14 +94,14 @@ std::vector<Preset> build_presets() {
                  std::nullopt});
   // Beside them, this version's algorithm on the same sine: the default profile with every key at its
   // default (issue 15's night: remembered evidence and merging), for claim 7.
+  auto default_sine = [](const char* method, int days) {
+    return json{{"dataset", "sine"}, {"method", method}, {"days", days}, {"profile", to_string(Profile::default_)}};
+  };
   for (int days : {1, 10})
-    p.push_back({"table-6.4-" + std::to_string(days) + (days == 1 ? "day" : "days") + "-default",
-                 "Wake-sleep, " + std::to_string(days) + (days == 1 ? " day" : " days") + ", default profile", "6.4",
-                 {{"dataset", "sine"}, {"method", "wake_sleep"}, {"days", days}, {"profile", to_string(Profile::default_)}},
-                 std::nullopt, true});
+    p.push_back({"table-6.4-" + day_count(days, "") + "-default", "Wake-sleep, " + day_count(days, " ") + ", default profile",
+                 "6.4", default_sine("wake_sleep", days), std::nullopt, true});
   p.push_back({"table-6.4-online-10days-default", "Online only, 10 days, default profile", "6.4",
-               {{"dataset", "sine"}, {"method", "online"}, {"days", 10}, {"profile", to_string(Profile::default_)}},
-               std::nullopt, true});
+               default_sine("online", 10), std::nullopt, true});
   // Table 6.5: Nelson.
   const json nelson_online_run = {{"dataset", "nelson"}, {"method", "online"}, {"online", nelson_online()}};
   p.push_back({"table-6.5-online", "Nelson, online", "6.5", nelson_online_run,
