@@ -131,16 +131,13 @@ WakeSleepLearner::WakeSleepLearner(LearnerOptions options, int input_dim, int ou
     : options_(options),
       model_(input_dim, output_dim),
       rng_(seed),
-      evaluation_(evaluation),
       observer_(observer),
-      evaluator_(evaluation != nullptr && evaluation->size() > 0
-                     ? Evaluator([evaluation](const Model& m) { return evaluate(m, *evaluation); })
-                     : Evaluator()),
       wake_(make_wake_phase(options.online)),
       pruning_(make_pruning_phase(options.pruning)),
       optimization_(make_optimization_phase(options.optimization)),
       validation_(make_validation_phase(options.validation)) {
   model_.set_rls_centre(options_.online.rls_centre);  // so a night without a day before it knows them too
+  set_evaluation(evaluation);
 }
 
 void WakeSleepLearner::start_from(Model model) {
@@ -167,29 +164,49 @@ void WakeSleepLearner::report(int day, Phase phase, int iteration, int accepted,
 }
 
 void WakeSleepLearner::learn_day(const Data& day) {
-  if (day.input_dim() != model_.input_dim() || day.output_dim() != model_.output_dim())
+  wake(day);
+  sleep();
+}
+
+void WakeSleepLearner::wake(const Data& points) {
+  if (points.input_dim() != model_.input_dim() || points.output_dim() != model_.output_dim())
     throw std::invalid_argument("day data dimensions do not match the model");
   const int day_number = model_.day() + 1;
   HoldoutSplit parts =
-      holds_out() ? split_holdout(day, options_.validation.holdout_fraction, rng_) : HoldoutSplit{day, Data{}};
-  if (options_.archiving) {  // never earlier days' data unless archiving; the holdout is kept apart
+      holds_out() ? split_holdout(points, options_.validation.holdout_fraction, rng_) : HoldoutSplit{points, Data{}};
+  if (options_.wake_enabled) learn_online(parts.learned, day_number);
+  // Never earlier days' data unless archiving; the holdout is kept apart.
+  if (options_.archiving || day_open_) {
     held_ = append(held_, parts.learned);
     held_out_ = append(held_out_, parts.held_out);
   } else {
     held_ = std::move(parts.learned);
     held_out_ = std::move(parts.held_out);
   }
-  if (options_.wake_enabled) wake(options_.archiving ? parts.learned : held_, day_number);
-  if (options_.sleep_enabled) sleep(held_, day_number);
+  day_open_ = true;
+}
+
+void WakeSleepLearner::sleep() {
+  if (!day_open_) throw std::logic_error("no day to end: wake on the day's points first");
+  const int day_number = model_.day() + 1;
+  if (options_.sleep_enabled) night(held_, day_number);
   for (auto& e : model_.experts()) {
     e.age += 1.0;
     e.swa = 0.0;
   }
   model_.set_day(day_number);
+  day_open_ = false;
   if (observer_ != nullptr) observer_->on_day_end(day_number, model_);
 }
 
-void WakeSleepLearner::wake(const Data& day, int day_number) {
+void WakeSleepLearner::set_evaluation(const Data* evaluation) {
+  evaluation_ = evaluation;
+  evaluator_ = evaluation != nullptr && evaluation->size() > 0
+                   ? Evaluator([evaluation](const Model& m) { return evaluate(m, *evaluation); })
+                   : Evaluator();
+}
+
+void WakeSleepLearner::learn_online(const Data& day, int day_number) {
   if (observer_ != nullptr) observer_->on_phase(day_number, Phase::wake);
   const auto n = static_cast<int>(day.size());
   std::vector<int> order(static_cast<std::size_t>(n));
@@ -228,7 +245,7 @@ const Data& WakeSleepLearner::validation_data(const Data& learned) const {
   return learned;
 }
 
-void WakeSleepLearner::sleep(const Data& data, int day_number) {
+void WakeSleepLearner::night(const Data& data, int day_number) {
   if (model_.empty()) throw std::invalid_argument("the night has no model to work on (online learning is off?)");
   const Data& validation = validation_data(data);
   const bool snapshots = observer_ != nullptr && observer_->wants_snapshots();

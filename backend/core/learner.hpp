@@ -159,8 +159,17 @@ class WakeSleepLearner {
   /// e.g. to report them in the original units of standardised data.
   void set_evaluator(Evaluator evaluator) { evaluator_ = std::move(evaluator); }
 
-  /// A whole day: wake on `day`, then (if enabled) the night, then ageing.
+  /// A whole day: wake on `day`, then (if enabled) the night, then ageing: wake(day) and then sleep().
   void learn_day(const Data& day);
+  /// The day's online learning on `points` (none when online learning is off), keeping them for its
+  /// night: the first call after a night (or at the start) opens a day; later calls add to it.
+  void wake(const Data& points);
+  /// Ends the open day: its night on the points the day kept (when sleep is enabled), then every expert
+  /// ages by one day and ζ is cleared. Throws std::logic_error when no day is open.
+  void sleep();
+  /// Replaces the test set of the constructor (the curves' figures, unless set_evaluator replaces them
+  /// after this call, and the points validation.data = test validates on); it must outlive its use.
+  void set_evaluation(const Data* evaluation);
 
   [[nodiscard]] const Model& model() const { return model_; }
   [[nodiscard]] const LearnerOptions& options() const { return options_; }
@@ -174,8 +183,8 @@ class WakeSleepLearner {
   [[nodiscard]] bool holds_out() const;
   /// The points the night validates on, given the points it learns from.
   [[nodiscard]] const Data& validation_data(const Data& learned) const;
-  void wake(const Data& day, int day_number);
-  void sleep(const Data& data, int day_number);
+  void learn_online(const Data& day, int day_number);
+  void night(const Data& data, int day_number);
   void report(int day, Phase phase, int iteration, int accepted = -1,
               std::optional<ValidationCheck> validation = std::nullopt);
   void check_stop() const;
@@ -183,12 +192,13 @@ class WakeSleepLearner {
   LearnerOptions options_;
   Model model_;
   Rng rng_;
-  const Data* evaluation_;
+  const Data* evaluation_ = nullptr;
   Observer* observer_;
   Evaluator evaluator_;
   Data held_;
   Data held_out_;  // validation.data = holdout: the points withheld from learning
   long fresh_samples_ = 0;  // samples seen while the model had no completed day
+  bool day_open_ = false;   // wake() has begun a day that sleep() has not ended
   std::unique_ptr<WakePhase> wake_;
   std::unique_ptr<PruningPhase> pruning_;
   std::unique_ptr<OptimizationPhase> optimization_;

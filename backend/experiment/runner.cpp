@@ -236,25 +236,15 @@ TrialResult run_trial(const RunConfig& run_config, const RunOptions& options, in
     run->config.days = config.days;
   }
   const bool em = config.method == MethodKind::em;
-  const DaySplit split = em ? DaySplit{}
-                            : split_days(data.train, config.days.value(), config.split, config.split_column,
-                                         derive_seed(result.seed, kSplitStream), data.train_days);
-  // Only data seen so far: the statistics and automatic values come from the first day (all of the
-  // training data for method em, whose one day it is); a continued run keeps its model's.
-  const Data& first_day = em ? data.train : split.days.front();
-  if (options.init_model) result.standardizer = options.init_model->standardizer;
-  else if (config.standardize) result.standardizer = Standardizer::fit(first_day);
-  const Standardizer* standardizer = result.standardizer ? &*result.standardizer : nullptr;
-  auto to_model_units = [&](const Data& d) { return standardizer != nullptr ? standardizer->apply(d) : d; };
-  RunConfig learned = config;
-  learned.online = resolve_online(config, {to_model_units(first_day), effective_days(config)},
-                                  options.init_model && options.init_model->online ? &*options.init_model->online
-                                                                                   : nullptr);
-  result.online = learned.online;
+  const DaySplit split = em ? DaySplit{} : split_trial_days(config, data.train, result.seed, data.train_days);
+  const TrialStart trial_start = start_trial(config, result.seed, em ? data.train : split.days.front(),
+                                       options.init_model ? &*options.init_model : nullptr);
+  result.standardizer = trial_start.standardizer;
+  result.online = trial_start.learned.online;
   if (options.listener != nullptr) options.listener->on_trial_prepared(trial, result.standardizer, result.online);
-  const Data test_units = to_model_units(data.test);
+  const Standardizer* standardizer = trial_start.statistics();
+  const Data test_units = trial_start.to_model_units(data.test);
   const Evaluator evaluator = [&](const Model& m) { return evaluate_original(m, standardizer, data.test); };
-  const std::uint64_t learner_seed = derive_seed(result.seed, kLearnerStream);
 
   TrialObserver observer(result, options.listener, !em && options.snapshots, standardizer, data.test,
                          retention_regions(data, config.split_column,
@@ -262,14 +252,15 @@ TrialResult run_trial(const RunConfig& run_config, const RunOptions& options, in
                                            split.values));
   try {
     if (em) {
-      result.model = fit_em(to_model_units(data.train), em_options(learned), learner_seed, evaluator, &observer);
+      result.model =
+          fit_em(trial_start.to_model_units(data.train), em_options(trial_start.learned), trial_start.learner_seed, evaluator, &observer);
       observer.on_day_end(1, result.model);
     } else {
-      WakeSleepLearner learner(learner_options(learned), static_cast<int>(data.train.input_dim()),
-                               static_cast<int>(data.train.output_dim()), learner_seed, &test_units, &observer);
+      WakeSleepLearner learner(learner_options(trial_start.learned), static_cast<int>(data.train.input_dim()),
+                               static_cast<int>(data.train.output_dim()), trial_start.learner_seed, &test_units, &observer);
       learner.set_evaluator(evaluator);
       if (options.init_model) learner.start_from(options.init_model->model);
-      for (const Data& day : split.days) learner.learn_day(to_model_units(day));
+      for (const Data& day : split.days) learner.learn_day(trial_start.to_model_units(day));
       result.model = learner.model();
     }
   } catch (const Cancelled&) {
@@ -316,6 +307,24 @@ Moments moments(const std::vector<double>& values) {
 }
 
 }  // namespace
+
+Data TrialStart::to_model_units(const Data& data) const { return standardizer ? standardizer->apply(data) : data; }
+
+TrialStart start_trial(const RunConfig& config, std::uint64_t trial_seed, const Data& first_day,
+                       const SavedModel* init_model) {
+  TrialStart start{std::nullopt, config, derive_seed(trial_seed, kLearnerStream)};
+  if (init_model != nullptr) start.standardizer = init_model->standardizer;
+  else if (config.standardize) start.standardizer = Standardizer::fit(first_day);
+  start.learned.online = resolve_online(config, {start.to_model_units(first_day), effective_days(config)},
+                                        init_model != nullptr && init_model->online ? &*init_model->online : nullptr);
+  return start;
+}
+
+DaySplit split_trial_days(const RunConfig& config, const Data& train, std::uint64_t trial_seed,
+                          const std::vector<double>& train_days) {
+  return split_days(train, config.days.value(), config.split, config.split_column,
+                    derive_seed(trial_seed, kSplitStream), train_days);
+}
 
 int effective_days(const RunConfig& config) {
   return config.method == MethodKind::em ? 1 : config.days.value_or(0);

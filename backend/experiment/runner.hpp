@@ -15,6 +15,7 @@
 #include "experiment/config.hpp"
 #include "experiment/dataset.hpp"
 #include "experiment/model_json.hpp"
+#include "experiment/splits.hpp"
 #include "experiment/standardize.hpp"
 
 namespace wsmoe {
@@ -134,6 +135,31 @@ RunConfig resolve_days(const RunConfig& config, const DatasetLookup& lookup);
 
 /// Number of days a config runs (em: 1; 0 while they are left to the data).
 int effective_days(const RunConfig& config);
+
+/// What a trial learns with, fixed at its start from what it has seen then, its first day (all of the
+/// training data for method em, whose one day it is): the statistics its model works in (that day's z-scores
+/// under `standardize`; a continued run keeps its model's) and the config with its "auto" online values
+/// resolved on that day (a continued run keeps its model's too). `wsmoe run`'s trials and the Python module's
+/// estimator start alike through start_trial.
+struct TrialStart {
+  std::optional<Standardizer> standardizer;
+  RunConfig learned;           ///< the config, its `online` resolved (auto_values.hpp)
+  std::uint64_t learner_seed;  ///< seeds the learner (or fit_em): the day's order, new experts, the holdout
+
+  [[nodiscard]] const Standardizer* statistics() const { return standardizer ? &*standardizer : nullptr; }
+  /// `data` in the units the model learns in.
+  [[nodiscard]] Data to_model_units(const Data& data) const;
+};
+
+/// The start of a trial whose seed is `trial_seed` (the run's seed + the trial's index), first day
+/// `first_day` (original units) and continued model `init_model` (null: a fresh one).
+TrialStart start_trial(const RunConfig& config, std::uint64_t trial_seed, const Data& first_day,
+                       const SavedModel* init_model);
+
+/// The days a trial with seed `trial_seed` deals its training data `train` into (splits.hpp), by the
+/// config's days, split and split_column; `train_days` are the rows' day values for `split: column`.
+DaySplit split_trial_days(const RunConfig& config, const Data& train, std::uint64_t trial_seed,
+                          const std::vector<double>& train_days);
 
 /// Runs every trial; the result's config has the days its data gave (with_data_days of trial 0's data).
 /// Throws ConfigError / CsvError for bad input, Cancelled when the listener stops it,
