@@ -6,7 +6,7 @@
 - ``wsmoe.Client`` drives a running ``wsmoe serve`` over its REST API (docs/api.md) with the standard
   library only, so it also works where the engine is not built.
 """
-from .client import ApiError, Client, Run, Sweep
+from .client import ApiError, Client, Event, NetworkError, Run, RunFailed, Sweep
 
 __all__ = ["ApiError", "Client", "Run", "Sweep", "WakeSleepMoE", "ConfigError", "NumericalFault"]
 
