@@ -1,7 +1,6 @@
 """wsmoe.Client against a real `wsmoe serve` (conftest.py): runs, their events and files, datasets,
 sweeps, errors and the token; and the event stream's resumption against a server that drops it."""
 import csv
-import io
 import json
 import math
 import socket
@@ -141,6 +140,14 @@ def test_cancel_a_running_run_then_retry(client):
     again.cancel()
     assert again.wait(timeout=60)["status"] == "cancelled"
     assert again.id in [r.id for r in client.runs(status="cancelled")]
+
+
+def test_wait_gives_up_at_its_timeout_while_events_flow(client):
+    run = client.start_run(LONG)
+    with pytest.raises(TimeoutError):
+        run.wait(timeout=0.5)
+    run.cancel()
+    assert run.wait(timeout=60)["status"] == "cancelled"
 
 
 def test_upload_numpy_arrays_and_run_on_them(client, tmp_path):

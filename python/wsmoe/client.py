@@ -4,10 +4,10 @@ This file is over 500 lines because it is one API's client: the transport and it
 stream's parser, and the three resources (the server, a run, a sweep) that scripts drive, each thin
 over its routes. Splitting it would scatter one table of routes over several files.
 
-    >>> client = Client("http://127.0.0.1:8080")
-    >>> run = client.start_run({"dataset": "sine", "trials": 2, "days": 3})
-    >>> run.wait(progress=lambda event: print(event.name, event.data))
-    >>> run.summary()["rmse_avg"]
+    client = Client("http://127.0.0.1:8080")
+    run = client.start_run({"dataset": "sine", "trials": 2, "days": 3})
+    run.wait(progress=lambda event: print(event.name, event.data))
+    run.summary()["rmse_avg"]
 
 Numbers that are not finite arrive as the JSON strings ``"nan"``, ``"inf"`` and ``"-inf"`` (the API's one
 rule for them); ``as_number`` turns such a value into a float, and ``Run.summary`` does so for its number
@@ -20,7 +20,6 @@ import http.client
 import io
 import json
 import os
-import socket
 import time
 import urllib.error
 import urllib.parse
@@ -56,7 +55,7 @@ class ApiError(Exception):
     ``status`` is the HTTP status (400, 401, 404, 409, 413, 429, 503, …), ``error`` the server's message,
     ``field`` the config key, query parameter, header or body part it names (None for none), ``line`` and
     ``column`` the place in an uploaded CSV (None otherwise), ``body`` the whole decoded answer.
-    ``str()`` reads ``"400 online.window: window must be at least 1 (got 0)"``.
+    ``str()`` reads ``"400 online.window: online.window must be at least 1 (got 0)"``.
     """
 
     def __init__(self, status: Optional[int], error: str, field: Optional[str] = None,
@@ -282,6 +281,8 @@ class Client:
                                 return  # the server ends the stream after the run's final status
                             raise ConnectionResetError("the stream broke off before the run's final status")
                         failures = 0
+                        if deadline is not None and time.monotonic() >= deadline:
+                            raise TimeoutError  # an OSError: the handler below raises it with its message
                         event = parser.feed(raw.decode("utf-8").rstrip("\r\n"))
                         if event is not None:
                             ended = event.name == "status" and isinstance(event.data, dict) \
@@ -426,29 +427,54 @@ class Client:
         return [Sweep(self, state["id"], state) for state in answer["sweeps"]]
 
 
-# ---- a run ----------------------------------------------------------------------------------------
+class _Handle:
+    """What a run and a sweep share: ``client``, ``id``, ``state`` (the last answer of GET <route>/{id},
+    ``refresh()`` asks again) and ``status``. A handle holds no lock: several may name one run or sweep."""
 
+    _route = ""
 
-class Run:
-    """A run on the server. ``state`` is the last answer of GET /api/runs/{id} (``refresh()`` asks again);
-    ``status``, ``config`` and ``error`` read it. A Run is a handle: several may name one run."""
-
-    def __init__(self, client: Client, run_id: int, state: Optional[dict] = None):
+    def __init__(self, client: Client, resource_id: int, state: Optional[dict] = None):
         self.client = client
-        self.id = int(run_id)
+        self.id = int(resource_id)
         self.state = dict(state or {"id": self.id})
 
     def __repr__(self) -> str:
-        return f"Run({self.id}, status={self.status!r})"
+        return f"{type(self).__name__}({self.id}, status={self.status!r})"
 
     @property
     def _path(self) -> str:
-        return f"/api/runs/{self.id}"
+        return f"{self._route}/{self.id}"
 
     @property
     def status(self) -> Optional[str]:
-        """The status at the last ``refresh()`` (or start): queued, running, finished, failed, cancelled or interrupted."""
+        """The status at the last ``refresh()`` (or start): queued, running, finished, failed (runs only),
+        cancelled or interrupted."""
         return self.state.get("status")
+
+    def refresh(self) -> dict:
+        """GET <route>/{id}: the current state, kept as ``state``."""
+        self.state = self.client._json("GET", self._path)
+        return self.state
+
+    def cancel(self) -> dict:
+        """POST <route>/{id}/cancel: ``{"id", "status"}`` (``cancelled`` when nothing was running, ``running``
+        when a run was asked to stop); ApiError 409 when nothing is queued or running."""
+        return self.client._json("POST", self._path + "/cancel")
+
+    def delete(self) -> None:
+        """DELETE <route>/{id}: cancels it if needed and deletes it with everything it produced (204)."""
+        self.client._bytes("DELETE", self._path)
+
+
+# ---- a run ----------------------------------------------------------------------------------------
+
+
+class Run(_Handle):
+    """A run on the server (its routes: /api/runs/{id}/…). ``state`` is the last answer of GET
+    /api/runs/{id}: config, times, progress, error; once finished ``summary``, ``best_trial`` and
+    ``trials``. ``status``, ``config`` and ``error`` read it."""
+
+    _route = "/api/runs"
 
     @property
     def config(self) -> dict:
@@ -461,12 +487,6 @@ class Run:
     def error(self) -> Optional[str]:
         """The server's message for a failed run, as of the last ``refresh()``."""
         return self.state.get("error")
-
-    def refresh(self) -> dict:
-        """GET /api/runs/{id}: the run's state (config, times, progress, error; once finished ``summary``,
-        ``best_trial`` and ``trials``), kept as ``state``."""
-        self.state = self.client._json("GET", self._path)
-        return self.state
 
     def events(self, after: Optional[int] = None, timeout: Optional[float] = None) -> Iterator[Event]:
         """GET /api/runs/{id}/events: the run's Server-Sent Events as ``Event``s, until the stream ends after
@@ -551,19 +571,10 @@ class Run:
             paths.append(path)
         return paths
 
-    def cancel(self) -> dict:
-        """POST /api/runs/{id}/cancel: ``{"id", "status"}`` (``cancelled`` for a queued run, ``running`` for one
-        asked to stop); ApiError 409 for a run that has ended."""
-        return self.client._json("POST", self._path + "/cancel")
-
     def retry(self) -> "Run":
         """POST /api/runs/{id}/retry: the new Run with the same config (of a failed, cancelled or interrupted run)."""
         answer = self.client._json("POST", self._path + "/retry")
         return Run(self.client, answer["id"], answer)
-
-    def delete(self) -> None:
-        """DELETE /api/runs/{id}: cancels the run if needed and deletes it with its results (204)."""
-        self.client._bytes("DELETE", self._path)
 
     def model(self, trial: Optional[int] = None) -> dict:
         """GET /api/runs/{id}/model?trial=T: a trial's model in model.json's schema (live while running;
@@ -588,31 +599,12 @@ class Run:
 # ---- a sweep --------------------------------------------------------------------------------------
 
 
-class Sweep:
-    """A sweep on the server. ``state`` is the last answer of GET /api/sweeps/{id} (``refresh()`` asks
-    again); each cell is a run of its own (``runs()``)."""
+class Sweep(_Handle):
+    """A sweep on the server (its routes: /api/sweeps/{id}/…). ``state`` is the last answer of GET
+    /api/sweeps/{id}: status, spec, keys, rank, progress, ``best``, ``cells`` and ``ranked``; each cell is
+    a run of its own (``runs()``)."""
 
-    def __init__(self, client: Client, sweep_id: int, state: Optional[dict] = None):
-        self.client = client
-        self.id = int(sweep_id)
-        self.state = dict(state or {"id": self.id})
-
-    def __repr__(self) -> str:
-        return f"Sweep({self.id}, status={self.status!r})"
-
-    @property
-    def _path(self) -> str:
-        return f"/api/sweeps/{self.id}"
-
-    @property
-    def status(self) -> Optional[str]:
-        """The status at the last ``refresh()`` (or start): queued, running, finished, cancelled or interrupted."""
-        return self.state.get("status")
-
-    def refresh(self) -> dict:
-        """GET /api/sweeps/{id}: status, spec, keys, rank, progress, ``best``, ``cells`` and ``ranked``."""
-        self.state = self.client._json("GET", self._path)
-        return self.state
+    _route = "/api/sweeps"
 
     def wait(self, progress: Optional[Callable[[dict], Any]] = None, timeout: Optional[float] = None,
              interval: float = 0.5) -> dict:
@@ -669,12 +661,3 @@ class Sweep:
                 if cell["status"] == "finished":
                     paths += Run(self.client, cell["run"]).download(folder / f"cell-{cell['cell']:04d}")
         return paths
-
-    def cancel(self) -> dict:
-        """POST /api/sweeps/{id}/cancel: cancels the queued cells and stops the running ones
-        (``{"id", "status"}``); ApiError 409 when no cell is queued or running."""
-        return self.client._json("POST", self._path + "/cancel")
-
-    def delete(self) -> None:
-        """DELETE /api/sweeps/{id}: cancels it and deletes it with every cell (204)."""
-        self.client._bytes("DELETE", self._path)
