@@ -150,6 +150,24 @@ def test_wait_gives_up_at_its_timeout_while_events_flow(client):
     assert run.wait(timeout=60)["status"] == "cancelled"
 
 
+def test_one_client_from_several_threads(client):
+    results, errors = {}, []
+
+    def follow(seed):
+        try:
+            run = client.start_run({"trials": 1, "days": 2, "threads": 1, "seed": seed})
+            results[seed] = (run.wait(timeout=60)["status"], run.summary()["trials"], run.config["seed"])
+        except Exception as e:  # reported below, in the test's thread
+            errors.append(e)
+
+    threads = [threading.Thread(target=follow, args=(seed,)) for seed in (11, 12, 13)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(90)
+    assert errors == [] and results == {seed: ("finished", 1, seed) for seed in (11, 12, 13)}
+
+
 def test_upload_numpy_arrays_and_run_on_them(client, tmp_path):
     numpy = pytest.importorskip("numpy")
     rng = numpy.random.default_rng(5)
@@ -192,6 +210,10 @@ def test_upload_lists_with_a_day_column(client):
         client.upload_dataset("short", xs, ys, day=[1, 2, 3])
     with pytest.raises(ValueError, match=r"X\[1\] has 2 values"):
         client.upload_dataset("ragged", [[1.0], [2.0, 3.0]], [1.0, 2.0])
+    with pytest.raises(ValueError, match=r"Y\[1\] is an empty row"):
+        client.upload_dataset("empty", [1.0, 2.0], [[1.0], []])
+    with pytest.raises(ValueError, match=r"X\[0\] holds a value that is not a number"):
+        client.upload_dataset("words", [["one"]], [1.0])
 
 
 def test_bad_config_is_a_400_naming_the_key(client):

@@ -178,7 +178,9 @@ def _rows(values: Any, name: str) -> list:
         cells = list(row) if isinstance(row, (list, tuple)) else [row]
         if width is None:
             width = len(cells)
-        if len(cells) != width or width == 0:
+        if not cells:
+            raise ValueError(f"{name}[{n}] is an empty row")
+        if len(cells) != width:
             raise ValueError(f"{name}[{n}] has {len(cells)} values; the rows before it have {width}")
         try:
             rows.append([float(cell) for cell in cells])
