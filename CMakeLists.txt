@@ -16,6 +16,7 @@ option(WSMOE_MPI "Run wsmoe sweep across the ranks of mpirun when MPI (Open MPI)
 set(WSMOE_SANITIZE "" CACHE STRING
     "Sanitizers for every target, e.g. address,undefined or thread (clang, with WSMOE_OPENMP=OFF; scripts/test-sanitizers.sh)")
 option(WSMOE_FUZZ "Build the libFuzzer targets of fuzz/ (clang; scripts/fuzz.sh)" OFF)
+option(WSMOE_PYTHON "Build the Python module (python/) when Debian's python3, its headers and pybind11 are found" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 if(WSMOE_OPENMP)
@@ -66,7 +67,18 @@ if(WSMOE_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
+if(WSMOE_PYTHON)
+  # The engine's static libraries are linked into the Python module, a shared object.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  # Debian's interpreter, not one a pyenv puts first on PATH (its numpy and pytest are Debian's too).
+  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+endif()
 add_subdirectory(backend)
+if(WSMOE_PYTHON)
+  add_subdirectory(python)
+endif()
 if(WSMOE_FUZZ)
   add_subdirectory(fuzz)
 endif()

@@ -24,7 +24,7 @@ COPY . .
 ARG WSMOE_COMMIT
 RUN test -n "${WSMOE_COMMIT}" \
  || { echo 'pass the commit: --build-arg WSMOE_COMMIT="$(git rev-parse HEAD)" (compose: WSMOE_COMMIT=...)' >&2; exit 1; }
-RUN bash scripts/build.sh --image-build -DWSMOE_NATIVE=OFF -DWSMOE_MPI=OFF -DWSMOE_BUILD_TESTS=OFF \
+RUN bash scripts/build.sh --image-build -DWSMOE_NATIVE=OFF -DWSMOE_MPI=OFF -DWSMOE_BUILD_TESTS=OFF -DWSMOE_PYTHON=OFF \
       -DWSMOE_GIT_COMMIT="${WSMOE_COMMIT}" \
  && ./build/wsmoe --version
 

@@ -3,7 +3,7 @@
 running `wsmoe serve` (docs/python.md, "The REST client").
 
     ./build/wsmoe serve &                                   # http://127.0.0.1:8080
-    PYTHONPATH=python python3 examples/sweep_from_python.py --task sine --samples 12
+    PYTHONPATH=build/python /usr/bin/python3 examples/sweep_from_python.py --task sine --samples 12
 
 It starts the sweep, prints its progress until it ends, prints the cells ranked by the sweep's metric and
 the best cell's config (the base config with the best values, ready for `wsmoe run --config` or
@@ -17,8 +17,8 @@ from pathlib import Path
 
 try:
     import wsmoe
-except ImportError:  # run from a checkout without PYTHONPATH
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+except ImportError:  # run from a built checkout without PYTHONPATH: the package the build assembled
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "build" / "python"))
     import wsmoe
 
 # The three keys searched and their ranges (the spec's `random.ranges`, docs/api.md "POST /api/sweeps").

@@ -2,13 +2,14 @@
 # Installs everything wsmoe needs to build, run and test on Debian 12 (as root, or with sudo).
 # Used by the README's quick start, by .ci/run and by docker/Dockerfile.
 #   scripts/install-deps.sh                build and run dependencies (Node.js and npm fetch the dashboard's
-#                                          Chart.js; Open MPI for `wsmoe sweep` under mpirun; doctest)
-#   scripts/install-deps.sh --test         also what the test suite needs (Chromium for the browser tests; clang, its
-#                                          sanitizer and libFuzzer runtimes and llvm-symbolizer for the sanitizer and
-#                                          fuzz stages)
+#                                          Chart.js; Open MPI for `wsmoe sweep` under mpirun; doctest; pybind11,
+#                                          Python's headers and numpy for the Python module)
+#   scripts/install-deps.sh --test         also what the test suite needs (Chromium for the browser tests; pytest
+#                                          for the Python module's; clang, its sanitizer and libFuzzer runtimes and
+#                                          llvm-symbolizer for the sanitizer and fuzz stages)
 #   scripts/install-deps.sh --image-build  only what docker/Dockerfile's build needs (-DWSMOE_MPI=OFF,
-#                                          -DWSMOE_BUILD_TESTS=OFF, the commit passed in): no Open MPI, no doctest,
-#                                          no git, no test packages
+#                                          -DWSMOE_BUILD_TESTS=OFF, -DWSMOE_PYTHON=OFF, the commit passed in): no
+#                                          Open MPI, no doctest, no Python module, no git, no test packages
 #   --list (with any of the above)         prints the packages chosen, one a line, and installs nothing
 set -euo pipefail
 
@@ -34,10 +35,10 @@ packages=(
   nodejs npm
 )
 if [ "$want_image_build" -eq 0 ]; then
-  packages+=(git doctest-dev libopenmpi-dev openmpi-bin)
+  packages+=(git doctest-dev libopenmpi-dev openmpi-bin python3-dev pybind11-dev python3-numpy)
 fi
 if [ "$want_test" -eq 1 ]; then
-  packages+=(chromium curl clang libclang-rt-14-dev llvm)
+  packages+=(chromium curl clang libclang-rt-14-dev llvm python3-pytest)
 fi
 if [ "$want_list" -eq 1 ]; then
   printf '%s\n' "${packages[@]}"

@@ -1,6 +1,8 @@
 """Fixtures: a real `wsmoe serve` on a free port with a temporary data folder, stopped at the end.
 
 The binary is $WSMOE_BIN, else <repo>/build/wsmoe. `server` has no token; `token_server` requires one.
+The package is the one the build assembled (<repo>/build/python/wsmoe: the sources and the compiled
+engine), unless PYTHONPATH names another.
 """
 import os
 import re
@@ -12,20 +14,30 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO / "python"))
+BUILT_PACKAGE = REPO / "build" / "python"
+if "PYTHONPATH" not in os.environ:
+    if not (BUILT_PACKAGE / "wsmoe").is_dir():
+        raise RuntimeError(f"no built package at {BUILT_PACKAGE}: build first (bash scripts/build.sh)")
+    sys.path.insert(0, str(BUILT_PACKAGE))
 
 import wsmoe  # noqa: E402  (after the path above)
 
 TOKEN = "s3cret-test-token"
 
 
+def wsmoe_binary() -> str:
+    """The wsmoe binary the tests run: $WSMOE_BIN, else <repo>/build/wsmoe."""
+    binary = os.environ.get("WSMOE_BIN", str(REPO / "build" / "wsmoe"))
+    if not os.access(binary, os.X_OK):
+        raise RuntimeError(f"no wsmoe binary at {binary}: build first, or set WSMOE_BIN")
+    return binary
+
+
 class ServeProcess:
     """A running `wsmoe serve --port 0`: its `url` (read from the line it prints) and its process."""
 
     def __init__(self, data_dir: Path, token=None):
-        binary = os.environ.get("WSMOE_BIN", str(REPO / "build" / "wsmoe"))
-        if not os.access(binary, os.X_OK):
-            pytest.skip(f"no wsmoe binary at {binary} (set WSMOE_BIN)")
+        binary = wsmoe_binary()
         env = {k: v for k, v in os.environ.items() if k not in ("WSMOE_TOKEN", "WSMOE_HOST", "WSMOE_PORT")}
         command = [binary, "serve", "--host", "127.0.0.1", "--port", "0", "--data-dir", str(data_dir)]
         if token:

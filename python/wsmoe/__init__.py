@@ -8,9 +8,11 @@
 """
 from .client import ApiError, Client, Event, NetworkError, Run, RunFailed, Sweep
 
-__all__ = ["ApiError", "Client", "Run", "Sweep", "WakeSleepMoE", "ConfigError", "NumericalFault"]
+# The engine's names, imported on first use.
+_ENGINE_NAMES = ("WakeSleepMoE", "ConfigError", "NumericalFault", "Score", "DATA_KEYS", "Dataset", "dataset",
+                 "dataset_names")
 
-_ENGINE_NAMES = {"WakeSleepMoE", "ConfigError", "NumericalFault"}
+__all__ = ["ApiError", "Client", "Event", "NetworkError", "Run", "RunFailed", "Sweep", *_ENGINE_NAMES]
 
 
 def __getattr__(name):

@@ -113,9 +113,9 @@ done < <(grep -E '^RUN .*(apt-get install|install-deps.sh)' <<<"$instructions")
 # ---- the build stage installs what the image's build needs, nothing more ----------------
 image_build_packages=$(bash scripts/install-deps.sh --image-build --list || true)
 default_packages=$(bash scripts/install-deps.sh --list || true)
-unwanted=$(grep -E 'mpi|doctest|chromium|clang|llvm|^curl$|^git$' <<<"$image_build_packages" || true)
+unwanted=$(grep -E 'mpi|doctest|chromium|clang|llvm|pybind11|python3|^curl$|^git$' <<<"$image_build_packages" || true)
 [ -n "$image_build_packages" ] && [ -z "$unwanted" ] \
-  && pass "install-deps.sh --image-build: no Open MPI, doctest, git or test packages" \
+  && pass "install-deps.sh --image-build: no Open MPI, doctest, Python module, git or test packages" \
   || fail "install-deps.sh --image-build installs $(tr '\n' ' ' <<<"$unwanted")"
 extra=$(comm -23 <(sort <<<"$image_build_packages") <(sort <<<"$default_packages"))
 [ -z "$extra" ] && pass "install-deps.sh --image-build is a part of the default" \
