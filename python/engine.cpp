@@ -64,6 +64,17 @@ struct NumericalFaultError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Held for a call into a Learner: the GIL released, then the learner's mutex locked, in that order, so
+/// that a call waiting for the mutex never holds the GIL the call inside needs to poll for signals.
+class Exclusive {
+ public:
+  explicit Exclusive(std::mutex& mutex) : lock_(mutex) {}
+
+ private:
+  py::gil_scoped_release release_;
+  std::lock_guard<std::mutex> lock_;
+};
+
 Data as_data(const Array& inputs, const Array& targets) { return Data{Matrix(inputs), Matrix(targets)}; }
 
 /// Arrays as a trial's data, for the checks `wsmoe run` makes of its data; `day_labels` are the rows' days.
@@ -90,8 +101,7 @@ class Learner {
   }
 
   void wake(const Array& inputs, const Array& targets) {
-    py::gil_scoped_release release;
-    std::lock_guard lock(mutex_);
+    const Exclusive exclusive(mutex_);
     const Data points = as_data(inputs, targets);
     WakeSleepLearner& learner = day_learner(points);
     const Data units = start_->to_model_units(points);
@@ -99,8 +109,7 @@ class Learner {
   }
 
   void sleep(const std::optional<Array>& val_inputs, const std::optional<Array>& val_targets) {
-    py::gil_scoped_release release;
-    std::lock_guard lock(mutex_);
+    const Exclusive exclusive(mutex_);
     if (!learner_) throw std::logic_error("no day to end: call wake(X, Y) with the day's points first");
     set_validation(val_inputs, val_targets);
     guarded([&] { learner_->sleep(); });
@@ -111,8 +120,7 @@ class Learner {
   void fit(const Array& inputs, const Array& targets, std::optional<int> days, const std::string& split,
            const std::vector<double>& day_labels, const std::optional<Array>& val_inputs,
            const std::optional<Array>& val_targets) {
-    py::gil_scoped_release release;
-    std::lock_guard lock(mutex_);
+    const Exclusive exclusive(mutex_);
     learner_.reset();
     start_.reset();
     em_model_.reset();
@@ -137,8 +145,7 @@ class Learner {
   }
 
   [[nodiscard]] Matrix predict(const Array& inputs) {
-    py::gil_scoped_release release;
-    std::lock_guard lock(mutex_);
+    const Exclusive exclusive(mutex_);
     Matrix predictions = predict_original(model(), statistics(), Matrix(inputs));
     if (const auto row = first_non_finite_row(predictions))
       throw FieldError("X[" + std::to_string(*row) + "]",
@@ -149,8 +156,7 @@ class Learner {
 
   /// The gating g_k(x_n) (2.6) of every row: N×K, rows summing to 1.
   [[nodiscard]] Matrix gates(const Array& inputs) {
-    py::gil_scoped_release release;
-    std::lock_guard lock(mutex_);
+    const Exclusive exclusive(mutex_);
     const Standardizer* s = statistics();
     Matrix terms = model().log_gate_terms(s != nullptr ? s->inputs(Matrix(inputs)) : Matrix(inputs));
     for (Eigen::Index n = 0; n < terms.rows(); ++n) {
@@ -163,15 +169,14 @@ class Learner {
 
   /// (Σ_n log p(y_n | x_n), RMSE) in the data's units.
   [[nodiscard]] std::pair<double, double> score(const Array& inputs, const Array& targets) {
-    py::gil_scoped_release release;
-    std::lock_guard lock(mutex_);
+    const Exclusive exclusive(mutex_);
     const Evaluation e = evaluate_original(model(), statistics(), as_data(inputs, targets));
     return {e.log_likelihood, e.rmse};
   }
 
   /// model.json of the model now (with the statistics and online values it learned with).
   [[nodiscard]] std::string model_json() {
-    std::lock_guard lock(mutex_);
+    const Exclusive exclusive(mutex_);
     return model_to_json(model(), standardizer(), online()).dump();
   }
 
@@ -179,8 +184,7 @@ class Learner {
   [[nodiscard]] py::dict experts() {
     Model copy;
     {
-      py::gil_scoped_release release;
-      std::lock_guard lock(mutex_);
+      const Exclusive exclusive(mutex_);
       copy = model();
     }
     const Eigen::Index k = copy.size(), d = copy.input_dim(), m = copy.output_dim();
@@ -208,24 +212,24 @@ class Learner {
 
   [[nodiscard]] std::string config_json() const { return config_to_json(config_).dump(); }
   [[nodiscard]] bool fitted() {
-    std::lock_guard lock(mutex_);
+    const Exclusive exclusive(mutex_);
     return current() != nullptr;
   }
   [[nodiscard]] int day() {
-    std::lock_guard lock(mutex_);
+    const Exclusive exclusive(mutex_);
     return current() != nullptr ? current()->day() : 0;
   }
   [[nodiscard]] int size() {
-    std::lock_guard lock(mutex_);
+    const Exclusive exclusive(mutex_);
     return current() != nullptr ? current()->size() : 0;
   }
   [[nodiscard]] std::pair<int, int> dims() {
-    std::lock_guard lock(mutex_);
+    const Exclusive exclusive(mutex_);
     return current() != nullptr ? std::pair{current()->input_dim(), current()->output_dim()} : std::pair{0, 0};
   }
   /// The standardizer's statistics as {name: vector}, or None without one.
   [[nodiscard]] std::optional<std::map<std::string, Vector>> standardizer_statistics() {
-    std::lock_guard lock(mutex_);
+    const Exclusive exclusive(mutex_);
     const std::optional<Standardizer> s = standardizer();
     if (!s) return std::nullopt;
     return std::map<std::string, Vector>{{"input_mean", s->input_mean},
