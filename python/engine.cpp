@@ -16,6 +16,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <chrono>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -146,12 +148,26 @@ class Learner {
 
   [[nodiscard]] Matrix predict(const Array& inputs) {
     const Exclusive exclusive(mutex_);
-    Matrix predictions = predict_original(model(), statistics(), Matrix(inputs));
+    Matrix predictions = predict_original(model(), statistics(), inputs);
     if (const auto row = first_non_finite_row(predictions))
       throw FieldError("X[" + std::to_string(*row) + "]",
                        "X[" + std::to_string(*row) + "]: the prediction is not finite (an input too far outside "
                                                      "the model's data)");
     return predictions;
+  }
+
+  /// The fastest of `repeats` back-to-back predictions of `inputs` inside the engine, in seconds: what
+  /// predict costs without the binding, for bench/python_predict.py.
+  [[nodiscard]] double engine_predict_seconds(const Array& inputs, int repeats) {
+    const Exclusive exclusive(mutex_);
+    double best = std::numeric_limits<double>::infinity();
+    for (int r = 0; r < repeats; ++r) {
+      const auto start = std::chrono::steady_clock::now();
+      const Matrix predictions = predict_original(model(), statistics(), inputs);
+      best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      if (predictions.size() == 0) break;  // keeps the result alive
+    }
+    return best;
   }
 
   /// The gating g_k(x_n) (2.6) of every row: N×K, rows summing to 1.
@@ -423,6 +439,7 @@ PYBIND11_MODULE(_engine, m) {
            py::arg("val_X") = py::none(), py::arg("val_Y") = py::none())
       .def("predict", &Learner::predict, py::arg("X"))
       .def("gates", &Learner::gates, py::arg("X"))
+      .def("engine_predict_seconds", &Learner::engine_predict_seconds, py::arg("X"), py::arg("repeats"))
       .def("score", &Learner::score, py::arg("X"), py::arg("Y"))
       .def("model_json", &Learner::model_json)
       .def("experts", &Learner::experts)

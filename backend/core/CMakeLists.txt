@@ -1,5 +1,5 @@
 # The maths of wsmoe: Eigen and OpenMP only; no files, JSON or HTTP.
-add_library(wsmoe_core
+set(core_sources
   gaussian.cpp
   linalg.cpp
   rng.cpp
@@ -18,11 +18,22 @@ add_library(wsmoe_core
   validation.cpp
   learner.cpp
 )
-target_include_directories(wsmoe_core PUBLIC ${PROJECT_SOURCE_DIR}/backend)
-target_link_libraries(wsmoe_core PUBLIC Eigen3::Eigen PRIVATE wsmoe_flags)
-# The block kernels' `omp simd` loops vectorise with or without WSMOE_OPENMP (batch.hpp).
-target_compile_options(wsmoe_core PRIVATE -fopenmp-simd)
-if(WSMOE_OPENMP)
-  target_link_libraries(wsmoe_core PUBLIC OpenMP::OpenMP_CXX)
-  target_compile_definitions(wsmoe_core PUBLIC WSMOE_HAVE_OPENMP=1)
+# wsmoe_core for the programs; wsmoe_core_pic, compiled as position-independent code, for the Python module
+# (a shared object), so that the programs keep the code they had without it.
+foreach(target wsmoe_core wsmoe_core_pic)
+  if(target STREQUAL wsmoe_core_pic AND NOT WSMOE_HAVE_PYTHON)
+    continue()
+  endif()
+  add_library(${target} ${core_sources})
+  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR}/backend)
+  target_link_libraries(${target} PUBLIC Eigen3::Eigen PRIVATE wsmoe_flags)
+  # The block kernels' `omp simd` loops vectorise with or without WSMOE_OPENMP (batch.hpp).
+  target_compile_options(${target} PRIVATE -fopenmp-simd)
+  if(WSMOE_OPENMP)
+    target_link_libraries(${target} PUBLIC OpenMP::OpenMP_CXX)
+    target_compile_definitions(${target} PUBLIC WSMOE_HAVE_OPENMP=1)
+  endif()
+endforeach()
+if(WSMOE_HAVE_PYTHON)
+  set_target_properties(wsmoe_core_pic PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()

@@ -114,14 +114,14 @@ double ordered_sum(const std::vector<double>& partial) {
   return total;
 }
 
-Block::Block(const Matrix& inputs, const Matrix* targets, Eigen::Index first, Eigen::Index rows)
+Block::Block(const Eigen::Ref<const Matrix>& inputs, const Matrix* targets, Eigen::Index first, Eigen::Index rows)
     : rows_(rows), padded_((rows + kLanes - 1) / kLanes * kLanes), d_(inputs.cols()) {
   const Eigen::Index m = targets != nullptr ? targets->cols() : 0;
   columns_.reserve(static_cast<std::size_t>(d_ + 1 + m));
   const bool ragged = padded_ != rows_;
   if (ragged) copy_.assign(static_cast<std::size_t>((d_ + m) * padded_), 0.0);
-  auto add = [&](const Matrix& source, Eigen::Index col, Eigen::Index slot) {
-    const double* from = source.data() + col * source.rows() + first;
+  auto add = [&](const auto& source, Eigen::Index col, Eigen::Index slot) {
+    const double* from = source.data() + col * source.outerStride() + first;
     if (!ragged) {
       columns_.push_back(from);
       return;

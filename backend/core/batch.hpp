@@ -104,7 +104,7 @@ double ordered_sum(const std::vector<double>& partial);
 /// last block is a copy, padded with zeros. Column D of the inputs is the constant 1 of x̃.
 class Block {
  public:
-  Block(const Matrix& inputs, const Matrix* targets, Eigen::Index first, Eigen::Index rows);
+  Block(const Eigen::Ref<const Matrix>& inputs, const Matrix* targets, Eigen::Index first, Eigen::Index rows);
 
   [[nodiscard]] Eigen::Index rows() const { return rows_; }
   [[nodiscard]] Eigen::Index padded() const { return padded_; }

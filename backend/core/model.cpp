@@ -81,7 +81,7 @@ struct RowPass {
 };
 
 /// One pass over blocks of rows (batch.hpp) computing every figure `pass` asks for.
-void row_pass(const Model& model, const Matrix& inputs, const RowPass& pass) {
+void row_pass(const Model& model, const Eigen::Ref<const Matrix>& inputs, const RowPass& pass) {
   const PackedModel packed(model);
   const Eigen::Index n = inputs.rows();
   const int k = model.size();
@@ -161,7 +161,7 @@ Matrix Model::expert_predictions(int k, const Matrix& inputs) const {
 
 Matrix Model::log_joint_terms(const Data& data) const { return log_terms(*this, data.inputs, &data.targets); }
 
-Matrix Model::predict_rows(const Matrix& inputs) const {
+Matrix Model::predict_rows(const Eigen::Ref<const Matrix>& inputs) const {
   Matrix out;
   row_pass(*this, inputs, {nullptr, nullptr, nullptr, &out});
   return out;

@@ -89,7 +89,7 @@ class Model {
   [[nodiscard]] Matrix expert_predictions(int k, const Matrix& inputs) const;
 
   /// Predictions for every row of `inputs` (N×M).
-  [[nodiscard]] Matrix predict_rows(const Matrix& inputs) const;
+  [[nodiscard]] Matrix predict_rows(const Eigen::Ref<const Matrix>& inputs) const;
   /// Σ_n log p(y_n | x_n): the test log likelihood.
   [[nodiscard]] double log_likelihood(const Data& data) const;
   /// Σ_n log p(x_n, y_n): the joint log likelihood that EM ascends.

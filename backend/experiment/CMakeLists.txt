@@ -12,10 +12,20 @@ if(NOT WSMOE_GIT_COMMIT)
   endif()
 endif()
 file(GLOB experiment_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(wsmoe_experiment ${experiment_sources})
-target_include_directories(wsmoe_experiment PUBLIC ${PROJECT_SOURCE_DIR}/backend)
-target_link_libraries(wsmoe_experiment PUBLIC wsmoe_core nlohmann_json::nlohmann_json PRIVATE wsmoe_flags)
-target_compile_definitions(wsmoe_experiment PRIVATE
-  WSMOE_SOURCE_DATASET_DIR="${PROJECT_SOURCE_DIR}/datasets"
-  WSMOE_VERSION="${PROJECT_VERSION}"
-  WSMOE_GIT_COMMIT="${WSMOE_GIT_COMMIT}")
+# wsmoe_experiment for the programs; wsmoe_experiment_pic over wsmoe_core_pic for the Python module.
+foreach(target wsmoe_experiment wsmoe_experiment_pic)
+  if(target STREQUAL wsmoe_experiment_pic AND NOT WSMOE_HAVE_PYTHON)
+    continue()
+  endif()
+  string(REPLACE experiment core core_target ${target})
+  add_library(${target} ${experiment_sources})
+  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR}/backend)
+  target_link_libraries(${target} PUBLIC ${core_target} nlohmann_json::nlohmann_json PRIVATE wsmoe_flags)
+  target_compile_definitions(${target} PRIVATE
+    WSMOE_SOURCE_DATASET_DIR="${PROJECT_SOURCE_DIR}/datasets"
+    WSMOE_VERSION="${PROJECT_VERSION}"
+    WSMOE_GIT_COMMIT="${WSMOE_GIT_COMMIT}")
+endforeach()
+if(WSMOE_HAVE_PYTHON)
+  set_target_properties(wsmoe_experiment_pic PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()

@@ -16,14 +16,14 @@ void column_statistics(const Matrix& values, Vector& mean, Vector& std) {
     if (values.col(c).minCoeff() == values.col(c).maxCoeff()) std(c) = 1.0;  // exactly zero spread
 }
 
-void check_columns(const Matrix& values, const Vector& mean, const char* what) {
+void check_columns(const Eigen::Ref<const Matrix>& values, const Vector& mean, const char* what) {
   if (values.cols() != mean.size())
     throw std::invalid_argument(std::string("Standardizer: ") + what + " have " + std::to_string(values.cols()) +
                                 " columns, the statistics " + std::to_string(mean.size()));
 }
 
 /// (values − mean) / std, column by column.
-Matrix scale(const Matrix& values, const Vector& mean, const Vector& std, const char* what) {
+Matrix scale(const Eigen::Ref<const Matrix>& values, const Vector& mean, const Vector& std, const char* what) {
   check_columns(values, mean, what);
   return ((values.rowwise() - mean.transpose()).array().rowwise() / std.transpose().array()).matrix();
 }
@@ -48,7 +48,7 @@ Data Standardizer::apply(const Data& data) const {
   return {inputs(data.inputs), scale(data.targets, output_mean, output_std, "targets")};
 }
 
-Matrix Standardizer::inputs(const Matrix& raw) const { return scale(raw, input_mean, input_std, "inputs"); }
+Matrix Standardizer::inputs(const Eigen::Ref<const Matrix>& raw) const { return scale(raw, input_mean, input_std, "inputs"); }
 
 Matrix Standardizer::outputs_back(const Matrix& standardized) const {
   return unscale(standardized, output_mean, output_std, "outputs");
@@ -56,7 +56,7 @@ Matrix Standardizer::outputs_back(const Matrix& standardized) const {
 
 double Standardizer::log_jacobian() const { return -output_std.array().log().sum(); }
 
-Matrix predict_original(const Model& model, const Standardizer* standardizer, const Matrix& inputs) {
+Matrix predict_original(const Model& model, const Standardizer* standardizer, const Eigen::Ref<const Matrix>& inputs) {
   if (standardizer == nullptr) return model.predict_rows(inputs);
   return standardizer->outputs_back(model.predict_rows(standardizer->inputs(inputs)));
 }

@@ -14,14 +14,15 @@ struct Standardizer {
 
   static Standardizer fit(const Data& train);
   [[nodiscard]] Data apply(const Data& data) const;
-  [[nodiscard]] Matrix inputs(const Matrix& raw) const;
+  [[nodiscard]] Matrix inputs(const Eigen::Ref<const Matrix>& raw) const;
   [[nodiscard]] Matrix outputs_back(const Matrix& standardized) const;
   /// log p(y|x) in original units = log p(y_z|x_z) − Σ_m log output_std_m (per point).
   [[nodiscard]] double log_jacobian() const;
 };
 
 /// Model and optional standardizer together: predictions and metrics in original units.
-Matrix predict_original(const Model& model, const Standardizer* standardizer, const Matrix& inputs);
+/// `inputs` is read in place (a Matrix, or a column-major view of another's memory such as a numpy array's).
+Matrix predict_original(const Model& model, const Standardizer* standardizer, const Eigen::Ref<const Matrix>& inputs);
 Evaluation evaluate_original(const Model& model, const Standardizer* standardizer, const Data& data);
 
 /// The first row of `values` that holds a NaN or an infinity (a prediction that overflowed for an

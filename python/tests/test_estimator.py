@@ -2,9 +2,12 @@
 import copy
 import csv
 import json
+import os
 import subprocess
+import sys
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -344,3 +347,28 @@ def test_builtin_datasets_are_the_runs_points(tmp_path):
     np.testing.assert_array_equal(test_inputs, arm.X_test)
     with pytest.raises(ValueError, match="unknown dataset"):
         wsmoe.dataset("no-such-task")
+
+
+def test_ctrl_c_stops_learning_and_keeps_a_model_to_go_on_from():
+    script = """
+import os, signal, threading
+import numpy as np
+import wsmoe
+rng = np.random.default_rng(3)
+X = rng.uniform(-1, 1, (20000, 3)); Y = np.sin(X.sum(axis=1))
+model = wsmoe.WakeSleepMoE(profile="default", days=3)
+model.learn_day(X[:500], Y[:500])
+threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()
+try:
+    model.learn_day(X, Y)
+    print("finished")
+except KeyboardInterrupt:
+    print("interrupted", model.day, bool(np.isfinite(model.predict(X)).all()))
+model.learn_day(X[:500], Y[:500])
+print("went on", model.day)
+"""
+    package = str(Path(wsmoe.__file__).resolve().parents[1])
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300,
+                          env=dict(os.environ, PYTHONPATH=package))
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == ["interrupted 1 True", "went on 2"]
