@@ -123,23 +123,24 @@ class Learner {
            const std::vector<double>& day_labels, const std::optional<Array>& val_inputs,
            const std::optional<Array>& val_targets) {
     const Exclusive exclusive(mutex_);
-    learner_.reset();
-    start_.reset();
-    em_model_.reset();
     const TrialData data = arrays_data(as_data(inputs, targets), day_labels);
     RunConfig config = config_;
     config.split = parse_enum<SplitMode>(split, "split");
     config.days = days ? days : (config.split == SplitMode::column ? std::nullopt : config_.days);
     config = with_data_days(config, data);
-    check_data_fits(config, data, init_ ? &init_->model : nullptr);
+    check_data_fits(config, data, init_ ? &init_->model : nullptr);  // bad input leaves the model as it was
     const std::uint64_t seed = config.seed;
-    if (config.method == MethodKind::em) {
+    const bool em = config.method == MethodKind::em;
+    const DaySplit split_days = em ? DaySplit{} : split_trial_days(config, data.train, seed, data.train_days);
+    learner_.reset();
+    start_.reset();
+    em_model_.reset();
+    if (em) {
       start_ = start_trial(config, seed, data.train, init_ ? &*init_ : nullptr);
       guarded([&] { em_model_ = fit_em(start_->to_model_units(data.train), em_options(start_->learned),
                                        start_->learner_seed, Evaluator(), &observer_); });
       return;
     }
-    const DaySplit split_days = split_trial_days(config, data.train, seed, data.train_days);
     start(config, split_days.days.front());
     set_validation(val_inputs, val_targets);
     for (const Data& day : split_days.days)
@@ -174,7 +175,7 @@ class Learner {
   [[nodiscard]] Matrix gates(const Array& inputs) {
     const Exclusive exclusive(mutex_);
     const Standardizer* s = statistics();
-    Matrix terms = model().log_gate_terms(s != nullptr ? s->inputs(Matrix(inputs)) : Matrix(inputs));
+    Matrix terms = model().log_gate_terms(s != nullptr ? s->inputs(inputs) : Matrix(inputs));
     for (Eigen::Index n = 0; n < terms.rows(); ++n) {
       const double top = terms.row(n).maxCoeff();
       terms.row(n) = (terms.row(n).array() - top).exp();

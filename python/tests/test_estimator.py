@@ -260,9 +260,11 @@ def test_arrays_that_do_not_fit_the_model_are_refused():
     with pytest.raises(ValueError) as error:
         model.learn_day(X, Y[:, :1])
     assert error.value.field == "Y"
+    before = model.predict(X)
     with pytest.raises(ValueError) as error:
         model.fit(X, Y, days=10_000)
     assert error.value.field == "days"
+    np.testing.assert_array_equal(model.predict(X), before)  # a refused fit loses nothing
     with pytest.raises(ValueError) as error:
         model.fit(X, Y, split="column")
     assert error.value.field == "day"
