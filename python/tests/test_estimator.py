@@ -358,15 +358,16 @@ import numpy as np
 import wsmoe
 rng = np.random.default_rng(3)
 X = rng.uniform(-1, 1, (20000, 3)); Y = np.sin(X.sum(axis=1))
-model = wsmoe.WakeSleepMoE(profile="default", days=3)
+# A night of up to 3 cycles of 400 EM iterations on 20000 points: seconds, polled for signals every iteration.
+model = wsmoe.WakeSleepMoE(profile="default", days=3, optimization={"iterations": 400})
 model.learn_day(X[:500], Y[:500])
-threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT)).start()
+threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGINT)).start()  # in the wake (40 ms here) or the night
 try:
     model.learn_day(X, Y)
     print("finished")
 except KeyboardInterrupt:
     print("interrupted", model.day, bool(np.isfinite(model.predict(X)).all()))
-model.learn_day(X[:500], Y[:500])
+model.learn_day(X[:500], Y[:500])  # the open day goes on, and its night ends it
 print("went on", model.day)
 """
     package = str(Path(wsmoe.__file__).resolve().parents[1])
