@@ -11,7 +11,8 @@
 /// computes and holds the learner's mutex, so one Learner serves several Python threads one call at a time.
 /// Errors: a FieldError (a config key, a model file's field) raises wsmoe._engine.FieldError (a ValueError
 /// with `.field`); a model or figure that stops being finite, NumericalFault (a RuntimeError), after the
-/// model from before the call is restored; Ctrl-C stops a call between epochs and EM iterations.
+/// model from before the failed step (a wake, a night, a day of fit) is restored; Ctrl-C stops a call between
+/// epochs and EM iterations, restoring it likewise.
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>

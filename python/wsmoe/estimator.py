@@ -25,7 +25,7 @@ __all__ = ["WakeSleepMoE", "ConfigError", "NumericalFault", "Score", "DATA_KEYS"
 
 #: A bad config key, model file or argument: a ValueError whose ``field`` names it.
 ConfigError = _engine.FieldError
-#: The model or its figures stopped being finite; the model from before the call is kept.
+#: The model or its figures stopped being finite; the model from before the failed step is kept.
 NumericalFault = _engine.NumericalFault
 
 #: The config keys that describe data or a run of trials rather than learning, and what to use instead.
