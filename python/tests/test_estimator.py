@@ -356,6 +356,8 @@ def test_ctrl_c_stops_learning_and_keeps_a_model_to_go_on_from():
 import os, signal, threading
 import numpy as np
 import wsmoe
+# Python's own Ctrl-C handler, whatever the disposition inherited (a shell's background job ignores SIGINT).
+signal.signal(signal.SIGINT, signal.default_int_handler)
 rng = np.random.default_rng(3)
 X = rng.uniform(-1, 1, (20000, 3)); Y = np.sin(X.sum(axis=1))
 # A night of up to 3 cycles of 400 EM iterations on 20000 points: seconds, polled for signals every iteration.
