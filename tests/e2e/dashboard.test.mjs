@@ -81,6 +81,23 @@ test('starting a run shows its progress and live charts, then the finished summa
     body: JSON.stringify({ days: 10, trials: 10, optimization: { iterations: 300 } }),
   });
   assert.equal(blocker.status, 202);
+  // Every progress value the runs list shows, recorded in the page as it changes (a fast run's day ends
+  // can come closer together than the samples below).
+  await page.evaluate(() => {
+    const shown = (globalThis.shownFractions = []);
+    const record = (bar) => {
+      const row = bar.closest('li[data-run-id]');
+      if (row) shown.push([Number(row.dataset.runId), Number(bar.getAttribute('data-fraction'))]);
+    };
+    new MutationObserver((changes) => {
+      for (const change of changes) {
+        if (change.type === 'attributes') record(change.target);
+        for (const node of change.addedNodes ?? [])
+          if (node.querySelectorAll) node.querySelectorAll('[data-testid="run-progress"][data-fraction]').forEach(record);
+      }
+    }).observe(document.querySelector('[data-testid="run-list"]'),
+      { subtree: true, childList: true, attributes: true, attributeFilter: ['data-fraction'] });
+  });
   await page.click(tid('start-run'));
   await page.waitForFunction(() => globalThis.wsmoe?.selectedRun !== null && globalThis.wsmoe?.selectedRun !== undefined);
   runId = await page.evaluate(() => globalThis.wsmoe.selectedRun);
@@ -105,7 +122,11 @@ test('starting a run shows its progress and live charts, then the finished summa
   assert.equal(status, 'finished', `run ended ${status}`);
   fractions.push(Number(await row.locator(tid('run-progress')).getAttribute('data-fraction')));
   await page.waitForFunction(() => document.querySelector('#run-status')?.textContent === 'finished');
-  assert.ok(fractions.some((f) => f > 0 && f < 1), `the progress bar moved through intermediate values: ${[...new Set(fractions)].join(' ')}`);
+  const shown = (await page.evaluate(() => globalThis.shownFractions)).filter(([id]) => id === runId).map(([, f]) => f);
+  assert.ok(shown.length > 0, 'the run\u2019s row showed its progress');
+  assert.ok([...fractions, ...shown].some((f) => f > 0 && f < 1),
+    `the progress bar moved through intermediate values: ${[...new Set([...fractions, ...shown])].join(' ')}`);
+  for (let i = 1; i < shown.length; i++) assert.ok(shown[i] >= shown[i - 1] - 1e-12, 'the list never shows progress go back');
   for (let i = 1; i < fractions.length; i++) assert.ok(fractions[i] >= fractions[i - 1] - 1e-12, 'progress never goes back');
   assert.equal(fractions.at(-1), 1);
 
