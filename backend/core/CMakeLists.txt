@@ -20,10 +20,11 @@ set(core_sources
 )
 # wsmoe_core for the programs; wsmoe_core_pic, compiled as position-independent code, for the Python module
 # (a shared object), so that the programs keep the code they had without it.
-foreach(target wsmoe_core wsmoe_core_pic)
-  if(target STREQUAL wsmoe_core_pic AND NOT WSMOE_HAVE_PYTHON)
-    continue()
-  endif()
+set(core_targets wsmoe_core)
+if(WSMOE_HAVE_PYTHON)
+  list(APPEND core_targets wsmoe_core_pic)
+endif()
+foreach(target IN LISTS core_targets)
   add_library(${target} ${core_sources})
   target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR}/backend)
   target_link_libraries(${target} PUBLIC Eigen3::Eigen PRIVATE wsmoe_flags)

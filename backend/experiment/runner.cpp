@@ -238,7 +238,7 @@ TrialResult run_trial(const RunConfig& run_config, const RunOptions& options, in
   const bool em = config.method == MethodKind::em;
   const DaySplit split = em ? DaySplit{} : split_trial_days(config, data.train, result.seed, data.train_days);
   const TrialStart trial_start = start_trial(config, result.seed, em ? data.train : split.days.front(),
-                                       options.init_model ? &*options.init_model : nullptr);
+                                             options.init_model ? &*options.init_model : nullptr);
   result.standardizer = trial_start.standardizer;
   result.online = trial_start.learned.online;
   if (options.listener != nullptr) options.listener->on_trial_prepared(trial, result.standardizer, result.online);
@@ -252,12 +252,13 @@ TrialResult run_trial(const RunConfig& run_config, const RunOptions& options, in
                                            split.values));
   try {
     if (em) {
-      result.model =
-          fit_em(trial_start.to_model_units(data.train), em_options(trial_start.learned), trial_start.learner_seed, evaluator, &observer);
+      result.model = fit_em(trial_start.to_model_units(data.train), em_options(trial_start.learned),
+                            trial_start.learner_seed, evaluator, &observer);
       observer.on_day_end(1, result.model);
     } else {
       WakeSleepLearner learner(learner_options(trial_start.learned), static_cast<int>(data.train.input_dim()),
-                               static_cast<int>(data.train.output_dim()), trial_start.learner_seed, &test_units, &observer);
+                               static_cast<int>(data.train.output_dim()), trial_start.learner_seed, &test_units,
+                               &observer);
       learner.set_evaluator(evaluator);
       if (options.init_model) learner.start_from(options.init_model->model);
       for (const Data& day : split.days) learner.learn_day(trial_start.to_model_units(day));
