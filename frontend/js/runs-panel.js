@@ -21,6 +21,7 @@ export class RunsPanel {
     this.runs = []; // the runs outside any sweep
     this.sweeps = [];
     this.timer = null;
+    this.refreshes = 0; // refresh() calls made: the answer of the latest is the one shown
     this.list = new RunList($('run-list'), {
       onSelect: (id) => hooks.openRun(id),
       onCompareChange: (ids) => {
@@ -65,8 +66,13 @@ export class RunsPanel {
   /** Fetches the runs and sweeps and polls again in POLL_MS (not without a token: the top bar's button starts it again). */
   async refresh() {
     clearTimeout(this.timer);
+    // Refreshes overlap (the timer, a cancel, a retry, a run's end) and their answers can come in any order.
+    // Only the latest one is shown: an earlier poll's list would drop a run created since, and with it the
+    // row's state (a delete waiting for its second click).
+    const request = ++this.refreshes;
     try {
       const [polled, sweeps] = await Promise.all([api.runs({ limit: 100, sweep: 'none' }), api.sweeps({ limit: 50 })]);
+      if (request !== this.refreshes) return; // a later refresh shows its answer and polls on
       // A poll can be answered after a live update of a run it predates: keep the later state of each.
       const known = new Map(this.runs.map((run) => [run.id, run]));
       const runs = polled.map((run) => laterRunState(known.get(run.id), run));
@@ -79,6 +85,7 @@ export class RunsPanel {
       this.hooks.serverStatus(`${count('running')} running · ${count('queued')} queued`, true);
       this.hooks.refreshed(runs);
     } catch (error) {
+      if (request !== this.refreshes) return;
       if (error instanceof ApiError && error.status === 401) {
         this.hooks.serverStatus('needs a token', false);
         return;

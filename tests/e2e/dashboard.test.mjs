@@ -271,6 +271,42 @@ test('cancel, retry and delete from the runs list', async () => {
   await page.waitForFunction((i) => globalThis.wsmoe.selectedRun === i, runId);
 });
 
+test('a poll answered late never drops a run created since', async () => {
+  // The list's polls overlap (the timer, Refresh, a cancel, a retry, a run's end). Hold one poll's answer,
+  // taken before a run is created, until a later poll has shown that run: the late answer must not remove it.
+  let held;
+  const taken = new Promise((resolveTaken) => {
+    page.route(/\/api\/runs\?/, async (route) => {
+      if (held) return route.continue();
+      held = { route, response: await route.fetch() };
+      resolveTaken();
+    });
+  });
+  await page.click('#refresh-runs');
+  await taken;
+  const created = await api('/api/runs', {
+    method: 'POST', headers: { 'Content-Type': 'application/json' },
+    body: JSON.stringify({ dataset: 'sine', days: 1, trials: 1 }),
+  });
+  assert.equal(created.status, 202);
+  const id = created.body.id;
+  await page.click('#refresh-runs');
+  await page.locator(`${tid('run-list')} li[data-run-id="${id}"]`).waitFor({ timeout: 10_000 });
+  await page.evaluate((i) => {
+    globalThis.removedRows = [];
+    const list = document.querySelector('[data-testid="run-list"]');
+    new MutationObserver((records) => {
+      for (const record of records)
+        for (const node of record.removedNodes) if (node.dataset?.runId === String(i)) globalThis.removedRows.push(i);
+    }).observe(list, { childList: true });
+  }, id);
+  await held.route.fulfill({ response: held.response });
+  await page.unroute(/\/api\/runs\?/);
+  await sleep(500); // the late answer is handled well within this
+  assert.deepEqual(await page.evaluate(() => globalThis.removedRows), [], 'the late answer removed the new run');
+  assert.equal((await api(`/api/runs/${id}`, { method: 'DELETE' })).status, 204);
+});
+
 test('a run started from a finished run’s model (init_model)', async () => {
   await page.click('#run-form button.ghost'); // Reset
   await page.fill(tid('trials'), '1');
