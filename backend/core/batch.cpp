@@ -2,10 +2,15 @@
 
 #include "core/log_space.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <new>
 #include <type_traits>
+
+#if defined(__SSE2__)
+#include <immintrin.h>
+#endif
 
 namespace wsmoe {
 namespace {
@@ -13,14 +18,7 @@ namespace {
 constexpr double kLog2Pi = 1.8378770664093454835606594728112;  // log(2π)
 constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 
-// The kernels work on GCC vector types of the target's native width (-march decides).
-#if defined(__AVX512F__)
-constexpr Eigen::Index kLanes = 8;
-#elif defined(__AVX__)
-constexpr Eigen::Index kLanes = 4;
-#else
-constexpr Eigen::Index kLanes = 2;
-#endif
+// The kernels work on GCC vector types of kLanes doubles.
 using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
 static_assert(kBlockRows % kLanes == 0);
 
@@ -76,9 +74,121 @@ void with_dimension(int value, Run&& run) {
 constexpr int kMaxFixedDim = 8;
 constexpr int kMaxFixedFeatures = 12;
 
+/// The D coordinates of the lane group at p, held in registers when D is fixed (kD > 0).
+template <int kD>
+class GroupInputs {
+ public:
+  GroupInputs(const double* const* columns, Eigen::Index p) : columns_(columns), p_(p) {
+    if constexpr (kD > 0)
+      for (int i = 0; i < kD; ++i) fixed_[i] = load(columns[i] + p);
+  }
+  [[gnu::always_inline]] Lanes operator[](int i) const {
+    if constexpr (kD > 0) return fixed_[i];
+    else return load(columns_[i] + p_);
+  }
+
+ private:
+  const double* const* columns_;
+  Eigen::Index p_;
+  Lanes fixed_[kD > 0 ? kD : 1];
+};
+
+/// log α_k + log p_k(x) of a lane group (2.5), by forward substitution z_i = (x_i − μ_i − Σ_{j<i} L_ij z_j)
+/// / L_ii with the packed factor of expert k; z: d lanes of scratch.
+template <int kD>
+[[gnu::always_inline]] inline Lanes gate_term(const GroupInputs<kD>& x, int d, const double* mu, const double* low,
+                                              const double* inv, double constant, Lanes* z) {
+  Lanes q = {};
+#pragma GCC unroll 8
+  for (int i = 0; i < d; ++i) {
+    Lanes acc = x[i] - mu[i];
+#pragma GCC unroll 8
+    for (int j = 0; j < i; ++j) acc -= low[j] * z[j];
+    low += i;
+    acc *= inv[i];
+    z[i] = acc;
+    q += acc * acc;
+  }
+  return constant - 0.5 * q;
+}
+
+/// b_dᵀ x̃ of a lane group: one output of one expert, b its column of β (the constant last).
+template <int kD>
+[[gnu::always_inline]] inline Lanes prediction(const GroupInputs<kD>& x, int d, const double* b) {
+  Lanes y = Lanes{} + b[d];
+#pragma GCC unroll 8
+  for (int i = 0; i < d; ++i) y += b[i] * x[i];
+  return y;
+}
+
+/// log N(y; ŷ_k, σ_k² I) of the lane group at p, ŷ_k's M rows at `predicted` (rows `padded` apart).
+[[gnu::always_inline]] inline Lanes expert_term(const Block& block, int outputs, const double* predicted,
+                                                Eigen::Index padded, Eigen::Index p, double constant,
+                                                double half_inv) {
+  Lanes squared = {};
+  for (int m = 0; m < outputs; ++m) {
+    const Lanes r = load(block.target(m) + p) - load(predicted + m * padded + p);
+    squared += r * r;
+  }
+  return constant - half_inv * squared;
+}
+
+/// Whether a_i < b_i in every lane (false where either is NaN).
+[[gnu::always_inline]] inline bool all_less(Lanes a, Lanes b) {
+#if defined(__AVX512F__)
+  return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ) == 0xFF;
+#elif defined(__AVX__)
+  return _mm256_movemask_pd(_mm256_cmp_pd(a, b, _CMP_LT_OQ)) == 0xF;
+#elif defined(__SSE2__)
+  return _mm_movemask_pd(_mm_cmplt_pd(a, b)) == 0x3;
+#else
+  bool all = true;
+  for (Eigen::Index i = 0; i < kLanes; ++i) all &= a[i] < b[i];
+  return all;
+#endif
+}
+
+/// Whether no lane is NaN.
+[[gnu::always_inline]] inline bool no_nan(Lanes a) {
+#if defined(__AVX512F__)
+  return _mm512_cmp_pd_mask(a, a, _CMP_ORD_Q) == 0xFF;
+#elif defined(__AVX__)
+  return _mm256_movemask_pd(_mm256_cmp_pd(a, a, _CMP_ORD_Q)) == 0xF;
+#elif defined(__SSE2__)
+  return _mm_movemask_pd(_mm_cmpord_pd(a, a)) == 0x3;
+#else
+  bool none = true;
+  for (Eigen::Index i = 0; i < kLanes; ++i) none &= a[i] == a[i];
+  return none;
+#endif
+}
+
+[[gnu::always_inline]] inline Lanes lane_max(Lanes a, Lanes b) { return a > b ? a : b; }
+[[gnu::always_inline]] inline Lanes lane_abs(Lanes a) { return a < 0.0 ? -a : a; }
+
+/// An upper bound on the largest eigenvalue of S = L Lᵀ (L lower triangular): ‖L‖_F² = tr S, or
+/// Gershgorin's max_i Σ_j |S_ij| bounded through |S_ij| ≤ Σ_k |L_ik| |L_jk|, i.e. max_i Σ_k |L_ik| c_k
+/// with c_k = Σ_j |L_jk|, the smaller; with room for the round-off of forming them.
+double largest_eigenvalue_bound(const Matrix& l) {
+  const Eigen::Index d = l.rows();
+  auto at = [&](Eigen::Index i, Eigen::Index j) { return j <= i ? std::abs(l(i, j)) : 0.0; };
+  double frobenius = 0.0, gershgorin = 0.0;
+  for (Eigen::Index i = 0; i < d; ++i) {
+    double row = 0.0;
+    for (Eigen::Index k = 0; k <= i; ++k) {
+      double column = 0.0;
+      for (Eigen::Index j = k; j < d; ++j) column += at(j, k);
+      row += at(i, k) * column;
+      frobenius += at(i, k) * at(i, k);
+    }
+    gershgorin = std::max(gershgorin, row);
+  }
+  return std::min(frobenius, gershgorin) * (1.0 + 1e-9);
+}
+
 }  // namespace
 
-BlockBuffer::BlockBuffer(std::size_t size) : size_(size) {
+BlockBuffer::BlockBuffer(std::size_t size, Start start) : size_(size) {
   auto& pool = buffer_pool();
   if (pool.empty()) {
     storage_ = std::make_unique<AlignedDoubles>(size, 0.0);
@@ -87,7 +197,7 @@ BlockBuffer::BlockBuffer(std::size_t size) : size_(size) {
   storage_ = std::move(pool.back());
   pool.pop_back();
   if (storage_->size() < size) storage_->resize(size);
-  std::fill_n(storage_->data(), size, 0.0);
+  if (start == Start::zeros) std::fill_n(storage_->data(), size, 0.0);
 }
 
 BlockBuffer::~BlockBuffer() {
@@ -144,6 +254,7 @@ PackedModel::PackedModel(const Model& model) : k_(model.size()), d_(model.input_
   beta_.resize(d + 1, static_cast<Eigen::Index>(k_) * m_);
   expert_const_.resize(k_);
   inv_var_.resize(k_);
+  inv_spread_.resize(k_);
   for (int k = 0; k < k_; ++k) {
     const Expert& e = model.expert(k);
     const Matrix& l = e.gate.cholesky();
@@ -157,6 +268,7 @@ PackedModel::PackedModel(const Model& model) : k_(model.size()), d_(model.input_
     beta_.middleCols(static_cast<Eigen::Index>(k) * m_, m_) = e.beta;
     expert_const_(k) = -0.5 * m_ * (kLog2Pi + std::log(e.variance));
     inv_var_(k) = 1.0 / e.variance;
+    inv_spread_(k) = k_ >= BlockTerms::kMinExpertsToSkip ? 1.0 / largest_eigenvalue_bound(l) : 0.0;
   }
 }
 
@@ -166,28 +278,11 @@ void PackedModel::gate_terms(const Block& block, double* out) const {
     const int d = kD > 0 ? kD : dim;
     Lanes fixed_z[kD > 0 ? kD : 1];
     Lanes* z = kD > 0 ? fixed_z : lane_scratch(static_cast<std::size_t>(d));
-    const double* const* x = block.columns();
     for (Eigen::Index p = 0; p < padded; p += kLanes) {
-      Lanes xv[kD > 0 ? kD : 1];  // the block's coordinates, loaded once for every expert (fixed D)
-      if constexpr (kD > 0)
-        for (int i = 0; i < kD; ++i) xv[i] = load(x[i] + p);
-      for (int k = 0; k < k_; ++k) {
-        const double* mu = means_.col(k).data();
-        const double* low = lower_.col(k).data();
-        const double* inv = inv_diag_.col(k).data();
-        Lanes q = {};
-#pragma GCC unroll 8
-        for (int i = 0; i < d; ++i) {  // forward substitution: z_i = (x_i − μ_i − Σ_{j<i} L_ij z_j) / L_ii
-          Lanes acc = (kD > 0 ? xv[i] : load(x[i] + p)) - mu[i];
-#pragma GCC unroll 8
-          for (int j = 0; j < i; ++j) acc -= low[j] * z[j];
-          low += i;
-          acc *= inv[i];
-          z[i] = acc;
-          q += acc * acc;
-        }
-        store(out + k * padded + p, gate_const_(k) - 0.5 * q);
-      }
+      const GroupInputs<kD> x(block.columns(), p);  // loaded once for every expert (fixed D)
+      for (int k = 0; k < k_; ++k)
+        store(out + k * padded + p, gate_term(x, d, means_.col(k).data(), lower_.col(k).data(),
+                                              inv_diag_.col(k).data(), gate_const_(k), z));
     }
   });
 }
@@ -196,18 +291,9 @@ void PackedModel::predictions(const Block& block, double* out) const {
   const Eigen::Index padded = block.padded();
   with_dimension<kMaxFixedDim>(d_, [&]<int kD>(int dim) {
     const int d = kD > 0 ? kD : dim;
-    const double* const* x = block.columns();
     for (Eigen::Index p = 0; p < padded; p += kLanes) {
-      Lanes xv[kD > 0 ? kD : 1];
-      if constexpr (kD > 0)
-        for (int i = 0; i < kD; ++i) xv[i] = load(x[i] + p);
-      for (Eigen::Index col = 0; col < beta_.cols(); ++col) {
-        const double* b = beta_.col(col).data();
-        Lanes y = Lanes{} + b[d];
-#pragma GCC unroll 8
-        for (int i = 0; i < d; ++i) y += b[i] * (kD > 0 ? xv[i] : load(x[i] + p));
-        store(out + col * padded + p, y);
-      }
+      const GroupInputs<kD> x(block.columns(), p);
+      for (Eigen::Index col = 0; col < beta_.cols(); ++col) store(out + col * padded + p, prediction(x, d, beta_.col(col).data()));
     }
   });
 }
@@ -216,16 +302,11 @@ void PackedModel::add_expert_terms(const Block& block, const double* predicted, 
   const Eigen::Index padded = block.padded();
   for (int k = 0; k < k_; ++k) {
     double* t = terms + k * padded;
+    const double* y = predicted + static_cast<Eigen::Index>(k) * m_ * padded;
     const double c = expert_const_(k);
     const double half_inv = 0.5 * inv_var_(k);
-    for (Eigen::Index p = 0; p < padded; p += kLanes) {
-      Lanes squared = {};
-      for (int m = 0; m < m_; ++m) {
-        const Lanes r = load(block.target(m) + p) - load(predicted + (static_cast<Eigen::Index>(k) * m_ + m) * padded + p);
-        squared += r * r;
-      }
-      store(t + p, load(t + p) + (c - half_inv * squared));
-    }
+    for (Eigen::Index p = 0; p < padded; p += kLanes)
+      store(t + p, load(t + p) + expert_term(block, m_, y, padded, p, c, half_inv));
   }
 }
 
@@ -287,12 +368,12 @@ void normalise_columns(double* terms, Eigen::Index padded, int k, double* lse) {
   for (int j = 0; j < k; ++j) ArrayMap(terms + j * padded, padded) *= total;
 }
 
-void add_weighted_moments(const Block& block, const double* centre, const double* h, Eigen::Index outputs,
-                          double* sums) {
-  const Eigen::Index padded = block.padded();
-  bool any = false;
-  for (Eigen::Index p = 0; p < padded; ++p) any |= h[p] != 0.0;
-  if (!any) return;
+namespace {
+
+/// add_weighted_moments over the lane groups that `for_each_lane(visit)` visits, in ascending order.
+template <class ForEachLane>
+void weighted_moments(const Block& block, const double* centre, const double* h, Eigen::Index outputs, double* sums,
+                      ForEachLane&& for_each_lane) {
   const Eigen::Index d = block.input_dim();
   const int features = static_cast<int>(d + 1 + outputs);
   // f_i = column_i − offset_i: the inputs less the centre, the ones of x̃, the targets.
@@ -321,15 +402,299 @@ void add_weighted_moments(const Block& block, const double* centre, const double
       for (int j0 = i; j0 < f; j0 += kGroup) {
         const int group = std::min(kGroup, f - j0);
         Lanes acc[kGroup] = {};
-        for (Eigen::Index p = 0; p < padded; p += kLanes) {
+        for_each_lane([&](Eigen::Index p) {
           const Lanes hf = load(h + p) * (load(column[i] + p) - offset[i]);
 #pragma GCC unroll 12
           for (int t = 0; t < group; ++t) acc[t] += hf * (load(column[j0 + t] + p) - offset[j0 + t]);
-        }
+        });
         for (int t = 0; t < group; ++t) *out++ += lane_sum(acc[t]);
       }
     }
   });
+}
+
+}  // namespace
+
+void add_weighted_moments(const Block& block, const double* centre, const double* h, Eigen::Index outputs,
+                          double* sums) {
+  const Eigen::Index padded = block.padded();
+  bool any = false;
+  for (Eigen::Index p = 0; p < padded; ++p) any |= h[p] != 0.0;
+  if (!any) return;
+  weighted_moments(block, centre, h, outputs, sums, [&](auto&& visit) {
+    for (Eigen::Index p = 0; p < padded; p += kLanes) visit(p);
+  });
+}
+
+void add_weighted_moments(const Block& block, const double* centre, const double* h, Eigen::Index outputs,
+                          double* sums, std::span<const Eigen::Index> lanes) {
+  if (lanes.empty()) return;
+  weighted_moments(block, centre, h, outputs, sums, [&](auto&& visit) {
+    for (const Eigen::Index p : lanes) visit(p);
+  });
+}
+
+// ---- BlockTerms ----
+
+namespace {
+
+/// A pair is left out when its term lies this far below the group's largest, in every lane: the
+/// flush threshold of flushed_exp and one more log unit.
+constexpr double kSkipBelow = -kLogSmallestNormal + 1.0;
+
+/// The relative slack on every bound and largest term: far above the round-off of either.
+constexpr double kSlack = 1e-6;
+
+/// The limit below which, in every lane, a slackened bound (bound + kSlack |bound|) is negligible
+/// against the largest term computed, `top`.
+[[gnu::always_inline]] inline Lanes negligible_below(Lanes top) { return top - kSkipBelow - kSlack * lane_abs(top); }
+
+/// Coordinates the bounds read from registers; beyond, from the block.
+constexpr int kMaxBoundDim = 24;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+BlockTerms::BlockTerms(const PackedModel& packed, TermsNeeded needed, PairSkipping skipping)
+    : packed_(packed),
+      needed_(needed),
+      skipping_(skipping == PairSkipping::allowed && packed.size() >= kMinExpertsToSkip),
+      terms_(static_cast<std::size_t>(kBlockRows * packed.size()), BlockBuffer::Start::as_left),
+      joint_(needed == TermsNeeded::gate_joint ? terms_.size() : 0, BlockBuffer::Start::as_left),
+      predicted_(needed == TermsNeeded::gate ? 0 : terms_.size() * static_cast<std::size_t>(packed.output_dim()),
+                 BlockBuffer::Start::as_left),
+      bounds_(skipping_ ? static_cast<std::size_t>(packed.size() * kLanes) : 0, BlockBuffer::Start::as_left),
+      shifted_(bounds_.size(), BlockBuffer::Start::as_left) {
+  if (skipping_) chosen_.resize(static_cast<std::size_t>(packed.size()));
+}
+
+void BlockTerms::compute(const Block& block) {
+  padded_ = block.padded();
+  if (skipping_) {
+    compute_sparse(block);
+    // A block that left out under a quarter of its pairs: the chunk's next blocks are computed whole.
+    const auto pairs = static_cast<std::size_t>(padded_ / kLanes) * static_cast<std::size_t>(packed_.size());
+    if (4 * group_experts_.size() > 3 * pairs) skipping_ = false;
+    return;
+  }
+  all_active_ = true;
+  packed_.gate_terms(block, terms_.data());
+  if (needed_ == TermsNeeded::gate) return;
+  packed_.predictions(block, predicted_.data());
+  if (needed_ == TermsNeeded::gate_predictions) return;
+  double* joint = terms_.data();
+  if (needed_ == TermsNeeded::gate_joint) {
+    std::copy_n(terms_.data(), padded_ * packed_.size(), joint_.data());
+    joint = joint_.data();
+  }
+  packed_.add_expert_terms(block, predicted_.data(), joint);
+}
+
+void BlockTerms::compute_sparse(const Block& block) {
+  const PackedModel& pm = packed_;
+  const int k_count = pm.k_;
+  const int outputs = pm.m_;
+  const Eigen::Index padded = padded_;
+  const bool joint_needed = needed_ == TermsNeeded::joint || needed_ == TermsNeeded::gate_joint;
+  double* gate_out = terms_.data();
+  double* joint_out = needed_ == TermsNeeded::gate_joint ? joint_.data() : terms_.data();
+  double* predicted = predicted_.data();
+  all_active_ = false;
+  group_start_.assign(1, 0);
+  group_experts_.clear();
+  with_dimension<kMaxFixedDim>(pm.d_, [&]<int kD>(int dim) {
+    const int d = kD > 0 ? kD : dim;
+    Lanes fixed_z[kD > 0 ? kD : 1];
+    Lanes* z = kD > 0 ? fixed_z : lane_scratch(static_cast<std::size_t>(d));
+    for (Eigen::Index p = 0; p < padded; p += kLanes) {
+      const GroupInputs<kD> x(block.columns(), p);
+      const std::size_t first = group_experts_.size();
+      // The slackened bounds u_k + kSlack |u_k|, and their largest.
+      Lanes coordinates[kMaxBoundDim];
+      const bool held = d <= kMaxBoundDim;
+      if (held)
+        for (int i = 0; i < d; ++i) coordinates[i] = x[i];
+      Lanes top_bound = Lanes{} - kInf;
+      for (int k = 0; k < k_count; ++k) {
+        const double* mu = pm.means_.col(k).data();
+        Lanes r = {};
+#pragma GCC unroll 8
+        for (int i = 0; i < d; ++i) {
+          const Lanes v = (held ? coordinates[i] : x[i]) - mu[i];
+          r += v * v;
+        }
+        const Lanes u = pm.gate_const_(k) - (0.5 * pm.inv_spread_(k)) * r;
+        const Lanes slackened = u + kSlack * lane_abs(u);
+        store(bounds_.data() + k * kLanes, slackened);
+        top_bound = lane_max(top_bound, slackened);
+      }
+      auto bound = [&](int k) { return load(bounds_.data() + k * kLanes); };
+
+      Lanes top = Lanes{} - kInf;  // the largest gate term computed, per lane
+      bool whole = false;          // a NaN term: the group is computed whole
+      auto compute_gate = [&](int k) {
+        const Lanes t = gate_term(x, d, pm.means_.col(k).data(), pm.lower_.col(k).data(), pm.inv_diag_.col(k).data(),
+                                  pm.gate_const_(k), z);
+        store(gate_out + k * padded + p, t);
+        chosen_[static_cast<std::size_t>(k)] = 1;
+        group_experts_.push_back(k);
+        whole |= !no_nan(t);
+        top = lane_max(top, t);
+      };
+      auto chosen = [&](int k) { return chosen_[static_cast<std::size_t>(k)] != 0; };
+      // The candidates for each lane's largest term, then every pair not negligible against it.
+      const Lanes candidates_from = top_bound - kSkipBelow;
+      for (int k = 0; k < k_count; ++k)
+        if (!all_less(bound(k), candidates_from)) compute_gate(k);
+      Lanes limit = negligible_below(top);
+      for (int k = 0; k < k_count; ++k) {
+        if (chosen(k) || all_less(bound(k), limit)) continue;
+        compute_gate(k);
+        limit = negligible_below(top);
+      }
+      auto compute_predictions = [&](int k) {
+        double* y = predicted + static_cast<Eigen::Index>(k) * outputs * padded;
+        for (int m = 0; m < outputs; ++m)
+          store(y + m * padded + p, prediction(x, d, pm.beta_.col(static_cast<Eigen::Index>(k) * outputs + m).data()));
+        return y;
+      };
+      if (joint_needed) {
+        Lanes top_joint = Lanes{} - kInf;
+        auto compute_joint = [&](int k) {  // its gate term is in gate_out
+          const double* y = compute_predictions(k);
+          const Lanes t = load(gate_out + k * padded + p) +
+                          expert_term(block, outputs, y, padded, p, pm.expert_const_(k), 0.5 * pm.inv_var_(k));
+          store(joint_out + k * padded + p, t);
+          whole |= !no_nan(t);
+          top_joint = lane_max(top_joint, t);
+        };
+        for (std::size_t i = first; i < group_experts_.size(); ++i) compute_joint(group_experts_[i]);
+        Lanes joint_limit = negligible_below(top_joint);
+        for (int k = 0; k < k_count; ++k) {
+          if (chosen(k)) continue;
+          const double c = pm.expert_const_(k);
+          if (all_less(bound(k) + (c + kSlack * std::abs(c)), joint_limit)) continue;
+          compute_gate(k);
+          compute_joint(k);
+          joint_limit = negligible_below(top_joint);
+        }
+        if (whole)
+          for (int k = 0; k < k_count; ++k)
+            if (!chosen(k)) {
+              compute_gate(k);
+              compute_joint(k);
+            }
+      } else {
+        if (whole)
+          for (int k = 0; k < k_count; ++k)
+            if (!chosen(k)) compute_gate(k);
+        if (needed_ == TermsNeeded::gate_predictions)
+          for (std::size_t i = first; i < group_experts_.size(); ++i) compute_predictions(group_experts_[i]);
+      }
+      // The group's experts in ascending order (the order of every sum), and chosen_ cleared.
+      std::sort(group_experts_.begin() + static_cast<std::ptrdiff_t>(first), group_experts_.end());
+      for (std::size_t i = first; i < group_experts_.size(); ++i) chosen_[static_cast<std::size_t>(group_experts_[i])] = 0;
+      group_start_.push_back(static_cast<int>(group_experts_.size()));
+    }
+  });
+  // Each expert's groups, ascending: the E-step's moments read only those.
+  expert_start_.assign(static_cast<std::size_t>(k_count) + 1, 0);
+  for (const int k : group_experts_) ++expert_start_[static_cast<std::size_t>(k) + 1];
+  for (int k = 0; k < k_count; ++k) expert_start_[static_cast<std::size_t>(k) + 1] += expert_start_[static_cast<std::size_t>(k)];
+  expert_lanes_.resize(group_experts_.size());
+  std::vector<int> cursor(expert_start_.begin(), expert_start_.end() - 1);
+  for (std::size_t g = 0; g + 1 < group_start_.size(); ++g)
+    for (int i = group_start_[g]; i < group_start_[g + 1]; ++i)
+      expert_lanes_[static_cast<std::size_t>(cursor[static_cast<std::size_t>(group_experts_[static_cast<std::size_t>(i)])]++)] =
+          static_cast<Eigen::Index>(g) * kLanes;
+}
+
+bool BlockTerms::active(int k) const {
+  return all_active_ || expert_start_[static_cast<std::size_t>(k) + 1] > expert_start_[static_cast<std::size_t>(k)];
+}
+
+std::span<const Eigen::Index> BlockTerms::lanes_of(int k) const {
+  const auto first = static_cast<std::size_t>(expert_start_[static_cast<std::size_t>(k)]);
+  const auto last = static_cast<std::size_t>(expert_start_[static_cast<std::size_t>(k) + 1]);
+  return {expert_lanes_.data() + first, last - first};
+}
+
+void BlockTerms::log_sum_exp(const double* terms, double* lse) {
+  if (all_active_) {
+    column_log_sum_exp(terms, padded_, packed_.size(), lse);
+    return;
+  }
+  group_log_sum_exp(terms, lse, nullptr);
+}
+
+void BlockTerms::normalise(double* terms, double* lse) {
+  if (all_active_) {
+    normalise_columns(terms, padded_, packed_.size(), lse);
+    return;
+  }
+  group_log_sum_exp(terms, lse, terms);
+}
+
+void BlockTerms::group_log_sum_exp(const double* terms, double* lse, double* normalised) {
+  // The dense functions' operations on each active pair, in the same order (ascending k).
+  alignas(64) double top_values[kLanes], total_values[kLanes];
+  ArrayMap top(top_values, kLanes), total(total_values, kLanes);
+  for (std::size_t g = 0; g + 1 < group_start_.size(); ++g) {
+    const Eigen::Index p = static_cast<Eigen::Index>(g) * kLanes;
+    const int* experts = group_experts_.data() + group_start_[g];
+    const int count = group_start_[g + 1] - group_start_[g];
+    auto term = [&](int i) { return ConstArrayMap(terms + experts[i] * padded_ + p, kLanes); };
+    top = term(0);
+    for (int i = 1; i < count; ++i) top = top.max(term(i));
+    double* shifted = shifted_.data();
+    for (int i = 0; i < count; ++i) ArrayMap(shifted + i * kLanes, kLanes) = term(i) - top;
+    flushed_exp(shifted, shifted, count * kLanes);
+    total.setZero();
+    for (int i = 0; i < count; ++i) total += ArrayMap(shifted + i * kLanes, kLanes);
+    finish_lse(top, total, kLanes, lse + p);
+    if (normalised == nullptr) continue;
+    total = total.inverse();
+    for (int i = 0; i < count; ++i)
+      ArrayMap(normalised + experts[i] * padded_ + p, kLanes) = ArrayMap(shifted + i * kLanes, kLanes) * total;
+  }
+}
+
+void BlockTerms::add_mixture(Eigen::Index rows, double* const* out) const {
+  const int outputs = packed_.output_dim();
+  const double* gates = terms_.data();
+  const double* predicted = predicted_.data();
+  auto add = [&](int k, int m, Eigen::Index from, Eigen::Index to) {
+    const double* g = gates + k * padded_;
+    const double* y = predicted + (static_cast<Eigen::Index>(k) * outputs + m) * padded_;
+    double* o = out[m];
+    for (Eigen::Index n = from; n < to; ++n) o[n] += g[n] * y[n];
+  };
+  if (all_active_) {
+    for (int m = 0; m < outputs; ++m)
+      for (int k = 0; k < packed_.size(); ++k) add(k, m, 0, rows);
+    return;
+  }
+  for (std::size_t g = 0; g + 1 < group_start_.size(); ++g) {
+    const Eigen::Index from = static_cast<Eigen::Index>(g) * kLanes;
+    if (from >= rows) break;
+    const Eigen::Index to = std::min(from + kLanes, rows);
+    for (int m = 0; m < outputs; ++m)
+      for (int i = group_start_[g]; i < group_start_[g + 1]; ++i) add(group_experts_[static_cast<std::size_t>(i)], m, from, to);
+  }
+}
+
+void BlockTerms::zero_tail(double* terms, Eigen::Index rows) {
+  if (rows >= padded_) return;
+  if (all_active_) {
+    for (int k = 0; k < packed_.size(); ++k) std::fill(terms + k * padded_ + rows, terms + (k + 1) * padded_, 0.0);
+    return;
+  }
+  const std::size_t g = group_start_.size() - 2;  // the last group holds every padded lane
+  for (int i = group_start_[g]; i < group_start_[g + 1]; ++i) {
+    const int k = group_experts_[static_cast<std::size_t>(i)];
+    std::fill(terms + k * padded_ + rows, terms + (k + 1) * padded_, 0.0);
+  }
 }
 
 }  // namespace wsmoe

@@ -14,6 +14,7 @@
 /// from factors packed once per pass (PackedModel): the Cholesky factors are not recomputed.
 #include <algorithm>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "core/model.hpp"
@@ -23,6 +24,16 @@
 #endif
 
 namespace wsmoe {
+
+/// The kernels' vector width in doubles (the target's native one: -march decides); a lane group is
+/// this many consecutive rows of a block.
+#if defined(__AVX512F__)
+inline constexpr Eigen::Index kLanes = 8;
+#elif defined(__AVX__)
+inline constexpr Eigen::Index kLanes = 4;
+#else
+inline constexpr Eigen::Index kLanes = 2;
+#endif
 
 inline constexpr Eigen::Index kBlockRows = 512;
 inline constexpr Eigen::Index kChunkBlocks = 8;
@@ -67,7 +78,7 @@ void for_each_block(Eigen::Index first, Eigen::Index rows, Body&& body) {
 /// Aligned storage of doubles, as BlockBuffer keeps it.
 using AlignedDoubles = std::vector<double, Eigen::aligned_allocator<double>>;
 
-/// A buffer of the kernels and of Eigen's vectorised exp, `size` doubles set to 0, borrowed from the
+/// A buffer of the kernels and of Eigen's vectorised exp, `size` doubles (set to 0), borrowed from the
 /// calling thread's pool and given back to it when destroyed.
 ///
 /// Aligned to the SIMD width (and every row of a block is a multiple of it long), so that no value
@@ -78,7 +89,10 @@ using AlignedDoubles = std::vector<double, Eigen::aligned_allocator<double>>;
 /// (`wsmoe reproduce`: 3.7 s wall of which 2.1 s in the kernel, against 0.8 s pooled).
 class BlockBuffer {
  public:
-  explicit BlockBuffer(std::size_t size);
+  /// Whether the values start at 0 or as a pooled buffer left them (for a buffer every reader of
+  /// which reads only what it wrote).
+  enum class Start { zeros, as_left };
+  explicit BlockBuffer(std::size_t size, Start start = Start::zeros);
   ~BlockBuffer();
   BlockBuffer(const BlockBuffer&) = delete;
   BlockBuffer& operator=(const BlockBuffer&) = delete;
@@ -124,6 +138,8 @@ class Block {
   std::vector<const double*> columns_;
 };
 
+class BlockTerms;
+
 /// The constants of every expert that a pass needs, packed once per pass.
 class PackedModel {
  public:
@@ -141,6 +157,7 @@ class PackedModel {
   void add_expert_terms(const Block& block, const double* predicted, double* terms) const;
 
  private:
+  friend class BlockTerms;
   int k_ = 0, d_ = 0, m_ = 0;
   Matrix means_;        ///< D×K
   Matrix lower_;        ///< D(D−1)/2 × K: L_k's strict lower triangle, row by row
@@ -149,6 +166,86 @@ class PackedModel {
   Matrix beta_;         ///< (D+1) × K·M
   Vector expert_const_; ///< −½ M (log 2π + log σ_k²)
   Vector inv_var_;      ///< 1 / σ_k²
+  Vector inv_spread_;   ///< 1 / λ̄_k, λ̄_k ≥ the largest eigenvalue of L_k L_kᵀ (BlockTerms' bound)
+};
+
+/// Which terms a BlockTerms pass needs: the gate terms log α_k p_k(x_n) (2.6), with the experts'
+/// predictions β_kᵀx̃_n or not, the joint terms log α_k p_k(x_n) N(y_n; β_kᵀx̃_n, σ_k² I) (2.12)
+/// (which need the predictions), or the gate and joint terms apart.
+enum class TermsNeeded { gate, gate_predictions, joint, gate_joint };
+
+/// Whether a BlockTerms pass may leave out the point-expert pairs that cannot move its results.
+enum class PairSkipping { allowed, never };
+
+/// One block's log terms, computed only for the point-expert pairs that can move a figure of the
+/// pass: with many narrow experts (the thesis' gates at K ≈ N) almost every point lies hundreds of
+/// log units below all but a few of them.
+///
+/// The pairs left out are exact. For a lane group (kLanes points) and expert k,
+///   u_k(x) = log α_k − ½ (D log 2π + log det Σ_k) − ½ ‖x − μ_k‖² / λ̄_k  ≥  log α_k + log p_k(x),
+/// since ‖L_k⁻¹ v‖² ≥ ‖v‖² / λ_max(L_k L_kᵀ) (λ̄_k: ‖L_k‖_F² or ‖L_k‖₁‖L_k‖_∞, the smaller),
+/// and the expert term is at most c_k = −½ M (log 2π + log σ_k²). A pair is left out when, in every
+/// lane, u_k + slack < t* − (708.4 + 1) for the gate terms and u_k + c_k + slack < t*_joint − (708.4 + 1)
+/// for the joint ones, t* being the largest term computed (slack: 1e-6 of the magnitudes, far above
+/// round-off). Its term would then be flushed to an exact 0 by flushed_exp in any normalisation
+/// (log_space.hpp), it is never the column's maximum, and adding 0 to a sum of non-negative terms,
+/// or 0·ŷ to a prediction, changes nothing: every result is bitwise the dense pass'. A group with a
+/// NaN term, or whose largest term is not finite, is computed whole.
+///
+/// Pairs are left out only where that pays: never below kMinExpertsToSkip experts, and a chunk whose
+/// block left out under a quarter of its pairs computes its next blocks whole.
+class BlockTerms {
+ public:
+  /// Experts below which no pair is left out (the bound would cost more than it saves).
+  static constexpr int kMinExpertsToSkip = 16;
+
+  BlockTerms(const PackedModel& packed, TermsNeeded needed, PairSkipping skipping);
+
+  /// The terms of `block` (which has targets when joint terms are needed).
+  void compute(const Block& block);
+
+  /// K × padded: the joint terms (joint), else the gate terms, valid at active pairs.
+  [[nodiscard]] double* terms() { return terms_.data(); }
+  /// K × padded: the joint terms (gate_joint), valid at active pairs.
+  [[nodiscard]] double* joint() { return joint_.data(); }
+  /// K·M × padded as PackedModel::predictions (all but gate), valid at active pairs.
+  [[nodiscard]] const double* predicted() const { return predicted_.data(); }
+
+  /// Whether every pair of the last block was computed.
+  [[nodiscard]] bool all_active() const { return all_active_; }
+  /// Whether expert k has an active pair in the last block.
+  [[nodiscard]] bool active(int k) const;
+  /// The first lanes (multiples of kLanes) of the groups where expert k is active, ascending (when
+  /// not all_active()).
+  [[nodiscard]] std::span<const Eigen::Index> lanes_of(int k) const;
+
+  /// lse[n] = log Σ_k exp(t_kn) over `terms` (terms() or joint()), as column_log_sum_exp.
+  void log_sum_exp(const double* terms, double* lse);
+  /// t_kn ← exp(t_kn − lse_n) at the active pairs, lse written, as normalise_columns.
+  void normalise(double* terms, double* lse);
+  /// out[m][n] += Σ_k g_kn ŷ_knm for n < rows, over the active pairs in ascending k (the order
+  /// of the dense sum), with g = normalised terms().
+  void add_mixture(Eigen::Index rows, double* const* out) const;
+  /// Sets the lanes at and past `rows` of every active pair of `terms` to 0.
+  void zero_tail(double* terms, Eigen::Index rows);
+
+ private:
+  void compute_sparse(const Block& block);
+  /// log_sum_exp, or normalise into `normalised`, group by group over the active pairs.
+  void group_log_sum_exp(const double* terms, double* lse, double* normalised);
+
+  const PackedModel& packed_;
+  TermsNeeded needed_;
+  bool skipping_;
+  Eigen::Index padded_ = 0;
+  bool all_active_ = true;
+  BlockBuffer terms_, joint_, predicted_;
+  BlockBuffer bounds_;                 ///< K × kLanes: the slackened u_k of the group at hand
+  BlockBuffer shifted_;                ///< K × kLanes: a group's active terms less their maximum, then exp
+  std::vector<unsigned char> chosen_;  ///< K: computed in the group at hand
+  std::vector<int> group_start_, group_experts_;  ///< per lane group, its active experts (ascending)
+  std::vector<int> expert_start_;                 ///< per expert, its slice of expert_lanes_
+  std::vector<Eigen::Index> expert_lanes_;
 };
 
 /// In place over k rows of `padded` values (row j at terms + j·padded): t_jn ← exp(t_jn − lse_n) with
@@ -164,5 +261,9 @@ void column_log_sum_exp(const double* terms, Eigen::Index padded, int k, double*
 /// all 0 adds exactly nothing and is skipped.
 void add_weighted_moments(const Block& block, const double* centre, const double* h, Eigen::Index outputs,
                           double* sums);
+/// The same over the lane groups starting at `lanes` only, h being exactly 0 in every other one (the
+/// groups left out add exact zeros: the sums are bitwise those of the whole block).
+void add_weighted_moments(const Block& block, const double* centre, const double* h, Eigen::Index outputs,
+                          double* sums, std::span<const Eigen::Index> lanes);
 
 }  // namespace wsmoe

@@ -28,7 +28,11 @@ class StatisticsAccumulator {
 
   /// Adds a block of chunk `chunk` with weights h (block.padded() values, 0 past its rows) for expert k.
   void add(Eigen::Index chunk, int k, const Block& block, const double* h) {
-    add_weighted_moments(block, centres_.col(k).data(), h, m_, sums_.data() + (chunk * k_ + k) * record_);
+    add_weighted_moments(block, centres_.col(k).data(), h, m_, record(chunk, k));
+  }
+  /// The same with h exactly 0 outside the lane groups starting at `lanes`.
+  void add(Eigen::Index chunk, int k, const Block& block, const double* h, std::span<const Eigen::Index> lanes) {
+    add_weighted_moments(block, centres_.col(k).data(), h, m_, record(chunk, k), lanes);
   }
 
   /// The chunks combined in order, as ExpertStatistics.
@@ -57,6 +61,8 @@ class StatisticsAccumulator {
   }
 
  private:
+  double* record(Eigen::Index chunk, int k) { return sums_.data() + (chunk * k_ + k) * record_; }
+
   int k_;
   Eigen::Index d_, m_, f_, record_, chunks_;
   Matrix centres_;
@@ -70,38 +76,34 @@ Matrix gate_means(const Model& model) {
   return centres;
 }
 
-/// The weights of `weights` for one block into `terms` (K × padded, zero past the block's rows);
-/// returns the block's Σ log p(x, y) (joint) or Σ log p(x) (gating).
+/// The weights of `weights` for one block (K × padded, zero past the block's rows); returns the
+/// block's Σ log p(x, y) (joint) or Σ log p(x) (gating). With PairSkipping::allowed a weight is
+/// valid only where active(k) and lanes_of(k) say (exactly 0 elsewhere, BlockTerms).
 class BlockWeights {
  public:
-  BlockWeights(const PackedModel& packed, Weights weights)
-      : packed_(packed),
-        weights_(weights),
-        terms_(static_cast<std::size_t>(kBlockRows * packed.size())),
-        predicted_(static_cast<std::size_t>(kBlockRows * packed.size() * packed.output_dim())),
+  BlockWeights(const PackedModel& packed, Weights weights, PairSkipping skipping)
+      : terms_(packed, weights == Weights::joint ? TermsNeeded::joint : TermsNeeded::gate, skipping),
         lse_(static_cast<std::size_t>(kBlockRows)) {}
 
   double compute(const Block& block) {
-    const Eigen::Index padded = block.padded();
-    packed_.gate_terms(block, terms_.data());  // (2.12) or (2.6), unnormalised, in log space
-    if (weights_ == Weights::joint) {
-      packed_.predictions(block, predicted_.data());
-      packed_.add_expert_terms(block, predicted_.data(), terms_.data());
-    }
-    normalise_columns(terms_.data(), padded, packed_.size(), lse_.data());
+    terms_.compute(block);  // (2.12) or (2.6), unnormalised, in log space
+    terms_.normalise(terms_.terms(), lse_.data());
     double sum = 0.0;
     for (Eigen::Index p = 0; p < block.rows(); ++p) sum += lse_[static_cast<std::size_t>(p)];
-    for (int k = 0; k < packed_.size(); ++k)
-      std::fill(terms_.data() + k * padded + block.rows(), terms_.data() + (k + 1) * padded, 0.0);
+    terms_.zero_tail(terms_.terms(), block.rows());
     return sum;
   }
   /// h_nk (or g_k(x_n)) of the last block, for expert k.
-  [[nodiscard]] const double* of(int k, Eigen::Index padded) const { return terms_.data() + k * padded; }
+  [[nodiscard]] const double* of(int k, Eigen::Index padded) { return terms_.terms() + k * padded; }
+  /// Adds expert k's weighted moments of the last block to `acc`'s record of `chunk`.
+  void add_moments(StatisticsAccumulator& acc, Eigen::Index chunk, int k, const Block& block) {
+    if (terms_.all_active()) acc.add(chunk, k, block, of(k, block.padded()));
+    else if (terms_.active(k)) acc.add(chunk, k, block, of(k, block.padded()), terms_.lanes_of(k));
+  }
 
  private:
-  const PackedModel& packed_;
-  Weights weights_;
-  BlockBuffer terms_, predicted_, lse_;
+  BlockTerms terms_;
+  BlockBuffer lse_;
 };
 
 /// Fills responsibilities (N×K) with the weights of `weights`; returns the pass' log likelihood.
@@ -112,7 +114,7 @@ double responsibilities_pass(const Model& model, const Data& data, Weights weigh
   const PackedModel packed(model);
   std::vector<double> ll(static_cast<std::size_t>(chunk_count(n)), 0.0);
   for_each_chunk(n, k, [&](Eigen::Index chunk, Eigen::Index first, Eigen::Index rows) {
-    BlockWeights block_weights(packed, weights);
+    BlockWeights block_weights(packed, weights, PairSkipping::never);  // every h_nk is copied out
     for_each_block(first, rows, [&](Eigen::Index start, Eigen::Index count) {
       const Block block(data.inputs, &data.targets, start, count);
       ll[static_cast<std::size_t>(chunk)] += block_weights.compute(block);
@@ -157,11 +159,11 @@ std::vector<ExpertStatistics> streamed_statistics(const Model& model, const Data
   StatisticsAccumulator acc(data, gate_means(model));
   std::vector<double> ll(static_cast<std::size_t>(chunk_count(data.size())), 0.0);
   for_each_chunk(data.size(), model.size(), [&](Eigen::Index chunk, Eigen::Index first, Eigen::Index rows) {
-    BlockWeights block_weights(packed, weights);
+    BlockWeights block_weights(packed, weights, PairSkipping::allowed);
     for_each_block(first, rows, [&](Eigen::Index start, Eigen::Index count) {
       const Block block(data.inputs, &data.targets, start, count);
       ll[static_cast<std::size_t>(chunk)] += block_weights.compute(block);
-      for (int k = 0; k < model.size(); ++k) acc.add(chunk, k, block, block_weights.of(k, block.padded()));
+      for (int k = 0; k < model.size(); ++k) block_weights.add_moments(acc, chunk, k, block);
     });
   });
   if (log_likelihood != nullptr) *log_likelihood = ordered_sum(ll);

@@ -88,35 +88,27 @@ void row_pass(const Model& model, const Eigen::Ref<const Matrix>& inputs, const 
   const int m = model.output_dim();
   if (pass.predicted != nullptr) pass.predicted->setZero(n, m);
   std::vector<double> joint(static_cast<std::size_t>(chunk_count(n)), 0.0), conditional(joint);
+  const TermsNeeded needed = pass.targets != nullptr ? TermsNeeded::gate_joint : TermsNeeded::gate_predictions;
   for_each_chunk(n, k, [&](Eigen::Index chunk, Eigen::Index first, Eigen::Index rows) {
-    BlockBuffer gate(static_cast<std::size_t>(kBlockRows * k)), work(gate.size()),
-        predicted(static_cast<std::size_t>(kBlockRows * k * m)), lse_gate(kBlockRows), lse_joint(kBlockRows);
+    BlockTerms terms(packed, needed, PairSkipping::allowed);
+    BlockBuffer lse_gate(kBlockRows), lse_joint(kBlockRows);
+    std::vector<double*> out(static_cast<std::size_t>(m));
     for_each_block(first, rows, [&](Eigen::Index start, Eigen::Index count) {
       const Block block(inputs, pass.targets, start, count);
-      const Eigen::Index padded = block.padded();
-      packed.gate_terms(block, gate.data());
-      packed.predictions(block, predicted.data());
+      terms.compute(block);
       if (pass.targets != nullptr) {
-        std::copy_n(gate.begin(), padded * k, work.begin());
-        packed.add_expert_terms(block, predicted.data(), work.data());
-        column_log_sum_exp(work.data(), padded, k, lse_joint.data());
+        terms.log_sum_exp(terms.joint(), lse_joint.data());
         for (Eigen::Index p = 0; p < count; ++p) joint[static_cast<std::size_t>(chunk)] += lse_joint[static_cast<std::size_t>(p)];
       }
       if (pass.conditional == nullptr && pass.predicted == nullptr) return;
-      normalise_columns(gate.data(), padded, k, lse_gate.data());  // now g_k(x_n) (2.6)
+      terms.normalise(terms.terms(), lse_gate.data());  // now g_k(x_n) (2.6)
       if (pass.conditional != nullptr)
         for (Eigen::Index p = 0; p < count; ++p)
           conditional[static_cast<std::size_t>(chunk)] +=
               lse_joint[static_cast<std::size_t>(p)] - lse_gate[static_cast<std::size_t>(p)];
       if (pass.predicted == nullptr) return;
-      for (int out_m = 0; out_m < m; ++out_m) {
-        double* out = pass.predicted->col(out_m).data() + start;
-        for (int j = 0; j < k; ++j) {
-          const double* g = gate.data() + j * padded;
-          const double* y = predicted.data() + (static_cast<Eigen::Index>(j) * m + out_m) * padded;
-          for (Eigen::Index p = 0; p < count; ++p) out[p] += g[p] * y[p];
-        }
-      }
+      for (int out_m = 0; out_m < m; ++out_m) out[static_cast<std::size_t>(out_m)] = pass.predicted->col(out_m).data() + start;
+      terms.add_mixture(count, out.data());
     });
   });
   if (pass.joint != nullptr) *pass.joint = ordered_sum(joint);
