@@ -370,10 +370,34 @@ void normalise_columns(double* terms, Eigen::Index padded, int k, double* lse) {
 
 namespace {
 
-/// add_weighted_moments over the lane groups that `for_each_lane(visit)` visits, in ascending order.
-template <class ForEachLane>
+/// The first lanes of every lane group of a block: 0, kLanes, … < padded.
+class EveryGroup {
+ public:
+  class Iterator {
+   public:
+    explicit Iterator(Eigen::Index p) : p_(p) {}
+    Eigen::Index operator*() const { return p_; }
+    Iterator& operator++() {
+      p_ += kLanes;
+      return *this;
+    }
+    bool operator!=(const Iterator& end) const { return p_ < end.p_; }
+
+   private:
+    Eigen::Index p_;
+  };
+  explicit EveryGroup(Eigen::Index padded) : padded_(padded) {}
+  [[nodiscard]] Iterator begin() const { return Iterator(0); }
+  [[nodiscard]] Iterator end() const { return Iterator(padded_); }
+
+ private:
+  Eigen::Index padded_;
+};
+
+/// add_weighted_moments over the lane groups starting at `groups` (ascending).
+template <class Groups>
 void weighted_moments(const Block& block, const double* centre, const double* h, Eigen::Index outputs, double* sums,
-                      ForEachLane&& for_each_lane) {
+                      const Groups& groups) {
   const Eigen::Index d = block.input_dim();
   const int features = static_cast<int>(d + 1 + outputs);
   // f_i = column_i − offset_i: the inputs less the centre, the ones of x̃, the targets.
@@ -402,11 +426,11 @@ void weighted_moments(const Block& block, const double* centre, const double* h,
       for (int j0 = i; j0 < f; j0 += kGroup) {
         const int group = std::min(kGroup, f - j0);
         Lanes acc[kGroup] = {};
-        for_each_lane([&](Eigen::Index p) {
+        for (const Eigen::Index p : groups) {
           const Lanes hf = load(h + p) * (load(column[i] + p) - offset[i]);
 #pragma GCC unroll 12
           for (int t = 0; t < group; ++t) acc[t] += hf * (load(column[j0 + t] + p) - offset[j0 + t]);
-        });
+        }
         for (int t = 0; t < group; ++t) *out++ += lane_sum(acc[t]);
       }
     }
@@ -421,17 +445,13 @@ void add_weighted_moments(const Block& block, const double* centre, const double
   bool any = false;
   for (Eigen::Index p = 0; p < padded; ++p) any |= h[p] != 0.0;
   if (!any) return;
-  weighted_moments(block, centre, h, outputs, sums, [&](auto&& visit) {
-    for (Eigen::Index p = 0; p < padded; p += kLanes) visit(p);
-  });
+  weighted_moments(block, centre, h, outputs, sums, EveryGroup(padded));
 }
 
 void add_weighted_moments(const Block& block, const double* centre, const double* h, Eigen::Index outputs,
                           double* sums, std::span<const Eigen::Index> lanes) {
   if (lanes.empty()) return;
-  weighted_moments(block, centre, h, outputs, sums, [&](auto&& visit) {
-    for (const Eigen::Index p : lanes) visit(p);
-  });
+  weighted_moments(block, centre, h, outputs, sums, lanes);
 }
 
 // ---- BlockTerms ----
@@ -608,6 +628,21 @@ void BlockTerms::compute_sparse(const Block& block) {
     for (int i = group_start_[g]; i < group_start_[g + 1]; ++i)
       expert_lanes_[static_cast<std::size_t>(cursor[static_cast<std::size_t>(group_experts_[static_cast<std::size_t>(i)])]++)] =
           static_cast<Eigen::Index>(g) * kLanes;
+}
+
+PairSkipping probe_pair_skipping(const PackedModel& packed, TermsNeeded needed, const Eigen::Ref<const Matrix>& inputs,
+                                 const Matrix* targets) {
+  if (packed.size() < BlockTerms::kMinExpertsToSkip) return PairSkipping::never;
+  constexpr int kProbes = 4;
+  const Eigen::Index n = inputs.rows();
+  if (n < kProbes * kBlockRows) return PairSkipping::allowed;  // a probe would cost a fair part of the pass
+  BlockTerms terms(packed, needed, PairSkipping::allowed);
+  std::size_t active = 0;
+  for (int probe = 0; probe < kProbes; ++probe) {
+    terms.compute(Block(inputs, targets, n / kProbes * probe, kLanes));
+    for (int k = 0; k < packed.size(); ++k) active += terms.active(k) ? 1 : 0;
+  }
+  return 2 * active <= static_cast<std::size_t>(kProbes * packed.size()) ? PairSkipping::allowed : PairSkipping::never;
 }
 
 bool BlockTerms::active(int k) const {

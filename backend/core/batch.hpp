@@ -192,8 +192,9 @@ enum class PairSkipping { allowed, never };
 /// or 0·ŷ to a prediction, changes nothing: every result is bitwise the dense pass'. A group with a
 /// NaN term, or whose largest term is not finite, is computed whole.
 ///
-/// Pairs are left out only where that pays: never below kMinExpertsToSkip experts, and a chunk whose
-/// block left out under a quarter of its pairs computes its next blocks whole.
+/// Pairs are left out only where that pays: never below kMinExpertsToSkip experts, not in a pass
+/// where probe_pair_skipping finds it would not, and a chunk whose block left out under a quarter of
+/// its pairs computes its next blocks whole.
 class BlockTerms {
  public:
   /// Experts below which no pair is left out (the bound would cost more than it saves).
@@ -247,6 +248,12 @@ class BlockTerms {
   std::vector<int> expert_start_;                 ///< per expert, its slice of expert_lanes_
   std::vector<Eigen::Index> expert_lanes_;
 };
+
+/// Whether a pass over `inputs` (with `targets` when the terms need them) should leave pairs out:
+/// BlockTerms' own choice on four lane groups spread over the rows, allowed when it leaves out at
+/// least half of their pairs. (Either answer gives the same results; this one is about speed.)
+PairSkipping probe_pair_skipping(const PackedModel& packed, TermsNeeded needed, const Eigen::Ref<const Matrix>& inputs,
+                                 const Matrix* targets);
 
 /// In place over k rows of `padded` values (row j at terms + j·padded): t_jn ← exp(t_jn − lse_n) with
 /// lse_n = log Σ_j exp(t_jn), written to lse[n] (an all −∞ column gives −∞, as log_sum_exp does).

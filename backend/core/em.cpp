@@ -158,8 +158,10 @@ std::vector<ExpertStatistics> streamed_statistics(const Model& model, const Data
   const PackedModel packed(model);
   StatisticsAccumulator acc(data, gate_means(model));
   std::vector<double> ll(static_cast<std::size_t>(chunk_count(data.size())), 0.0);
+  const PairSkipping skipping = probe_pair_skipping(
+      packed, weights == Weights::joint ? TermsNeeded::joint : TermsNeeded::gate, data.inputs, &data.targets);
   for_each_chunk(data.size(), model.size(), [&](Eigen::Index chunk, Eigen::Index first, Eigen::Index rows) {
-    BlockWeights block_weights(packed, weights, PairSkipping::allowed);
+    BlockWeights block_weights(packed, weights, skipping);
     for_each_block(first, rows, [&](Eigen::Index start, Eigen::Index count) {
       const Block block(data.inputs, &data.targets, start, count);
       ll[static_cast<std::size_t>(chunk)] += block_weights.compute(block);

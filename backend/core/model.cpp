@@ -89,8 +89,9 @@ void row_pass(const Model& model, const Eigen::Ref<const Matrix>& inputs, const 
   if (pass.predicted != nullptr) pass.predicted->setZero(n, m);
   std::vector<double> joint(static_cast<std::size_t>(chunk_count(n)), 0.0), conditional(joint);
   const TermsNeeded needed = pass.targets != nullptr ? TermsNeeded::gate_joint : TermsNeeded::gate_predictions;
+  const PairSkipping skipping = probe_pair_skipping(packed, needed, inputs, pass.targets);
   for_each_chunk(n, k, [&](Eigen::Index chunk, Eigen::Index first, Eigen::Index rows) {
-    BlockTerms terms(packed, needed, PairSkipping::allowed);
+    BlockTerms terms(packed, needed, skipping);
     BlockBuffer lse_gate(kBlockRows), lse_joint(kBlockRows);
     std::vector<double*> out(static_cast<std::size_t>(m));
     for_each_block(first, rows, [&](Eigen::Index start, Eigen::Index count) {

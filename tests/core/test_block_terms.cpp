@@ -188,3 +188,18 @@ TEST_CASE("pairs left out: bitwise the same statistics and predictions on 1 and 
   CHECK(same_bits(predicted_one, predicted_two));
 }
 #endif
+
+TEST_CASE("a pass leaves pairs out where most of them are negligible, and computes wide gates whole") {
+  for (const double spread : {1e-5, 10.0}) {
+    CAPTURE(spread);
+    const Problem p = problem(5000, 4, 2, 40, spread, 21);
+    const PackedModel packed(p.model);
+    const PairSkipping expected = spread < 1.0 ? PairSkipping::allowed : PairSkipping::never;
+    CHECK(probe_pair_skipping(packed, TermsNeeded::joint, p.data.inputs, &p.data.targets) == expected);
+    CHECK(probe_pair_skipping(packed, TermsNeeded::gate_predictions, p.data.inputs, nullptr) == expected);
+  }
+  // Too few experts for the bound to pay.
+  const Problem few = problem(5000, 4, 2, BlockTerms::kMinExpertsToSkip - 1, 1e-5, 23);
+  CHECK(probe_pair_skipping(PackedModel(few.model), TermsNeeded::joint, few.data.inputs, &few.data.targets) ==
+        PairSkipping::never);
+}
