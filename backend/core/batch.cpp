@@ -72,6 +72,9 @@ void with_dimension(int value, Run&& run) {
 }
 
 constexpr int kMaxFixedDim = 8;
+/// The same for BlockTerms' bounds, which loop over every expert at every lane group (a robot arm's
+/// 9 inputs for 3 joints, 12 for 4). Fixed or not, a kernel does the same operations in the same order.
+constexpr int kMaxFixedBoundDim = 12;
 constexpr int kMaxFixedFeatures = 12;
 
 /// The D coordinates of the lane group at p, held in registers when D is fixed (kD > 0).
@@ -171,16 +174,22 @@ template <int kD>
 /// with c_k = Σ_j |L_jk|, the smaller; with room for the round-off of forming them.
 double largest_eigenvalue_bound(const Matrix& l) {
   const Eigen::Index d = l.rows();
-  auto at = [&](Eigen::Index i, Eigen::Index j) { return j <= i ? std::abs(l(i, j)) : 0.0; };
-  double frobenius = 0.0, gershgorin = 0.0;
+  constexpr Eigen::Index kHeld = 64;  // column sums held on the stack up to this D
+  double held[kHeld];
+  std::vector<double> many(d > kHeld ? static_cast<std::size_t>(d) : 0);
+  double* column = d > kHeld ? many.data() : held;
+  double frobenius = 0.0;
+  for (Eigen::Index k = 0; k < d; ++k) {
+    column[k] = 0.0;
+    for (Eigen::Index j = k; j < d; ++j) {
+      column[k] += std::abs(l(j, k));
+      frobenius += l(j, k) * l(j, k);
+    }
+  }
+  double gershgorin = 0.0;
   for (Eigen::Index i = 0; i < d; ++i) {
     double row = 0.0;
-    for (Eigen::Index k = 0; k <= i; ++k) {
-      double column = 0.0;
-      for (Eigen::Index j = k; j < d; ++j) column += at(j, k);
-      row += at(i, k) * column;
-      frobenius += at(i, k) * at(i, k);
-    }
+    for (Eigen::Index k = 0; k <= i; ++k) row += std::abs(l(i, k)) * column[k];
     gershgorin = std::max(gershgorin, row);
   }
   return std::min(frobenius, gershgorin) * (1.0 + 1e-9);
@@ -523,7 +532,7 @@ void BlockTerms::compute_sparse(const Block& block) {
   all_active_ = false;
   group_start_.assign(1, 0);
   group_experts_.clear();
-  with_dimension<kMaxFixedDim>(pm.d_, [&]<int kD>(int dim) {
+  with_dimension<kMaxFixedBoundDim>(pm.d_, [&]<int kD>(int dim) {
     const int d = kD > 0 ? kD : dim;
     Lanes fixed_z[kD > 0 ? kD : 1];
     Lanes* z = kD > 0 ? fixed_z : lane_scratch(static_cast<std::size_t>(d));
