@@ -560,67 +560,60 @@ void BlockTerms::compute_sparse(const Block& block) {
       }
       auto bound = [&](int k) { return load(bounds_.data() + k * kLanes); };
 
-      Lanes top = Lanes{} - kInf;  // the largest gate term computed, per lane
-      bool whole = false;          // a NaN term: the group is computed whole
-      auto compute_gate = [&](int k) {
+      // The terms computed, each lane's largest, and whether one is NaN (the group is then computed whole).
+      // The joint term is formed from registers: a value just stored to the large buffers is not loaded
+      // back (that load waited for the store's cache line).
+      Lanes top = Lanes{} - kInf, top_joint = Lanes{} - kInf;
+      bool whole = false;
+      const bool keep_predictions = needed_ == TermsNeeded::gate_predictions || needed_ == TermsNeeded::gate_joint;
+      auto compute = [&](int k) {
         const Lanes t = gate_term(x, d, pm.means_.col(k).data(), pm.lower_.col(k).data(), pm.inv_diag_.col(k).data(),
                                   pm.gate_const_(k), z);
-        store(gate_out + k * padded + p, t);
+        if (gate_out != joint_out || !joint_needed) store(gate_out + k * padded + p, t);
         chosen_[static_cast<std::size_t>(k)] = 1;
         group_experts_.push_back(k);
         whole |= !no_nan(t);
         top = lane_max(top, t);
+        if (!joint_needed && !keep_predictions) return;
+        double* y = predicted + static_cast<Eigen::Index>(k) * outputs * padded;
+        Lanes squared = {};
+        for (int m = 0; m < outputs; ++m) {
+          const Lanes value = prediction(x, d, pm.beta_.col(static_cast<Eigen::Index>(k) * outputs + m).data());
+          if (keep_predictions) store(y + m * padded + p, value);
+          if (!joint_needed) continue;
+          const Lanes r = load(block.target(m) + p) - value;  // as expert_term
+          squared += r * r;
+        }
+        if (!joint_needed) return;
+        const Lanes joint = t + (pm.expert_const_(k) - 0.5 * pm.inv_var_(k) * squared);
+        store(joint_out + k * padded + p, joint);
+        whole |= !no_nan(joint);
+        top_joint = lane_max(top_joint, joint);
       };
       auto chosen = [&](int k) { return chosen_[static_cast<std::size_t>(k)] != 0; };
-      // The candidates for each lane's largest term, then every pair not negligible against it.
+      // The candidates for each lane's largest term, then every pair not negligible against them.
       const Lanes candidates_from = top_bound - kSkipBelow;
       for (int k = 0; k < k_count; ++k)
-        if (!all_less(bound(k), candidates_from)) compute_gate(k);
+        if (!all_less(bound(k), candidates_from)) compute(k);
       Lanes limit = negligible_below(top);
       for (int k = 0; k < k_count; ++k) {
         if (chosen(k) || all_less(bound(k), limit)) continue;
-        compute_gate(k);
+        compute(k);
         limit = negligible_below(top);
       }
-      auto compute_predictions = [&](int k) {
-        double* y = predicted + static_cast<Eigen::Index>(k) * outputs * padded;
-        for (int m = 0; m < outputs; ++m)
-          store(y + m * padded + p, prediction(x, d, pm.beta_.col(static_cast<Eigen::Index>(k) * outputs + m).data()));
-        return y;
-      };
       if (joint_needed) {
-        Lanes top_joint = Lanes{} - kInf;
-        auto compute_joint = [&](int k) {  // its gate term is in gate_out
-          const double* y = compute_predictions(k);
-          const Lanes t = load(gate_out + k * padded + p) +
-                          expert_term(block, outputs, y, padded, p, pm.expert_const_(k), 0.5 * pm.inv_var_(k));
-          store(joint_out + k * padded + p, t);
-          whole |= !no_nan(t);
-          top_joint = lane_max(top_joint, t);
-        };
-        for (std::size_t i = first; i < group_experts_.size(); ++i) compute_joint(group_experts_[i]);
         Lanes joint_limit = negligible_below(top_joint);
         for (int k = 0; k < k_count; ++k) {
           if (chosen(k)) continue;
           const double c = pm.expert_const_(k);
           if (all_less(bound(k) + (c + kSlack * std::abs(c)), joint_limit)) continue;
-          compute_gate(k);
-          compute_joint(k);
+          compute(k);
           joint_limit = negligible_below(top_joint);
         }
-        if (whole)
-          for (int k = 0; k < k_count; ++k)
-            if (!chosen(k)) {
-              compute_gate(k);
-              compute_joint(k);
-            }
-      } else {
-        if (whole)
-          for (int k = 0; k < k_count; ++k)
-            if (!chosen(k)) compute_gate(k);
-        if (needed_ == TermsNeeded::gate_predictions)
-          for (std::size_t i = first; i < group_experts_.size(); ++i) compute_predictions(group_experts_[i]);
       }
+      if (whole)
+        for (int k = 0; k < k_count; ++k)
+          if (!chosen(k)) compute(k);
       // The group's experts in ascending order (the order of every sum), and chosen_ cleared.
       std::sort(group_experts_.begin() + static_cast<std::ptrdiff_t>(first), group_experts_.end());
       for (std::size_t i = first; i < group_experts_.size(); ++i) chosen_[static_cast<std::size_t>(group_experts_[i])] = 0;
