@@ -12,14 +12,18 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <numeric>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "cli/commands.hpp"
+#include "core/batch.hpp"
 #include "core/em.hpp"
 #include "core/em_init.hpp"
 #include "core/online.hpp"
+#include "core/rng.hpp"
 #include "core/trust_region.hpp"
 #include "experiment/presets.hpp"
 #include "experiment/reproduce.hpp"
@@ -89,6 +93,21 @@ Timing median_timing(int repeat, Run&& run) {
 /// `n` points of the built-in task `name` (experiment/tasks.hpp) from `seed`.
 Data task_points(const char* name, Eigen::Index n, std::uint64_t seed) { return builtin_task(name).generate(n, seed); }
 
+/// A 7-joint arm's size: n points x ~ U(−1, 1)²¹ (the q, q̇, q̈ of 7 joints) and 7 outputs
+/// y_m = sin(π x_m) + x_{7+m} x_{14+m} + N(0, 0.1²), m = 0 … 6: the speed at D = 21, M = 7 (no arm's physics).
+Data arm7_sized_points(Eigen::Index n, std::uint64_t seed) {
+  constexpr int kJoints = 7;
+  Rng rng(seed);
+  Data data{Matrix(n, 3 * kJoints), Matrix(n, kJoints)};
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (int j = 0; j < 3 * kJoints; ++j) data.inputs(i, j) = rng.uniform(-1.0, 1.0);
+    for (int m = 0; m < kJoints; ++m)
+      data.targets(i, m) = std::sin(std::numbers::pi * data.inputs(i, m)) +
+                           data.inputs(i, kJoints + m) * data.inputs(i, 2 * kJoints + m) + 0.1 * rng.normal();
+  }
+  return data;
+}
+
 // ---- online learning ------------------------------------------------------------------------------
 
 struct OnlineCase {
@@ -112,6 +131,9 @@ std::vector<OnlineCase> online_cases() {
   d8.gate_variance = 0.05;
   d8.expert_variance = 0.01;
   cases.push_back({"d8_k64", "D = 8, 64 experts", task_points("d8", 100000, 13), d8});
+  OnlineOptions d21 = d8;  // the same set-up at a 7-joint arm's size: 100 experts from the first 100 samples
+  d21.init_experts = 100;
+  cases.push_back({"d21_k100", "D = 21, M = 7, 100 experts", arm7_sized_points(50000, 14), d21});
   return cases;
 }
 
@@ -145,10 +167,12 @@ OnlineFigure measure_online(const OnlineCase& c, int repeat) {
 
 struct EmCase {
   std::string key;
-  const char* task;  ///< the built-in task whose points it fits
+  Data (*points)(Eigen::Index n, std::uint64_t seed);  ///< the points it fits
   Eigen::Index n;
   int k;
 };
+
+Data d8_points(Eigen::Index n, std::uint64_t seed) { return task_points("d8", n, seed); }
 
 /// The dense arithmetic of one E- plus M-step (docs/performance.md), a multiply-add counted as two flops:
 /// per point and expert, the whitening L⁻¹(x − μ) and its squared norm D(D+1) + 2D, the prediction and
@@ -167,7 +191,8 @@ struct EmFigure {
   double gflops = 0.0;
   double peak_rss_mb = 0.0;
   double data_mb = 0.0;
-  Eigen::Index inputs = 0;  ///< D of the task
+  Eigen::Index inputs = 0;   ///< D of the task
+  Eigen::Index outputs = 0;  ///< M
 };
 
 double peak_rss_mb() {
@@ -189,10 +214,11 @@ Model em_start(const Data& data, int k) {
 }
 
 EmFigure measure_em(const EmCase& c, int repeat) {
-  const Data data = task_points(c.task, c.n, 21);
+  const Data data = c.points(c.n, 21);
   const Model start = em_start(data, c.k);
   EmFigure figure;
   figure.inputs = data.input_dim();
+  figure.outputs = data.output_dim();
   figure.data_mb = static_cast<double>(data.inputs.size() + data.targets.size()) * 8.0 / (1024.0 * 1024.0);
   figure.plain = median_timing(repeat, [&] {
     Model model = start;
@@ -213,6 +239,27 @@ EmFigure measure_em(const EmCase& c, int repeat) {
   return figure;
 }
 
+// ---- the machine's arithmetic rate ----------------------------------------------------------------
+
+/// GFLOP/s of Eigen's matrix product C = A B of two n × n matrices (2n³ flops) on the threads EM uses
+/// (Eigen runs its product on OpenMP's threads): the yardstick EM's rate is read against.
+double dgemm_gflops(int repeat) {
+  constexpr Eigen::Index kSize = 2000;
+  Rng rng(3);
+  Matrix a(kSize, kSize), b(kSize, kSize), c(kSize, kSize);
+  for (Eigen::Index i = 0; i < a.size(); ++i) {
+    a.data()[i] = rng.uniform(-1.0, 1.0);
+    b.data()[i] = rng.uniform(-1.0, 1.0);
+  }
+  c.noalias() = a * b;  // warm: the threads started, the pages touched
+  const Timing t = median_timing(repeat, [&] {
+    const Stopwatch watch;
+    c.noalias() = a * b;
+    return watch.elapsed();
+  });
+  return 2.0 * std::pow(static_cast<double>(kSize), 3) / t.wall / 1e9;
+}
+
 // ---- reproduce --------------------------------------------------------------------------------------
 
 /// The presets' trials (10 each) in one pool, as `wsmoe reproduce` and `wsmoe suite` run them, without printing.
@@ -224,12 +271,19 @@ Timing presets_timing(const std::vector<Preset>& presets, int threads) {
 
 // ---- the build --------------------------------------------------------------------------------------
 
-std::string cpu_name() {
+/// The value of the first line of /proc/cpuinfo that starts with `key`, or "" (not Linux, no such line).
+std::string cpuinfo(const char* key) {
   std::ifstream in("/proc/cpuinfo");
   std::string line;
   while (std::getline(in, line))
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown";
+    if (line.rfind(key, 0) == 0 && line.find(':') != std::string::npos) return line.substr(line.find(':') + 1);
+  return "";
+}
+
+std::string cpu_name() {
+  const std::string name = cpuinfo("model name");
+  const auto first = name.find_first_not_of(" \t");
+  return first == std::string::npos ? "unknown" : name.substr(first);
 }
 
 #ifdef WSMOE_HAVE_OPENMP
@@ -240,8 +294,46 @@ constexpr bool kOpenMp = false;
 int available_threads() { return 1; }
 #endif
 
+/// The x86-64 level the kernels were compiled for, from the compiler's macros.
+std::string compiled_level() {
+#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
+  return "x86-64-v4 (AVX-512)";
+#elif defined(__AVX2__) && defined(__FMA__)
+  return "x86-64-v3 (AVX2, FMA)";
+#elif defined(__SSE4_2__) && defined(__POPCNT__)
+  return "x86-64-v2 (SSE4.2)";
+#elif defined(__x86_64__)
+  return "x86-64 (SSE2)";
+#else
+  return "not x86-64";
+#endif
+}
+
+/// The highest x86-64 level this CPU offers, from the flags of /proc/cpuinfo.
+std::string cpu_level() {
+  std::vector<std::string> flags;
+  std::istringstream words(cpuinfo("flags"));
+  for (std::string word; words >> word;) flags.push_back(word);
+  if (flags.empty()) return "unknown";
+  auto has = [&](std::initializer_list<const char*> wanted) {
+    return std::all_of(wanted.begin(), wanted.end(),
+                       [&](const char* f) { return std::find(flags.begin(), flags.end(), f) != flags.end(); });
+  };
+  if (has({"avx512f", "avx512bw", "avx512dq", "avx512vl"})) return "x86-64-v4 (AVX-512)";
+  if (has({"avx2", "fma", "bmi2"})) return "x86-64-v3 (AVX2, FMA)";
+  if (has({"sse4_2", "popcnt"})) return "x86-64-v2 (SSE4.2)";
+  return "x86-64";
+}
+
+/// The instruction sets the figures were measured with: what the kernels were compiled for, their vector
+/// width, and what the CPU offers (a figure from a build below the CPU's level leaves speed unused).
+json isa_json() {
+  return {{"compiled", compiled_level()}, {"kernel_doubles_per_vector", kLanes}, {"cpu", cpu_level()}};
+}
+
 json build_json() {
   return {{"kind", build_kind()},
+          {"isa", isa_json()},
           {"flags", build_flags()},
           {"compiler", compiler()},
           {"openmp", kOpenMp},
@@ -280,8 +372,13 @@ Section online_section(int repeat) {
 
 Section em_section(int repeat) {
   Section s;
-  s.lines.push_back("one EM iteration (E- and M-step), " + std::to_string(available_threads()) + " thread(s):");
-  const EmCase cases[] = {{"N100000_D8_K32", "d8", 100000, 32}, {"N1000000_D8_K64", "d8", 1000000, 64}};
+  const double dgemm = dgemm_gflops(repeat);
+  s.keys["dgemm_gflops"] = dgemm;
+  s.lines.push_back("one EM iteration (E- and M-step), " + std::to_string(available_threads()) +
+                    " thread(s); Eigen's DGEMM (2000 x 2000) in the same process: " + fixed(dgemm, 1) + " GFLOP/s:");
+  const EmCase cases[] = {{"N100000_D8_K32", d8_points, 100000, 32},
+                          {"N1000000_D8_K64", d8_points, 1000000, 64},
+                          {"N100000_D21_K64", arm7_sized_points, 100000, 64}};
   for (const EmCase& c : cases) {
     const EmFigure f = measure_em(c, repeat);
     s.keys["em_iter_s"][c.key] = f.plain.wall;
@@ -289,10 +386,12 @@ Section em_section(int repeat) {
     s.keys["em_bounded_iter_s"][c.key] = f.bounded.wall;
     s.keys["em_bounded_iter_cpu_s"][c.key] = f.bounded.cpu;
     s.keys["em_gflops"][c.key] = f.gflops;
-    s.lines.push_back("  N = " + std::to_string(c.n) + ", D = " + std::to_string(f.inputs) + ", K = " + std::to_string(c.k) +
-                      ": plain " + fixed(f.plain.wall, 3) + " s (" + fixed(f.gflops, 1) + " GFLOP/s; CPU " +
-                      fixed(f.plain.cpu, 3) + " s), bounded " + fixed(f.bounded.wall, 3) + " s (CPU " +
-                      fixed(f.bounded.cpu, 3) + " s)");
+    s.keys["em_dgemm_fraction"][c.key] = f.gflops / dgemm;
+    s.lines.push_back("  N = " + std::to_string(c.n) + ", D = " + std::to_string(f.inputs) + ", M = " +
+                      std::to_string(f.outputs) + ", K = " + std::to_string(c.k) + ": plain " + fixed(f.plain.wall, 3) +
+                      " s (" + fixed(f.gflops, 1) + " GFLOP/s, " + fixed(100.0 * f.gflops / dgemm, 0) +
+                      " % of DGEMM; CPU " + fixed(f.plain.cpu, 3) + " s), bounded " + fixed(f.bounded.wall, 3) +
+                      " s (CPU " + fixed(f.bounded.cpu, 3) + " s)");
     if (c.n == 1000000) {
       s.keys["peak_rss_mb"][c.key] = f.peak_rss_mb;
       const double budget = 2.0 * f.data_mb + 8.0 * static_cast<double>(c.n) * c.k / (1024.0 * 1024.0);
@@ -360,7 +459,10 @@ int bench_command(const BenchArgs& args) {
   std::cout << "wsmoe bench: medians of " << args.repeat << " runs, wall clock\n"
             << "build: " << b["kind"].get<std::string>() << " (" << b["flags"].get<std::string>() << "), "
             << b["compiler"].get<std::string>() << ", Eigen SIMD " << b["eigen_simd"].get<std::string>() << ", "
-            << b["threads"].get<int>() << " OpenMP thread(s), " << b["cpu"].get<std::string>() << "\n";
+            << b["threads"].get<int>() << " OpenMP thread(s), " << b["cpu"].get<std::string>() << "\n"
+            << "instruction sets: kernels compiled for " << b["isa"]["compiled"].get<std::string>() << " ("
+            << b["isa"]["kernel_doubles_per_vector"].get<int>() << " doubles per vector); the CPU offers "
+            << b["isa"]["cpu"].get<std::string>() << "\n";
   for (const auto& line : lines) std::cout << line << "\n";
   return 0;
 }
