@@ -49,13 +49,17 @@ Problem problem(Eigen::Index n, int d, int m, int k, double spread, std::uint64_
   return p;
 }
 
+/// Bitwise equality of `count` doubles (an empty array has no data pointer to compare).
+bool same_bits(const double* a, const double* b, std::size_t count) {
+  return count == 0 || std::memcmp(a, b, count * sizeof(double)) == 0;
+}
+
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+  return a.size() == b.size() && same_bits(a.data(), b.data(), a.size());
 }
 
 bool same_bits(const Matrix& a, const Matrix& b) {
-  return a.rows() == b.rows() && a.cols() == b.cols() &&
-         std::memcmp(a.data(), b.data(), static_cast<std::size_t>(a.size()) * sizeof(double)) == 0;
+  return a.rows() == b.rows() && a.cols() == b.cols() && same_bits(a.data(), b.data(), static_cast<std::size_t>(a.size()));
 }
 
 bool same_statistics(const std::vector<ExpertStatistics>& a, const std::vector<ExpertStatistics>& b) {
