@@ -481,8 +481,6 @@ constexpr double kSlack = 1e-6;
 /// Coordinates the bounds read from registers; beyond, from the block.
 constexpr int kMaxBoundDim = 24;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 }  // namespace
 
 BlockTerms::BlockTerms(const PackedModel& packed, TermsNeeded needed, PairSkipping skipping)
@@ -544,7 +542,7 @@ void BlockTerms::compute_sparse(const Block& block) {
       const bool held = d <= kMaxBoundDim;
       if (held)
         for (int i = 0; i < d; ++i) coordinates[i] = x[i];
-      Lanes top_bound = Lanes{} - kInf;
+      Lanes top_bound = Lanes{} + kNegInf;
       for (int k = 0; k < k_count; ++k) {
         const double* mu = pm.means_.col(k).data();
         Lanes r = {};
@@ -563,7 +561,7 @@ void BlockTerms::compute_sparse(const Block& block) {
       // The terms computed, each lane's largest, and whether one is NaN (the group is then computed whole).
       // The joint term is formed from registers: a value just stored to the large buffers is not loaded
       // back (that load waited for the store's cache line).
-      Lanes top = Lanes{} - kInf, top_joint = Lanes{} - kInf;
+      Lanes top = Lanes{} + kNegInf, top_joint = Lanes{} + kNegInf;
       bool whole = false;
       const bool keep_predictions = needed_ == TermsNeeded::gate_predictions || needed_ == TermsNeeded::gate_joint;
       auto compute = [&](int k) {
