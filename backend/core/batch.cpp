@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <new>
+#include <numeric>
 #include <type_traits>
 
 #if defined(__SSE2__)
@@ -124,13 +125,14 @@ template <int kD>
   return y;
 }
 
-/// log N(y; ŷ_k, σ_k² I) of the lane group at p, ŷ_k's M rows at `predicted` (rows `padded` apart).
-[[gnu::always_inline]] inline Lanes expert_term(const Block& block, int outputs, const double* predicted,
-                                                Eigen::Index padded, Eigen::Index p, double constant,
-                                                double half_inv) {
+/// log N(y; ŷ_k, σ_k² I) of the lane group at p = constant − half_inv ‖y − ŷ_k‖², output m of ŷ_k
+/// given by predicted(m).
+template <class Predicted>
+[[gnu::always_inline]] inline Lanes expert_term(const Block& block, int outputs, Eigen::Index p, double constant,
+                                                double half_inv, Predicted&& predicted) {
   Lanes squared = {};
   for (int m = 0; m < outputs; ++m) {
-    const Lanes r = load(block.target(m) + p) - load(predicted + m * padded + p);
+    const Lanes r = load(block.target(m) + p) - predicted(m);
     squared += r * r;
   }
   return constant - half_inv * squared;
@@ -302,7 +304,8 @@ void PackedModel::predictions(const Block& block, double* out) const {
     const int d = kD > 0 ? kD : dim;
     for (Eigen::Index p = 0; p < padded; p += kLanes) {
       const GroupInputs<kD> x(block.columns(), p);
-      for (Eigen::Index col = 0; col < beta_.cols(); ++col) store(out + col * padded + p, prediction(x, d, beta_.col(col).data()));
+      for (Eigen::Index col = 0; col < beta_.cols(); ++col)
+        store(out + col * padded + p, prediction(x, d, beta_.col(col).data()));
     }
   });
 }
@@ -315,7 +318,8 @@ void PackedModel::add_expert_terms(const Block& block, const double* predicted, 
     const double c = expert_const_(k);
     const double half_inv = 0.5 * inv_var_(k);
     for (Eigen::Index p = 0; p < padded; p += kLanes)
-      store(t + p, load(t + p) + expert_term(block, m_, y, padded, p, c, half_inv));
+      store(t + p, load(t + p) + expert_term(block, m_, p, c, half_inv,
+                                             [&](int m) { return load(y + m * padded + p); }));
   }
 }
 
@@ -478,9 +482,6 @@ constexpr double kSlack = 1e-6;
 /// against the largest term computed, `top`.
 [[gnu::always_inline]] inline Lanes negligible_below(Lanes top) { return top - kSkipBelow - kSlack * lane_abs(top); }
 
-/// Coordinates the bounds read from registers; beyond, from the block.
-constexpr int kMaxBoundDim = 24;
-
 }  // namespace
 
 BlockTerms::BlockTerms(const PackedModel& packed, TermsNeeded needed, PairSkipping skipping)
@@ -538,17 +539,13 @@ void BlockTerms::compute_sparse(const Block& block) {
       const GroupInputs<kD> x(block.columns(), p);
       const std::size_t first = group_experts_.size();
       // The slackened bounds u_k + kSlack |u_k|, and their largest.
-      Lanes coordinates[kMaxBoundDim];
-      const bool held = d <= kMaxBoundDim;
-      if (held)
-        for (int i = 0; i < d; ++i) coordinates[i] = x[i];
       Lanes top_bound = Lanes{} + kNegInf;
       for (int k = 0; k < k_count; ++k) {
         const double* mu = pm.means_.col(k).data();
         Lanes r = {};
 #pragma GCC unroll 8
         for (int i = 0; i < d; ++i) {
-          const Lanes v = (held ? coordinates[i] : x[i]) - mu[i];
+          const Lanes v = x[i] - mu[i];
           r += v * v;
         }
         const Lanes u = pm.gate_const_(k) - (0.5 * pm.inv_spread_(k)) * r;
@@ -572,18 +569,19 @@ void BlockTerms::compute_sparse(const Block& block) {
         group_experts_.push_back(k);
         whole |= !no_nan(t);
         top = lane_max(top, t);
-        if (!joint_needed && !keep_predictions) return;
         double* y = predicted + static_cast<Eigen::Index>(k) * outputs * padded;
-        Lanes squared = {};
-        for (int m = 0; m < outputs; ++m) {
+        auto predict = [&](int m) {
           const Lanes value = prediction(x, d, pm.beta_.col(static_cast<Eigen::Index>(k) * outputs + m).data());
           if (keep_predictions) store(y + m * padded + p, value);
-          if (!joint_needed) continue;
-          const Lanes r = load(block.target(m) + p) - value;  // as expert_term
-          squared += r * r;
+          return value;
+        };
+        if (!joint_needed) {
+          if (keep_predictions)
+            for (int m = 0; m < outputs; ++m) predict(m);
+          return;
         }
-        if (!joint_needed) return;
-        const Lanes joint = t + (pm.expert_const_(k) - 0.5 * pm.inv_var_(k) * squared);
+        const Lanes joint =
+            t + expert_term(block, outputs, p, pm.expert_const_(k), 0.5 * pm.inv_var_(k), predict);
         store(joint_out + k * padded + p, joint);
         whole |= !no_nan(joint);
         top_joint = lane_max(top_joint, joint);
@@ -614,20 +612,20 @@ void BlockTerms::compute_sparse(const Block& block) {
           if (!chosen(k)) compute(k);
       // The group's experts in ascending order (the order of every sum), and chosen_ cleared.
       std::sort(group_experts_.begin() + static_cast<std::ptrdiff_t>(first), group_experts_.end());
-      for (std::size_t i = first; i < group_experts_.size(); ++i) chosen_[static_cast<std::size_t>(group_experts_[i])] = 0;
-      group_start_.push_back(static_cast<int>(group_experts_.size()));
+      for (std::size_t i = first; i < group_experts_.size(); ++i)
+        chosen_[static_cast<std::size_t>(group_experts_[i])] = 0;
+      group_start_.push_back(group_experts_.size());
     }
   });
-  // Each expert's groups, ascending: the E-step's moments read only those.
+  // Each expert's groups, ascending (the pairs sorted by expert, counting): the E-step's moments read only those.
   expert_start_.assign(static_cast<std::size_t>(k_count) + 1, 0);
   for (const int k : group_experts_) ++expert_start_[static_cast<std::size_t>(k) + 1];
-  for (int k = 0; k < k_count; ++k) expert_start_[static_cast<std::size_t>(k) + 1] += expert_start_[static_cast<std::size_t>(k)];
+  std::partial_sum(expert_start_.begin(), expert_start_.end(), expert_start_.begin());
   expert_lanes_.resize(group_experts_.size());
-  std::vector<int> cursor(expert_start_.begin(), expert_start_.end() - 1);
-  for (std::size_t g = 0; g + 1 < group_start_.size(); ++g)
-    for (int i = group_start_[g]; i < group_start_[g + 1]; ++i)
-      expert_lanes_[static_cast<std::size_t>(cursor[static_cast<std::size_t>(group_experts_[static_cast<std::size_t>(i)])]++)] =
-          static_cast<Eigen::Index>(g) * kLanes;
+  std::vector<std::size_t> next(expert_start_.begin(), expert_start_.end() - 1);
+  for (std::size_t g = 0; g < groups(); ++g)
+    for (const int k : experts_of_group(g))
+      expert_lanes_[next[static_cast<std::size_t>(k)]++] = static_cast<Eigen::Index>(g) * kLanes;
 }
 
 PairSkipping probe_pair_skipping(const PackedModel& packed, TermsNeeded needed, const Eigen::Ref<const Matrix>& inputs,
@@ -646,13 +644,12 @@ PairSkipping probe_pair_skipping(const PackedModel& packed, TermsNeeded needed, 
 }
 
 bool BlockTerms::active(int k) const {
-  return all_active_ || expert_start_[static_cast<std::size_t>(k) + 1] > expert_start_[static_cast<std::size_t>(k)];
+  return all_active_ || !lanes_of(k).empty();
 }
 
 std::span<const Eigen::Index> BlockTerms::lanes_of(int k) const {
-  const auto first = static_cast<std::size_t>(expert_start_[static_cast<std::size_t>(k)]);
-  const auto last = static_cast<std::size_t>(expert_start_[static_cast<std::size_t>(k) + 1]);
-  return {expert_lanes_.data() + first, last - first};
+  const auto first = expert_start_[static_cast<std::size_t>(k)];
+  return {expert_lanes_.data() + first, expert_start_[static_cast<std::size_t>(k) + 1] - first};
 }
 
 void BlockTerms::log_sum_exp(const double* terms, double* lse) {
@@ -675,23 +672,26 @@ void BlockTerms::group_log_sum_exp(const double* terms, double* lse, double* nor
   // The dense functions' operations on each active pair, in the same order (ascending k).
   alignas(64) double top_values[kLanes], total_values[kLanes];
   ArrayMap top(top_values, kLanes), total(total_values, kLanes);
-  for (std::size_t g = 0; g + 1 < group_start_.size(); ++g) {
+  for (std::size_t g = 0; g < groups(); ++g) {
     const Eigen::Index p = static_cast<Eigen::Index>(g) * kLanes;
-    const int* experts = group_experts_.data() + group_start_[g];
-    const int count = group_start_[g + 1] - group_start_[g];
-    auto term = [&](int i) { return ConstArrayMap(terms + experts[i] * padded_ + p, kLanes); };
+    const std::span<const int> experts = experts_of_group(g);
+    const auto count = static_cast<Eigen::Index>(experts.size());
+    auto term = [&](Eigen::Index i) {
+      return ConstArrayMap(terms + experts[static_cast<std::size_t>(i)] * padded_ + p, kLanes);
+    };
     top = term(0);
-    for (int i = 1; i < count; ++i) top = top.max(term(i));
+    for (Eigen::Index i = 1; i < count; ++i) top = top.max(term(i));
     double* shifted = shifted_.data();
-    for (int i = 0; i < count; ++i) ArrayMap(shifted + i * kLanes, kLanes) = term(i) - top;
+    for (Eigen::Index i = 0; i < count; ++i) ArrayMap(shifted + i * kLanes, kLanes) = term(i) - top;
     flushed_exp(shifted, shifted, count * kLanes);
     total.setZero();
-    for (int i = 0; i < count; ++i) total += ArrayMap(shifted + i * kLanes, kLanes);
+    for (Eigen::Index i = 0; i < count; ++i) total += ArrayMap(shifted + i * kLanes, kLanes);
     finish_lse(top, total, kLanes, lse + p);
     if (normalised == nullptr) continue;
     total = total.inverse();
-    for (int i = 0; i < count; ++i)
-      ArrayMap(normalised + experts[i] * padded_ + p, kLanes) = ArrayMap(shifted + i * kLanes, kLanes) * total;
+    for (Eigen::Index i = 0; i < count; ++i)
+      ArrayMap(normalised + experts[static_cast<std::size_t>(i)] * padded_ + p, kLanes) =
+          ArrayMap(shifted + i * kLanes, kLanes) * total;
   }
 }
 
@@ -710,12 +710,12 @@ void BlockTerms::add_mixture(Eigen::Index rows, double* const* out) const {
       for (int k = 0; k < packed_.size(); ++k) add(k, m, 0, rows);
     return;
   }
-  for (std::size_t g = 0; g + 1 < group_start_.size(); ++g) {
+  for (std::size_t g = 0; g < groups(); ++g) {
     const Eigen::Index from = static_cast<Eigen::Index>(g) * kLanes;
     if (from >= rows) break;
     const Eigen::Index to = std::min(from + kLanes, rows);
     for (int m = 0; m < outputs; ++m)
-      for (int i = group_start_[g]; i < group_start_[g + 1]; ++i) add(group_experts_[static_cast<std::size_t>(i)], m, from, to);
+      for (const int k : experts_of_group(g)) add(k, m, from, to);
   }
 }
 
@@ -725,11 +725,8 @@ void BlockTerms::zero_tail(double* terms, Eigen::Index rows) {
     for (int k = 0; k < packed_.size(); ++k) std::fill(terms + k * padded_ + rows, terms + (k + 1) * padded_, 0.0);
     return;
   }
-  const std::size_t g = group_start_.size() - 2;  // the last group holds every padded lane
-  for (int i = group_start_[g]; i < group_start_[g + 1]; ++i) {
-    const int k = group_experts_[static_cast<std::size_t>(i)];
+  for (const int k : experts_of_group(groups() - 1))  // the last group holds every padded lane
     std::fill(terms + k * padded_ + rows, terms + (k + 1) * padded_, 0.0);
-  }
 }
 
 }  // namespace wsmoe

@@ -183,7 +183,7 @@ enum class PairSkipping { allowed, never };
 ///
 /// The pairs left out are exact. For a lane group (kLanes points) and expert k,
 ///   u_k(x) = log α_k − ½ (D log 2π + log det Σ_k) − ½ ‖x − μ_k‖² / λ̄_k  ≥  log α_k + log p_k(x),
-/// since ‖L_k⁻¹ v‖² ≥ ‖v‖² / λ_max(L_k L_kᵀ) (λ̄_k: ‖L_k‖_F² or ‖L_k‖₁‖L_k‖_∞, the smaller),
+/// since ‖L_k⁻¹ v‖² ≥ ‖v‖² / λ_max(L_k L_kᵀ) (λ̄_k: ‖L_k‖_F² or a Gershgorin bound, the smaller),
 /// and the expert term is at most c_k = −½ M (log 2π + log σ_k²). A pair is left out when, in every
 /// lane, u_k + slack < t* − (708.4 + 1) for the gate terms and u_k + c_k + slack < t*_joint − (708.4 + 1)
 /// for the joint ones, t* being the largest term computed (slack: 1e-6 of the magnitudes, far above
@@ -234,6 +234,11 @@ class BlockTerms {
   void compute_sparse(const Block& block);
   /// log_sum_exp, or normalise into `normalised`, group by group over the active pairs.
   void group_log_sum_exp(const double* terms, double* lse, double* normalised);
+  /// The active experts of lane group g (the one starting at lane g·kLanes), ascending.
+  [[nodiscard]] std::span<const int> experts_of_group(std::size_t g) const {
+    return {group_experts_.data() + group_start_[g], group_start_[g + 1] - group_start_[g]};
+  }
+  [[nodiscard]] std::size_t groups() const { return group_start_.size() - 1; }
 
   const PackedModel& packed_;
   TermsNeeded needed_;
@@ -244,8 +249,9 @@ class BlockTerms {
   BlockBuffer bounds_;                 ///< K × kLanes: the slackened u_k of the group at hand
   BlockBuffer shifted_;                ///< K × kLanes: a group's active terms less their maximum, then exp
   std::vector<unsigned char> chosen_;  ///< K: computed in the group at hand
-  std::vector<int> group_start_, group_experts_;  ///< per lane group, its active experts (ascending)
-  std::vector<int> expert_start_;                 ///< per expert, its slice of expert_lanes_
+  std::vector<int> group_experts_;                ///< every lane group's active experts (ascending), in turn
+  std::vector<std::size_t> group_start_;          ///< per lane group, its slice of group_experts_
+  std::vector<std::size_t> expert_start_;         ///< per expert, its slice of expert_lanes_
   std::vector<Eigen::Index> expert_lanes_;
 };
 
