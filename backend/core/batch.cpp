@@ -569,6 +569,7 @@ void BlockTerms::compute_sparse(const Block& block) {
         group_experts_.push_back(k);
         whole |= !no_nan(t);
         top = lane_max(top, t);
+        if (!joint_needed && !keep_predictions) return;  // (no prediction buffer then)
         double* y = predicted + static_cast<Eigen::Index>(k) * outputs * padded;
         auto predict = [&](int m) {
           const Lanes value = prediction(x, d, pm.beta_.col(static_cast<Eigen::Index>(k) * outputs + m).data());
@@ -576,8 +577,7 @@ void BlockTerms::compute_sparse(const Block& block) {
           return value;
         };
         if (!joint_needed) {
-          if (keep_predictions)
-            for (int m = 0; m < outputs; ++m) predict(m);
+          for (int m = 0; m < outputs; ++m) predict(m);
           return;
         }
         const Lanes joint =
