@@ -41,9 +41,25 @@ target_compile_options(wsmoe_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow -
 if(WSMOE_WERROR)
   target_compile_options(wsmoe_flags INTERFACE -Werror)
 endif()
+# The portable build: x86-64-v2, plus the same program for each level of WSMOE_ISA_VARIANTS, built as
+# sub-builds of this tree with WSMOE_VARIANT_OF_LEVEL set and placed beside build/wsmoe as build/wsmoe-<level>;
+# wsmoe runs the widest of them the CPU runs (backend/cli/isa.hpp). None in sanitizer or fuzz builds.
+set(WSMOE_VARIANT_OF_LEVEL "" CACHE STRING
+    "Set by the portable build for its sub-builds: the x86-64 level (-march) of this variant")
+if(NOT WSMOE_NATIVE AND NOT WSMOE_VARIANT_OF_LEVEL AND NOT WSMOE_SANITIZE AND NOT WSMOE_FUZZ)
+  set(default_variants "x86-64-v3;x86-64-v4")
+else()
+  set(default_variants "")
+endif()
+set(WSMOE_ISA_VARIANTS "${default_variants}" CACHE STRING
+    "The portable build's variants, e.g. x86-64-v3;x86-64-v4 (empty: the x86-64-v2 build alone)")
 if(WSMOE_NATIVE)
   set(WSMOE_ARCH_FLAG -march=native)
   set(WSMOE_BUILD_KIND "native")
+elseif(WSMOE_VARIANT_OF_LEVEL)
+  set(WSMOE_ARCH_FLAG -march=${WSMOE_VARIANT_OF_LEVEL})
+  set(WSMOE_BUILD_KIND "portable, ${WSMOE_VARIANT_OF_LEVEL} variant")
+  target_compile_definitions(wsmoe_flags INTERFACE WSMOE_ISA_VARIANT)
 else()
   set(WSMOE_ARCH_FLAG -march=x86-64-v2)
   set(WSMOE_BUILD_KIND "portable")

@@ -4,12 +4,13 @@
 #   docker run -d -p 8080:8080 -e WSMOE_TOKEN="$(openssl rand -hex 16)" -v wsmoe-data:/data wsmoe
 #
 # The build stage installs through scripts/install-deps.sh and builds through scripts/build.sh, as the
-# README and CI do, with the portable option (-DWSMOE_NATIVE=OFF: x86-64-v2, not this machine's CPU) and
+# README and CI do, with the portable option (-DWSMOE_NATIVE=OFF: x86-64-v2, not this machine's CPU, with
+# its x86-64-v3 and -v4 variants beside it, of which `wsmoe` runs the widest the host's CPU runs) and
 # without MPI (-DWSMOE_MPI=OFF): the image serves, its sweeps run in the server's executor, and it has no
 # mpirun, so Open MPI's libraries stay out of it (`wsmoe sweep` in the container runs in one process).
 # Both scripts' --image-build option installs only what that build needs: no Open MPI, no test packages,
 # and of the dashboard's npm packages only Chart.js (npm ci --omit=dev).
-# The runtime stage holds the binary (the dashboard is embedded in it), the built-in datasets and the
+# The runtime stage holds the binary and its variants (the dashboard is embedded in each), the built-in datasets and the
 # libraries it links; tests/docker/test_dockerfile.sh checks that list against `ldd` of the binary CI
 # tests, leaving out what only its MPI libraries need.
 
@@ -42,7 +43,7 @@ RUN groupadd --gid 10001 wsmoe
 RUN useradd --uid 10001 --gid 10001 --no-log-init --home-dir /data --no-create-home --shell /usr/sbin/nologin wsmoe \
  && mkdir -p /data \
  && chown 10001:10001 /data
-COPY --from=build /src/build/wsmoe /usr/local/bin/wsmoe
+COPY --from=build /src/build/wsmoe /src/build/wsmoe-x86-64-v3 /src/build/wsmoe-x86-64-v4 /usr/local/bin/
 COPY --from=build /src/datasets /usr/share/wsmoe/datasets
 ENV WSMOE_DATASET_DIR=/usr/share/wsmoe/datasets
 # wsmoe serve listens where WSMOE_HOST and WSMOE_PORT say, and wsmoe healthcheck asks there (the wildcard

@@ -43,6 +43,8 @@ foreach(target ${binary_tests})
   target_compile_definitions(${target} PRIVATE WSMOE_BINARY="$<TARGET_FILE:wsmoe>")
   add_dependencies(${target} wsmoe)
 endforeach()
+# The variant choice is the command line's (cli/isa.hpp).
+target_link_libraries(cli_isa_variants PRIVATE wsmoe_cli_commands)
 # The sweep tests also run the binary under mpirun when it was built with MPI.
 if(WSMOE_HAVE_MPI)
   target_compile_definitions(cli_sweep PRIVATE WSMOE_MPIEXEC="${MPIEXEC_EXECUTABLE}")

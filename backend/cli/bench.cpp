@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "cli/commands.hpp"
+#include "cli/isa.hpp"
 #include "core/batch.hpp"
 #include "core/em.hpp"
 #include "core/em_init.hpp"
@@ -294,41 +295,14 @@ constexpr bool kOpenMp = false;
 int available_threads() { return 1; }
 #endif
 
-/// The x86-64 level the kernels were compiled for, from the compiler's macros.
-std::string compiled_level() {
-#if defined(__AVX512F__) && defined(__AVX512BW__) && defined(__AVX512DQ__) && defined(__AVX512VL__)
-  return "x86-64-v4 (AVX-512)";
-#elif defined(__AVX2__) && defined(__FMA__)
-  return "x86-64-v3 (AVX2, FMA)";
-#elif defined(__SSE4_2__) && defined(__POPCNT__)
-  return "x86-64-v2 (SSE4.2)";
-#elif defined(__x86_64__)
-  return "x86-64 (SSE2)";
-#else
-  return "not x86-64";
-#endif
-}
-
-/// The highest x86-64 level this CPU offers, from the flags of /proc/cpuinfo.
-std::string cpu_level() {
-  std::vector<std::string> flags;
-  std::istringstream words(cpuinfo("flags"));
-  for (std::string word; words >> word;) flags.push_back(word);
-  if (flags.empty()) return "unknown";
-  auto has = [&](std::initializer_list<const char*> wanted) {
-    return std::all_of(wanted.begin(), wanted.end(),
-                       [&](const char* f) { return std::find(flags.begin(), flags.end(), f) != flags.end(); });
-  };
-  if (has({"avx512f", "avx512bw", "avx512dq", "avx512vl"})) return "x86-64-v4 (AVX-512)";
-  if (has({"avx2", "fma", "bmi2"})) return "x86-64-v3 (AVX2, FMA)";
-  if (has({"sse4_2", "popcnt"})) return "x86-64-v2 (SSE4.2)";
-  return "x86-64";
-}
-
-/// The instruction sets the figures were measured with: what the kernels were compiled for, their vector
-/// width, and what the CPU offers (a figure from a build below the CPU's level leaves speed unused).
+/// The instruction sets the figures were measured with: what the kernels were compiled for (in the portable
+/// build, the variant start-up chose), their vector width, and what the CPU offers (a figure from a build
+/// below the CPU's level leaves speed unused).
 json isa_json() {
-  return {{"compiled", compiled_level()}, {"kernel_doubles_per_vector", kLanes}, {"cpu", cpu_level()}};
+  const std::optional<IsaLevel> cpu = cpu_level();
+  return {{"compiled", level_description(compiled_level())},
+          {"kernel_doubles_per_vector", kLanes},
+          {"cpu", cpu ? level_description(*cpu) : "unknown"}};
 }
 
 json build_json() {

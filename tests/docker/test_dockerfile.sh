@@ -9,7 +9,7 @@
 # - every RUN that installs Debian packages removes apt's lists and caches itself;
 # - the runtime stage is Debian 12 slim, installs exactly the Debian packages of the libraries the binary
 #   links — those `ldd` names for the binary CI tests, leaving out its MPI libraries and what only they
-#   need — copies that binary and the built-in datasets, runs as a non-root user of uid and gid 10001 with
+#   need — copies that binary, its variants and the built-in datasets, runs as a non-root user of uid and gid 10001 with
 #   /data a volume, exposes the port, and its HEALTHCHECK and CMD are commands that binary accepts;
 # - CMD and HEALTHCHECK both take the address from WSMOE_HOST / WSMOE_PORT: the CMD run here with the image's
 #   ENV but another port is healthy by the HEALTHCHECK's command with that ENV;
@@ -65,8 +65,9 @@ for ignored in 'build*' '**/node_modules' 'frontend/vendor'; do
 done
 [ "$(grep -E '^FROM ' <<<"$instructions" | tail -1)" = "FROM debian:bookworm-slim AS runtime" ] \
   && pass "the last stage is runtime on debian:bookworm-slim" || fail "the last stage is runtime on debian:bookworm-slim"
-has "$runtime" '^COPY --from=build /src/build/wsmoe /usr/local/bin/wsmoe$' && pass "runtime copies the built binary" \
-  || fail "runtime copies /src/build/wsmoe"
+has "$runtime" '^COPY --from=build /src/build/wsmoe /src/build/wsmoe-x86-64-v3 /src/build/wsmoe-x86-64-v4 /usr/local/bin/$' \
+  && pass "runtime copies the built binary and its x86-64-v3 and -v4 variants, side by side" \
+  || fail "runtime copies /src/build/wsmoe and /src/build/wsmoe-x86-64-v{3,4} into one folder"
 has "$runtime" '^COPY --from=build /src/datasets /usr/share/wsmoe/datasets$' \
   && has "$runtime" '^ENV WSMOE_DATASET_DIR=/usr/share/wsmoe/datasets$' \
   && pass "runtime has the built-in datasets where WSMOE_DATASET_DIR points" || fail "runtime datasets and WSMOE_DATASET_DIR"
