@@ -46,13 +46,12 @@ endif()
 # wsmoe runs the widest of them the CPU runs (backend/cli/isa.hpp). None in sanitizer or fuzz builds.
 set(WSMOE_VARIANT_OF_LEVEL "" CACHE STRING
     "Set by the portable build for its sub-builds: the x86-64 level (-march) of this variant")
+set(WSMOE_ISA_VARIANTS "x86-64-v3;x86-64-v4" CACHE STRING
+    "The portable build's variants (empty: the x86-64-v2 build alone); native, sanitizer and fuzz builds have none")
+set(WSMOE_VARIANTS_BUILT "")
 if(NOT WSMOE_NATIVE AND NOT WSMOE_VARIANT_OF_LEVEL AND NOT WSMOE_SANITIZE AND NOT WSMOE_FUZZ)
-  set(default_variants "x86-64-v3;x86-64-v4")
-else()
-  set(default_variants "")
+  set(WSMOE_VARIANTS_BUILT "${WSMOE_ISA_VARIANTS}")
 endif()
-set(WSMOE_ISA_VARIANTS "${default_variants}" CACHE STRING
-    "The portable build's variants, e.g. x86-64-v3;x86-64-v4 (empty: the x86-64-v2 build alone)")
 if(WSMOE_NATIVE)
   set(WSMOE_ARCH_FLAG -march=native)
   set(WSMOE_BUILD_KIND "native")

@@ -18,7 +18,7 @@ set_target_properties(wsmoe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_D
 # The portable build's variants (cli/isa.hpp): this source tree built again for each level, wsmoe alone, with
 # the options that shape the program passed on; each lands beside wsmoe as wsmoe-<level>.
 include(ExternalProject)
-foreach(level IN LISTS WSMOE_ISA_VARIANTS)
+foreach(level IN LISTS WSMOE_VARIANTS_BUILT)
   string(REPLACE "-" "_" target_level "${level}")
   ExternalProject_Add(wsmoe_variant_${target_level}
     SOURCE_DIR ${PROJECT_SOURCE_DIR}
@@ -27,7 +27,7 @@ foreach(level IN LISTS WSMOE_ISA_VARIANTS)
                -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
                -DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
                -DCMAKE_CXX_FLAGS=${CMAKE_CXX_FLAGS}
-               -DWSMOE_NATIVE=OFF -DWSMOE_VARIANT_OF_LEVEL=${level} -DWSMOE_ISA_VARIANTS=
+               -DWSMOE_NATIVE=OFF -DWSMOE_VARIANT_OF_LEVEL=${level}
                -DWSMOE_OPENMP=${WSMOE_OPENMP} -DWSMOE_MPI=${WSMOE_MPI} -DWSMOE_WERROR=${WSMOE_WERROR}
                -DWSMOE_GIT_COMMIT=${WSMOE_GIT_COMMIT}
                -DWSMOE_BUILD_TESTS=OFF -DWSMOE_PYTHON=OFF

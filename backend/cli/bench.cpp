@@ -300,7 +300,12 @@ int available_threads() { return 1; }
 /// below the CPU's level leaves speed unused).
 json isa_json() {
   const std::optional<IsaLevel> cpu = cpu_level();
-  return {{"compiled", level_description(compiled_level())},
+#if defined(__x86_64__)
+  const std::string compiled = level_description(compiled_level());
+#else
+  const std::string compiled = "not x86-64";
+#endif
+  return {{"compiled", compiled},
           {"kernel_doubles_per_vector", kLanes},
           {"cpu", cpu ? level_description(*cpu) : "unknown"}};
 }
