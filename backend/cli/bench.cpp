@@ -9,12 +9,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <numeric>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -271,15 +269,6 @@ Timing presets_timing(const std::vector<Preset>& presets, int threads) {
 }
 
 // ---- the build --------------------------------------------------------------------------------------
-
-/// The value of the first line of /proc/cpuinfo that starts with `key`, or "" (not Linux, no such line).
-std::string cpuinfo(const char* key) {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind(key, 0) == 0 && line.find(':') != std::string::npos) return line.substr(line.find(':') + 1);
-  return "";
-}
 
 std::string cpu_name() {
   const std::string name = cpuinfo("model name");

@@ -33,14 +33,6 @@ constexpr std::array<LevelRow, 4> kLevels{{
 
 const LevelRow& row(IsaLevel level) { return kLevels[static_cast<std::size_t>(level)]; }
 
-std::string cpuinfo_flags() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("flags", 0) == 0 && line.find(':') != std::string::npos) return line.substr(line.find(':') + 1);
-  return "";
-}
-
 std::string level_list() {
   std::string names;
   for (const LevelRow& r : kLevels) names += (names.empty() ? "" : ", ") + std::string(r.name);
@@ -48,6 +40,14 @@ std::string level_list() {
 }
 
 }  // namespace
+
+std::string cpuinfo(const char* key) {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind(key, 0) == 0 && line.find(':') != std::string::npos) return line.substr(line.find(':') + 1);
+  return "";
+}
 
 std::string_view level_name(IsaLevel level) { return row(level).name; }
 
@@ -75,7 +75,7 @@ IsaLevel compiled_level() {
 
 std::optional<IsaLevel> cpu_level() {
   std::vector<std::string> flags;
-  std::istringstream words(cpuinfo_flags());
+  std::istringstream words(cpuinfo("flags"));
   for (std::string word; words >> word;) flags.push_back(word);
   if (flags.empty()) return std::nullopt;
   IsaLevel offered = IsaLevel::x86_64;
@@ -112,15 +112,11 @@ VariantChoice choose_variant(IsaLevel compiled, std::optional<IsaLevel> cpu,
   return {chosen, ""};
 }
 
-std::vector<IsaLevel> installed_variants() {
+std::vector<IsaLevel> installed_variants([[maybe_unused]] const std::filesystem::path& directory) {
   std::vector<IsaLevel> found;
 #ifndef WSMOE_ISA_VARIANT
-  std::error_code error;
-  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
-  if (error) return found;
   for (const LevelRow& r : kLevels)
-    if (r.level > compiled_level() &&
-        ::access((self.parent_path() / variant_file_name(r.level)).c_str(), X_OK) == 0)
+    if (r.level > compiled_level() && ::access((directory / variant_file_name(r.level)).c_str(), X_OK) == 0)
       found.push_back(r.level);
 #endif
   return found;
@@ -130,9 +126,10 @@ int exec_widest_variant(char** argv) {
   const char* requested = std::getenv("WSMOE_ISA");
   std::error_code error;
   const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", error);
+  const std::vector<IsaLevel> variants = error ? std::vector<IsaLevel>{} : installed_variants(self.parent_path());
   const VariantChoice choice =
       choose_variant(compiled_level(), cpu_level(), requested ? std::optional<std::string>(requested) : std::nullopt,
-                     installed_variants(), self.parent_path());
+                     variants, self.parent_path());
   if (!choice.error.empty()) {
     std::cerr << "error: " << choice.error << "\n";
     return 2;

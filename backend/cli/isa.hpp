@@ -35,6 +35,9 @@ IsaLevel compiled_level();
 /// where the kernel saves its registers), or none where they cannot be read.
 std::optional<IsaLevel> cpu_level();
 
+/// The value of the first line of /proc/cpuinfo that starts with `key`, or "" (not Linux, no such line).
+std::string cpuinfo(const char* key);
+
 /// The executable name of a variant: "wsmoe-x86-64-v4".
 std::string variant_file_name(IsaLevel level);
 
@@ -54,9 +57,9 @@ VariantChoice choose_variant(IsaLevel compiled, std::optional<IsaLevel> cpu,
                              const std::optional<std::string>& requested, const std::vector<IsaLevel>& variants,
                              const std::filesystem::path& directory);
 
-/// The levels above this executable's whose variants lie beside it (executable files), lowest first;
+/// The levels above this executable's whose variants lie in `directory` (executable files), lowest first;
 /// none in a variant itself (a variant run by its own name stays that level).
-std::vector<IsaLevel> installed_variants();
+std::vector<IsaLevel> installed_variants(const std::filesystem::path& directory);
 
 /// Start-up: execs the variant choose_variant picks for this process (its environment's WSMOE_ISA, the
 /// variants beside /proc/self/exe) with the same arguments and environment. Returns 0 to go on in this
