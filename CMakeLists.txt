@@ -41,6 +41,11 @@ target_compile_options(wsmoe_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow -
 if(WSMOE_WERROR)
   target_compile_options(wsmoe_flags INTERFACE -Werror)
 endif()
+# The engine's libraries are position-independent code (backend/core, backend/experiment), so that one build
+# of them serves the programs and the Python module (a shared object). -fno-semantic-interposition lets the
+# compiler inline and optimise their own functions as it does in an executable: the arithmetic is the same,
+# instruction for instruction, as without -fPIC, so the programs' figures do not depend on the module.
+target_compile_options(wsmoe_flags INTERFACE -fno-semantic-interposition)
 # The portable build: x86-64-v2, plus the same program for each level of WSMOE_ISA_VARIANTS, built as
 # sub-builds of this tree with WSMOE_VARIANT_OF_LEVEL set and placed beside build/wsmoe as build/wsmoe-<level>;
 # wsmoe runs the widest of them the CPU runs (backend/cli/isa.hpp). None in sanitizer or fuzz builds.

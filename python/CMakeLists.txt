@@ -7,7 +7,7 @@ set(package_dir ${CMAKE_BINARY_DIR}/python/wsmoe)
 # NO_EXTRAS: no link-time optimisation (a slower link for nothing the engine, compiled without it, gains).
 pybind11_add_module(wsmoe_python NO_EXTRAS engine.cpp)
 set_target_properties(wsmoe_python PROPERTIES OUTPUT_NAME _engine LIBRARY_OUTPUT_DIRECTORY ${package_dir})
-target_link_libraries(wsmoe_python PRIVATE wsmoe_experiment_pic wsmoe_flags)
+target_link_libraries(wsmoe_python PRIVATE wsmoe_experiment wsmoe_flags)
 
 # The package's Python files beside the module, copied on every build.
 file(GLOB package_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/wsmoe/*.py)

@@ -3,6 +3,16 @@ find_package(doctest REQUIRED)
 add_library(wsmoe_doctest_main OBJECT main.cpp)
 target_link_libraries(wsmoe_doctest_main PUBLIC doctest::doctest)
 
+# The headers that cost most to parse (doctest, Eigen, nlohmann/json), precompiled once with the flags of
+# every test and reused by each test executable. The compiler uses it only where the flags match (a
+# definition the test adds, such as WSMOE_BINARY, does not touch these headers) and parses the headers
+# itself otherwise, so a mismatch costs time, never a wrong build.
+add_library(wsmoe_test_headers OBJECT test_headers.cpp)
+target_link_libraries(wsmoe_test_headers PRIVATE wsmoe_experiment doctest::doctest wsmoe_flags)
+target_precompile_headers(wsmoe_test_headers PRIVATE
+  <doctest/doctest.h> <Eigen/Dense> <nlohmann/json.hpp> <algorithm> <cmath> <filesystem> <fstream> <map> <set>
+  <sstream> <string> <vector>)
+
 # One executable and one ctest entry per test file (one feature each):
 # tests/core/test_rls.cpp becomes the target and test `core_rls`.
 function(wsmoe_add_tests folder libraries)
@@ -14,6 +24,7 @@ function(wsmoe_add_tests folder libraries)
     add_executable(${target} ${source} $<TARGET_OBJECTS:wsmoe_doctest_main>)
     target_link_libraries(${target} PRIVATE ${libraries} doctest::doctest wsmoe_flags)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_precompile_headers(${target} REUSE_FROM wsmoe_test_headers)
     add_test(NAME ${target} COMMAND ${target} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/..)
   endforeach()
 endfunction()

@@ -18,23 +18,13 @@ set(core_sources
   validation.cpp
   learner.cpp
 )
-# wsmoe_core for the programs; wsmoe_core_pic, compiled as position-independent code, for the Python module
-# (a shared object), so that the programs keep the code they had without it.
-set(core_targets wsmoe_core)
-if(WSMOE_HAVE_PYTHON)
-  list(APPEND core_targets wsmoe_core_pic)
-endif()
-foreach(target IN LISTS core_targets)
-  add_library(${target} ${core_sources})
-  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR}/backend)
-  target_link_libraries(${target} PUBLIC Eigen3::Eigen PRIVATE wsmoe_flags)
-  # The block kernels' `omp simd` loops vectorise with or without WSMOE_OPENMP (batch.hpp).
-  target_compile_options(${target} PRIVATE -fopenmp-simd)
-  if(WSMOE_OPENMP)
-    target_link_libraries(${target} PUBLIC OpenMP::OpenMP_CXX)
-    target_compile_definitions(${target} PUBLIC WSMOE_HAVE_OPENMP=1)
-  endif()
-endforeach()
-if(WSMOE_HAVE_PYTHON)
-  set_target_properties(wsmoe_core_pic PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_library(wsmoe_core ${core_sources})
+set_target_properties(wsmoe_core PROPERTIES POSITION_INDEPENDENT_CODE ON)  # the Python module links it too
+target_include_directories(wsmoe_core PUBLIC ${PROJECT_SOURCE_DIR}/backend)
+target_link_libraries(wsmoe_core PUBLIC Eigen3::Eigen PRIVATE wsmoe_flags)
+# The block kernels' `omp simd` loops vectorise with or without WSMOE_OPENMP (batch.hpp).
+target_compile_options(wsmoe_core PRIVATE -fopenmp-simd)
+if(WSMOE_OPENMP)
+  target_link_libraries(wsmoe_core PUBLIC OpenMP::OpenMP_CXX)
+  target_compile_definitions(wsmoe_core PUBLIC WSMOE_HAVE_OPENMP=1)
 endif()

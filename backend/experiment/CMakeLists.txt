@@ -12,23 +12,11 @@ if(NOT WSMOE_GIT_COMMIT)
   endif()
 endif()
 file(GLOB experiment_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-# wsmoe_experiment for the programs; wsmoe_experiment_pic over wsmoe_core_pic for the Python module.
-set(experiment_targets wsmoe_experiment:wsmoe_core)  # each library : the core it builds on
-if(WSMOE_HAVE_PYTHON)
-  list(APPEND experiment_targets wsmoe_experiment_pic:wsmoe_core_pic)
-endif()
-foreach(pair IN LISTS experiment_targets)
-  string(REPLACE ":" ";" pair "${pair}")
-  list(GET pair 0 target)
-  list(GET pair 1 core_target)
-  add_library(${target} ${experiment_sources})
-  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR}/backend)
-  target_link_libraries(${target} PUBLIC ${core_target} nlohmann_json::nlohmann_json PRIVATE wsmoe_flags)
-  target_compile_definitions(${target} PRIVATE
-    WSMOE_SOURCE_DATASET_DIR="${PROJECT_SOURCE_DIR}/datasets"
-    WSMOE_VERSION="${PROJECT_VERSION}"
-    WSMOE_GIT_COMMIT="${WSMOE_GIT_COMMIT}")
-endforeach()
-if(WSMOE_HAVE_PYTHON)
-  set_target_properties(wsmoe_experiment_pic PROPERTIES POSITION_INDEPENDENT_CODE ON)
-endif()
+add_library(wsmoe_experiment ${experiment_sources})
+set_target_properties(wsmoe_experiment PROPERTIES POSITION_INDEPENDENT_CODE ON)  # the Python module links it too
+target_include_directories(wsmoe_experiment PUBLIC ${PROJECT_SOURCE_DIR}/backend)
+target_link_libraries(wsmoe_experiment PUBLIC wsmoe_core nlohmann_json::nlohmann_json PRIVATE wsmoe_flags)
+target_compile_definitions(wsmoe_experiment PRIVATE
+  WSMOE_SOURCE_DATASET_DIR="${PROJECT_SOURCE_DIR}/datasets"
+  WSMOE_VERSION="${PROJECT_VERSION}"
+  WSMOE_GIT_COMMIT="${WSMOE_GIT_COMMIT}")

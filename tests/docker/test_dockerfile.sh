@@ -191,7 +191,10 @@ paths() { ldd "$1" | awk '$2 == "=>" && $3 ~ /^\// { print $3 } $1 ~ /^\// { pri
 direct=$(readelf -d "$binary" | sed -n -e 's/.*(NEEDED).*\[\(.*\)\]/\1/p' | grep -v '^libmpi' || true)
 libraries=$(
   for name in $direct; do
-    library=$(ldd "$binary" | awk -v name="$name" '$1 == name && $3 ~ /^\// { print $3 }')
+    # "name => /path (address)", or "/path/name (address)" for the dynamic loader, which position-independent
+    # code with thread-local variables names directly.
+    library=$(ldd "$binary" | awk -v name="$name" '$1 == name && $3 ~ /^\// { print $3 }
+      $1 ~ /^\// && substr($1, length($1) - length(name)) == "/" name { print $1 }')
     [ -n "$library" ] || { echo "unresolved:$name"; continue; }
     echo "$library"
     paths "$library"

@@ -1,0 +1,1 @@
+// The translation unit that builds the tests' precompiled headers (tests/CMakeLists.txt): it has no code.
