@@ -125,15 +125,16 @@ class TrialObserver final : public Observer {
 std::optional<std::string> non_finite_part(const Model& model) {
   for (int k = 0; k < model.size(); ++k) {
     const Expert& e = model.expert(k);
-    const std::string expert = "expert " + std::to_string(k) + "'s ";
-    if (!std::isfinite(e.alpha)) return expert + "prior";
-    if (!e.gate.mean().allFinite()) return expert + "gate mean";
-    if (!e.gate.covariance().allFinite()) return expert + "gate covariance";
-    if (!e.beta.allFinite()) return expert + "beta";
-    if (!std::isfinite(e.variance) || !(e.variance > 0.0)) return expert + "variance";
-    if (!e.rls_p.allFinite() || !std::isfinite(e.rls_denominator)) return expert + "RLS state";
-    if (!e.evidence.gram.allFinite() || !e.evidence.cross.allFinite() || !std::isfinite(e.evidence.target_energy))
-      return expert + "remembered evidence";
+    const char* part = nullptr;  // the name is built only for a part that fails: this runs after every EM iteration
+    if (!std::isfinite(e.alpha)) part = "prior";
+    else if (!e.gate.mean().allFinite()) part = "gate mean";
+    else if (!e.gate.covariance().allFinite()) part = "gate covariance";
+    else if (!e.beta.allFinite()) part = "beta";
+    else if (!std::isfinite(e.variance) || !(e.variance > 0.0)) part = "variance";
+    else if (!e.rls_p.allFinite() || !std::isfinite(e.rls_denominator)) part = "RLS state";
+    else if (!e.evidence.gram.allFinite() || !e.evidence.cross.allFinite() || !std::isfinite(e.evidence.target_energy))
+      part = "remembered evidence";
+    if (part != nullptr) return "expert " + std::to_string(k) + "'s " + part;
   }
   return std::nullopt;
 }
