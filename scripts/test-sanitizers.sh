@@ -24,9 +24,12 @@ for stage in "${stages[@]}"; do
       # docker_dockerfile checks the release binary's packaging (its libraries, OpenMP's among them), not code.
       # cli_golden_outputs compares with figures the release build (GCC, -O2) wrote: clang at -O1 rounds
       # differently, and EM carries a last-bit difference into the third digit over a run.
+      # cli_run_kill checks that SIGKILL at any moment leaves each output file absent or complete: the
+      # write-and-rename protocol, the same in every build; its 17 runs took 300 s here, and cli_run runs the
+      # same command (trials, days, snapshots) under the sanitizers.
       ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1 \
       UBSAN_OPTIONS=print_stacktrace=1 \
-        ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^(docker_|cli_golden_outputs$)'
+        ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^(docker_|cli_golden_outputs$|cli_run_kill$)'
       ;;
     tsan)
       configure_sanitized build-tsan thread
