@@ -11,7 +11,8 @@ configure_sanitized() {
   shift 2
   local launcher=()
   command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-  cmake -S . -B "$dir" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" \
+  cmake -S . -B "$dir" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
+    -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" \
     -DWSMOE_OPENMP=OFF -DWSMOE_MPI=OFF -DWSMOE_PYTHON=OFF -DWSMOE_NATIVE=OFF -DWSMOE_SANITIZE="$sanitizers" \
     "${launcher[@]}" "$@" \
     >/dev/null

@@ -29,7 +29,8 @@ for stage in "${stages[@]}"; do
       # same command (trials, days, snapshots) under the sanitizers.
       ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1 \
       UBSAN_OPTIONS=print_stacktrace=1 \
-        ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -E '^(docker_|cli_golden_outputs$|cli_run_kill$)'
+        ctest --test-dir build-asan --output-on-failure -j"$(nproc)" \
+          -E '^(docker_|cli_golden_outputs$|cli_run_kill$)'
       ;;
     tsan)
       configure_sanitized build-tsan thread

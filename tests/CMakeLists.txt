@@ -4,9 +4,9 @@ add_library(wsmoe_doctest_main OBJECT main.cpp)
 target_link_libraries(wsmoe_doctest_main PUBLIC doctest::doctest)
 
 # The headers that cost most to parse (doctest, Eigen, nlohmann/json), precompiled once with the flags of
-# every test and reused by each test executable. The compiler uses it only where the flags match (a
-# definition the test adds, such as WSMOE_BINARY, does not touch these headers) and parses the headers
-# itself otherwise, so a mismatch costs time, never a wrong build.
+# every test and reused by each test executable. A definition a test adds (WSMOE_BINARY, …) does not touch
+# these headers, so GCC and clang accept the header there; a flag that does (-fPIC against -fPIE, say) makes
+# CMake's -Winvalid-pch fail a -Werror build rather than parse the headers again in silence.
 add_library(wsmoe_test_headers OBJECT test_headers.cpp)
 target_link_libraries(wsmoe_test_headers PRIVATE wsmoe_experiment doctest::doctest wsmoe_flags)
 target_precompile_headers(wsmoe_test_headers PRIVATE
