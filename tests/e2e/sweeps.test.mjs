@@ -41,6 +41,18 @@ async function waitForSweep(id, statuses) {
   }
 }
 
+/**
+ * Waits until the sweep view shows `charts` charts (one per varied key), each plotting `points` cells. The view
+ * renders its charts after the status line turns "finished", so the count is part of the condition: "every chart
+ * has its points" alone holds while no chart exists yet.
+ */
+async function waitForSweepCharts(charts, points) {
+  await page.waitForFunction(([n, p]) => {
+    const shown = [...document.querySelectorAll('[data-testid="sweep-chart"]')];
+    return shown.length === n && shown.every((c) => c.dataset.points === String(p));
+  }, [charts, points], { timeout: 20_000 });
+}
+
 /** Fills sweep row `n` (adding rows as needed) with a key, (random search) its range's kind, and its values. */
 async function sweepRow(n, key, values, range) {
   const rows = page.locator('.sweep-row');
@@ -83,9 +95,7 @@ test('the sweep view charts each varied key against the metric, a log axis for t
   await page.waitForFunction(() => document.querySelector('#sweep-status')?.textContent === 'finished', null, { timeout: 20_000 });
   const threshold = page.locator(`${tid('sweep-chart')}[data-key="online.splitting_threshold"]`);
   const days = page.locator(`${tid('sweep-chart')}[data-key="days"]`);
-  await page.waitForFunction(() => [...document.querySelectorAll('[data-testid="sweep-chart"]')]
-    .every((c) => c.dataset.points === '6'), null, { timeout: 20_000 });
-  assert.equal(await page.locator(tid('sweep-chart')).count(), 2);
+  await waitForSweepCharts(2, 6);
   assert.equal(await threshold.getAttribute('data-scale'), 'logarithmic');
   assert.equal(await days.getAttribute('data-scale'), 'linear');
   // The table ranks the cells by the sweep's metric, best first: the server's best.
@@ -207,10 +217,8 @@ test('a random search starts from the form with samples and a range per key', as
 
   // Its view: a chart per key — a log axis for the log-uniform threshold, the choices as categories.
   await page.waitForFunction(() => document.querySelector('#sweep-status')?.textContent === 'finished', null, { timeout: 20_000 });
-  await page.waitForFunction(() => [...document.querySelectorAll('[data-testid="sweep-chart"]')]
-    .every((c) => c.dataset.points === '3'), null, { timeout: 20_000 });
+  await waitForSweepCharts(4, 3);
   const scale = (key) => page.locator(`${tid('sweep-chart')}[data-key="${key}"]`).getAttribute('data-scale');
-  assert.equal(await page.locator(tid('sweep-chart')).count(), 4);
   assert.equal(await scale('online.splitting_threshold'), 'logarithmic');
   assert.equal(await scale('optimization.max_bound'), 'linear');
   assert.equal(await scale('online.split_covariance'), 'category');
