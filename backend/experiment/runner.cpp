@@ -1,8 +1,10 @@
 #include "experiment/runner.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <exception>
 
 #include "experiment/auto_values.hpp"
@@ -27,6 +29,20 @@ std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) {
 }
 constexpr std::uint64_t kLearnerStream = 1;
 constexpr std::uint64_t kSplitStream = 2;
+
+/// Whether every coefficient is finite. It tests the bits (an exponent of all ones is an infinity or a NaN)
+/// and ORs the answers, so the loop has no branch and vectorises: non_finite_part runs it over the whole
+/// model after every EM iteration, where Eigen's allFinite (a compare and a branch per value) took 4 % of a
+/// night with an expert per point.
+template <typename Dense>
+bool all_finite(const Dense& values) {
+  constexpr std::uint64_t exponent = 0x7ff0000000000000ULL;
+  const double* data = values.data();
+  std::uint64_t non_finite = 0;
+  for (Eigen::Index i = 0; i < values.size(); ++i)
+    non_finite |= static_cast<std::uint64_t>((std::bit_cast<std::uint64_t>(data[i]) & exponent) == exponent);
+  return non_finite == 0;
+}
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -127,12 +143,12 @@ std::optional<std::string> non_finite_part(const Model& model) {
     const Expert& e = model.expert(k);
     const char* part = nullptr;  // the name is built only for a part that fails: this runs after every EM iteration
     if (!std::isfinite(e.alpha)) part = "prior";
-    else if (!e.gate.mean().allFinite()) part = "gate mean";
-    else if (!e.gate.covariance().allFinite()) part = "gate covariance";
-    else if (!e.beta.allFinite()) part = "beta";
+    else if (!all_finite(e.gate.mean())) part = "gate mean";
+    else if (!all_finite(e.gate.covariance())) part = "gate covariance";
+    else if (!all_finite(e.beta)) part = "beta";
     else if (!std::isfinite(e.variance) || !(e.variance > 0.0)) part = "variance";
-    else if (!e.rls_p.allFinite() || !std::isfinite(e.rls_denominator)) part = "RLS state";
-    else if (!e.evidence.gram.allFinite() || !e.evidence.cross.allFinite() || !std::isfinite(e.evidence.target_energy))
+    else if (!all_finite(e.rls_p) || !std::isfinite(e.rls_denominator)) part = "RLS state";
+    else if (!all_finite(e.evidence.gram) || !all_finite(e.evidence.cross) || !std::isfinite(e.evidence.target_energy))
       part = "remembered evidence";
     if (part != nullptr) return "expert " + std::to_string(k) + "'s " + part;
   }

@@ -185,3 +185,35 @@ TEST_CASE("non_finite_part names the first parameter that is not finite") {
   model.expert(0).alpha = std::numeric_limits<double>::infinity();
   CHECK(non_finite_part(model) == "expert 0's prior");
 }
+
+TEST_CASE("non_finite_part tells every infinity and NaN from the finite extremes, in every part") {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double negative_nan = -std::numeric_limits<double>::quiet_NaN();
+  Model model(2, 1);
+  Expert e;
+  e.gate = Gaussian(Vector::Zero(2), Matrix::Identity(2, 2));
+  e.beta = Matrix::Zero(3, 1);
+  e.rls_p = Matrix::Identity(3, 3);
+  e.evidence.gram = Matrix::Zero(3, 3);
+  e.evidence.cross = Matrix::Zero(3, 1);
+  model.add_expert(e);
+  // The largest, the smallest normal and a subnormal magnitude of either sign are finite.
+  Expert& x = model.expert(0);
+  x.beta << std::numeric_limits<double>::max(), -std::numeric_limits<double>::min(),
+      -std::numeric_limits<double>::denorm_min();
+  x.rls_p(2, 1) = -std::numeric_limits<double>::max();
+  CHECK_FALSE(non_finite_part(model).has_value());
+  x.rls_p(2, 1) = -kInf;
+  CHECK(non_finite_part(model) == "expert 0's RLS state");
+  x.rls_p(2, 1) = 0.0;
+  x.evidence.gram(1, 2) = negative_nan;
+  CHECK(non_finite_part(model) == "expert 0's remembered evidence");
+  x.evidence.gram(1, 2) = 0.0;
+  x.evidence.cross(2, 0) = kInf;
+  CHECK(non_finite_part(model) == "expert 0's remembered evidence");
+  x.evidence.cross(2, 0) = 0.0;
+  x.gate = Gaussian(Vector::Constant(2, 1.0), Matrix::Identity(2, 2));
+  CHECK_FALSE(non_finite_part(model).has_value());
+  x.gate = Gaussian(Vector::Constant(2, negative_nan), Matrix::Identity(2, 2));
+  CHECK(non_finite_part(model) == "expert 0's gate mean");
+}
