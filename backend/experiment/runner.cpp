@@ -30,10 +30,9 @@ std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) {
 constexpr std::uint64_t kLearnerStream = 1;
 constexpr std::uint64_t kSplitStream = 2;
 
-/// Whether every coefficient is finite. It tests the bits (an exponent of all ones is an infinity or a NaN)
-/// and ORs the answers, so the loop has no branch and vectorises: non_finite_part runs it over the whole
-/// model after every EM iteration, where Eigen's allFinite (a compare and a branch per value) took 4 % of a
-/// night with an expert per point.
+/// Whether every coefficient is finite: an exponent of all ones is an infinity or a NaN. The answers are
+/// ORed rather than tested one by one (as Eigen's allFinite does), so the loop has no branch and vectorises;
+/// non_finite_part runs it over the whole model after every EM iteration.
 template <typename Dense>
 bool all_finite(const Dense& values) {
   constexpr std::uint64_t exponent = 0x7ff0000000000000ULL;
