@@ -4,6 +4,7 @@ set(core_sources
   linalg.cpp
   rng.cpp
   model.cpp
+  row_figures_cache.cpp
   batch.cpp
   rls.cpp
   online_experts.cpp

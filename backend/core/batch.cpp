@@ -235,6 +235,13 @@ double ordered_sum(const std::vector<double>& partial) {
   return total;
 }
 
+double chunk_ordered_sum(const Vector& values) {
+  const Eigen::Index n = values.size();
+  std::vector<double> partial(static_cast<std::size_t>(chunk_count(n)), 0.0);
+  for (Eigen::Index p = 0; p < n; ++p) partial[static_cast<std::size_t>(p / kChunkRows)] += values(p);
+  return ordered_sum(partial);
+}
+
 Block::Block(const Eigen::Ref<const Matrix>& inputs, const Matrix* targets, Eigen::Index first, Eigen::Index rows)
     : rows_(rows), padded_((rows + kLanes - 1) / kLanes * kLanes), d_(inputs.cols()) {
   const Eigen::Index m = targets != nullptr ? targets->cols() : 0;
@@ -470,13 +477,6 @@ void add_weighted_moments(const Block& block, const double* centre, const double
 // ---- BlockTerms ----
 
 namespace {
-
-/// A pair is left out when its term lies this far below the group's largest, in every lane: the
-/// flush threshold of flushed_exp and one more log unit.
-constexpr double kSkipBelow = -kLogSmallestNormal + 1.0;
-
-/// The relative slack on every bound and largest term: far above the round-off of either.
-constexpr double kSlack = 1e-6;
 
 /// The limit below which, in every lane, a slackened bound (bound + kSlack |bound|) is negligible
 /// against the largest term computed, `top`.

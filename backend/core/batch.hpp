@@ -17,6 +17,7 @@
 #include <span>
 #include <vector>
 
+#include "core/log_space.hpp"
 #include "core/model.hpp"
 
 #ifdef WSMOE_HAVE_OPENMP
@@ -113,6 +114,10 @@ class BlockBuffer {
 /// Sums per-chunk partial values in chunk order.
 double ordered_sum(const std::vector<double>& partial);
 
+/// Σ_n values_n as a pass sums per-row values: in row order within each chunk, then the chunks' sums
+/// in chunk order (ordered_sum).
+double chunk_ordered_sum(const Vector& values);
+
 /// A block of rows as the kernels read it: every column as `padded()` contiguous values, padded()
 /// the block's rows rounded up to the SIMD width. A whole block points into the matrices; a ragged
 /// last block is a copy, padded with zeros. Column D of the inputs is the constant 1 of x̃.
@@ -173,6 +178,14 @@ class PackedModel {
 /// predictions β_kᵀx̃_n or not, the joint terms log α_k p_k(x_n) N(y_n; β_kᵀx̃_n, σ_k² I) (2.12)
 /// (which need the predictions), or the gate and joint terms apart.
 enum class TermsNeeded { gate, gate_predictions, joint, gate_joint };
+
+/// A term this far below its column's largest contributes an exact 0 to every sum and normalisation
+/// of a pass (the flush threshold of flushed_exp, log_space.hpp, and one more log unit).
+inline constexpr double kSkipBelow = -kLogSmallestNormal + 1.0;
+
+/// The relative slack on every bound and largest term compared with kSkipBelow: far above the
+/// round-off of either.
+inline constexpr double kSlack = 1e-6;
 
 /// Whether a BlockTerms pass may leave out the point-expert pairs that cannot move its results.
 enum class PairSkipping { allowed, never };

@@ -52,8 +52,13 @@ class TrustRegionEm final : public OptimizationPhase {
     if (options_.bounds) {
       const TrustRegion region{model, epsilon, options_.expert_kl,  // the reference: the model as it began
                                options_.evidence == Evidence::remembered};
+      bool settled = false;  // after an iteration that changed nothing, every further one is the same no-op
       for (int i = 1; i <= options_.iterations; ++i) {
-        bounded_em_iteration(model, today, region, kMinExpertWeight);
+        if (!settled) {
+          bool changed = true;
+          bounded_em_iteration(model, today, region, kMinExpertWeight, &changed);
+          settled = !changed;
+        }
         after_iteration(i);
       }
     } else {

@@ -1,6 +1,8 @@
 #include "core/linalg.hpp"
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 
 namespace wsmoe {
@@ -34,6 +36,16 @@ Matrix solve_spd(Matrix a, const Matrix& b) {
   Eigen::LLT<Matrix> llt;
   factorise_with_ridge(a, llt);
   return llt.solve(b);
+}
+
+bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
+
+bool same_bits(const Eigen::Ref<const Matrix>& a, const Eigen::Ref<const Matrix>& b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return false;
+  for (Eigen::Index j = 0; j < a.cols(); ++j)
+    for (Eigen::Index i = 0; i < a.rows(); ++i)
+      if (!same_bits(a(i, j), b(i, j))) return false;
+  return true;
 }
 
 }  // namespace wsmoe

@@ -13,4 +13,10 @@ double factorise_with_ridge(Matrix& a, Eigen::LLT<Matrix>& llt);
 /// Solves A X = B for a symmetric positive semi-definite A (ridge as above when singular).
 Matrix solve_spd(Matrix a, const Matrix& b);
 
+/// Whether `a` and `b` have the same bits (−0 differs from +0, a NaN equals the same NaN): a deterministic
+/// computation gives the same result from both.
+bool same_bits(double a, double b);
+/// The same for every value, and the same shape.
+bool same_bits(const Eigen::Ref<const Matrix>& a, const Eigen::Ref<const Matrix>& b);
+
 }  // namespace wsmoe

@@ -1,6 +1,7 @@
 #include "core/model.hpp"
 
 #include "core/batch.hpp"
+#include "core/linalg.hpp"
 
 #include <cmath>
 #include <limits>
@@ -8,6 +9,27 @@
 namespace wsmoe {
 
 double safe_log(double value) { return std::log(std::max(value, std::numeric_limits<double>::min())); }
+
+bool same_terms(const Expert& a, const Expert& b) {
+  return same_bits(a.alpha, b.alpha) && same_bits(a.variance, b.variance) && same_bits(a.gate.log_det(), b.gate.log_det()) &&
+         same_bits(a.gate.mean(), b.gate.mean()) && same_bits(a.gate.cholesky(), b.gate.cholesky()) &&
+         same_bits(a.beta, b.beta);
+}
+
+namespace {
+
+bool same_statistics(const ExpertStatistics& a, const ExpertStatistics& b) {
+  return same_bits(a.centre, b.centre) && same_bits(a.weight, b.weight) && same_bits(a.gram, b.gram) &&
+         same_bits(a.cross, b.cross) && same_bits(a.target_energy, b.target_energy);
+}
+
+}  // namespace
+
+bool same_parameters(const Expert& a, const Expert& b) {
+  return same_terms(a, b) && same_bits(a.gate.covariance(), b.gate.covariance()) && same_bits(a.rls_p, b.rls_p) &&
+         same_bits(a.rls_denominator, b.rls_denominator) && same_bits(a.age, b.age) && same_bits(a.swa, b.swa) &&
+         same_statistics(a.evidence, b.evidence);
+}
 
 Vector Expert::predict(const Eigen::Ref<const Vector>& x) const {
   const auto d = x.size();
@@ -72,11 +94,11 @@ double Model::log_responsibilities(const Eigen::Ref<const Vector>& x, const Eige
 
 namespace {
 
-/// The sums and predictions a pass over the rows can give; a null pointer asks for nothing.
+/// The per-row figures a pass over the rows can give; a null pointer asks for nothing.
 struct RowPass {
-  const Matrix* targets = nullptr;  ///< needed for the two sums
-  double* joint = nullptr;          ///< Σ_n log p(x_n, y_n)
-  double* conditional = nullptr;    ///< Σ_n log p(y_n | x_n)
+  const Matrix* targets = nullptr;  ///< needed for the two log densities
+  Vector* log_joint = nullptr;      ///< log p(x_n, y_n)
+  Vector* log_gate = nullptr;       ///< log Σ_j α_j p_j(x_n)
   Matrix* predicted = nullptr;      ///< ŷ(x_n), N×M
 };
 
@@ -87,33 +109,29 @@ void row_pass(const Model& model, const Eigen::Ref<const Matrix>& inputs, const 
   const int k = model.size();
   const int m = model.output_dim();
   if (pass.predicted != nullptr) pass.predicted->setZero(n, m);
-  std::vector<double> joint(static_cast<std::size_t>(chunk_count(n)), 0.0), conditional(joint);
+  if (pass.log_joint != nullptr) pass.log_joint->resize(n);
+  if (pass.log_gate != nullptr) pass.log_gate->resize(n);
   const TermsNeeded needed = pass.targets != nullptr ? TermsNeeded::gate_joint : TermsNeeded::gate_predictions;
   const PairSkipping skipping = probe_pair_skipping(packed, needed, inputs, pass.targets);
-  for_each_chunk(n, k, [&](Eigen::Index chunk, Eigen::Index first, Eigen::Index rows) {
+  for_each_chunk(n, k, [&](Eigen::Index, Eigen::Index first, Eigen::Index rows) {
     BlockTerms terms(packed, needed, skipping);
-    BlockBuffer lse_gate(kBlockRows), lse_joint(kBlockRows);
+    BlockBuffer lse(kBlockRows);
     std::vector<double*> out(static_cast<std::size_t>(m));
     for_each_block(first, rows, [&](Eigen::Index start, Eigen::Index count) {
       const Block block(inputs, pass.targets, start, count);
       terms.compute(block);
-      if (pass.targets != nullptr) {
-        terms.log_sum_exp(terms.joint(), lse_joint.data());
-        for (Eigen::Index p = 0; p < count; ++p) joint[static_cast<std::size_t>(chunk)] += lse_joint[static_cast<std::size_t>(p)];
+      if (pass.log_joint != nullptr) {
+        terms.log_sum_exp(terms.joint(), lse.data());
+        std::copy_n(lse.data(), count, pass.log_joint->data() + start);
       }
-      if (pass.conditional == nullptr && pass.predicted == nullptr) return;
-      terms.normalise(terms.terms(), lse_gate.data());  // now g_k(x_n) (2.6)
-      if (pass.conditional != nullptr)
-        for (Eigen::Index p = 0; p < count; ++p)
-          conditional[static_cast<std::size_t>(chunk)] +=
-              lse_joint[static_cast<std::size_t>(p)] - lse_gate[static_cast<std::size_t>(p)];
+      if (pass.log_gate == nullptr && pass.predicted == nullptr) return;
+      terms.normalise(terms.terms(), lse.data());  // now g_k(x_n) (2.6)
+      if (pass.log_gate != nullptr) std::copy_n(lse.data(), count, pass.log_gate->data() + start);
       if (pass.predicted == nullptr) return;
       for (int out_m = 0; out_m < m; ++out_m) out[static_cast<std::size_t>(out_m)] = pass.predicted->col(out_m).data() + start;
       terms.add_mixture(count, out.data());
     });
   });
-  if (pass.joint != nullptr) *pass.joint = ordered_sum(joint);
-  if (pass.conditional != nullptr) *pass.conditional = ordered_sum(conditional);
 }
 
 /// Copies rows 0 … count−1 of a K × padded block into rows start … of the N×K matrix `out`.
@@ -161,15 +179,15 @@ Matrix Model::predict_rows(const Eigen::Ref<const Matrix>& inputs) const {
 }
 
 double Model::log_likelihood(const Data& data) const {
-  double conditional = 0.0;
-  row_pass(*this, data.inputs, {&data.targets, nullptr, &conditional, nullptr});
-  return conditional;
+  RowFigures figures;
+  row_pass(*this, data.inputs, {&data.targets, &figures.log_joint, &figures.log_gate, nullptr});
+  return figures.log_likelihood();
 }
 
 double Model::joint_log_likelihood(const Data& data) const {
-  double joint = 0.0;
+  Vector joint;
   row_pass(*this, data.inputs, {&data.targets, &joint, nullptr, nullptr});
-  return joint;
+  return chunk_ordered_sum(joint);
 }
 
 double mean_squared_error(const Matrix& predicted, const Matrix& targets) {
@@ -177,13 +195,22 @@ double mean_squared_error(const Matrix& predicted, const Matrix& targets) {
   return (predicted - targets).squaredNorm() / static_cast<double>(targets.size());
 }
 
-Evaluation evaluate(const Model& model, const Data& data) {
+double RowFigures::log_likelihood() const { return chunk_ordered_sum(log_joint - log_gate); }
+
+RowFigures row_figures(const Model& model, const Data& data) {
+  RowFigures figures;
+  row_pass(model, data.inputs, {&data.targets, &figures.log_joint, &figures.log_gate, &figures.predicted});
+  return figures;
+}
+
+Evaluation evaluate(const RowFigures& figures, const Matrix& targets) {
   Evaluation result;
-  Matrix predicted;
-  row_pass(model, data.inputs, {&data.targets, nullptr, &result.log_likelihood, &predicted});
-  result.mse = mean_squared_error(predicted, data.targets);
+  result.log_likelihood = figures.log_likelihood();
+  result.mse = mean_squared_error(figures.predicted, targets);
   result.rmse = std::sqrt(result.mse);
   return result;
 }
+
+Evaluation evaluate(const Model& model, const Data& data) { return evaluate(row_figures(model, data), data.targets); }
 
 }  // namespace wsmoe

@@ -114,6 +114,25 @@ struct Evaluation {
 };
 Evaluation evaluate(const Model& model, const Data& data);
 
+/// Per row n of a data set, what evaluate() sums and compares.
+struct RowFigures {
+  Vector log_joint;  ///< log p(x_n, y_n)
+  Vector log_gate;   ///< log Σ_j α_j p_j(x_n), so that log p(y_n | x_n) = log_joint − log_gate
+  Matrix predicted;  ///< ŷ(x_n), N×M
+
+  /// Σ_n log p(y_n | x_n), summed as every pass sums per-row values (chunk_ordered_sum, batch.hpp).
+  [[nodiscard]] double log_likelihood() const;
+};
+/// The figures of every row of `data` in one pass.
+RowFigures row_figures(const Model& model, const Data& data);
+/// The evaluation whose rows are `figures`, against the rows' `targets`.
+Evaluation evaluate(const RowFigures& figures, const Matrix& targets);
+
+/// Whether the terms of a pass (batch.hpp) read the same bits of both experts: α, the gate, β and σ².
+bool same_terms(const Expert& a, const Expert& b);
+/// Whether every parameter and every piece of state of both experts has the same bits.
+bool same_parameters(const Expert& a, const Expert& b);
+
 /// log max(α, smallest normal double): a prior that decayed to 0 stays finite in log space.
 double safe_log(double value);
 

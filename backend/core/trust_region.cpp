@@ -146,13 +146,19 @@ double bounded_expert_step(Matrix& beta, const Matrix& reference_beta, double va
   return eta;
 }
 
-double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& region, double min_weight) {
+double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& region, double min_weight,
+                            bool* changed) {
   double before = 0.0;
   std::vector<ExpertStatistics> stats = streamed_statistics(model, data, Weights::joint, &before);
   const std::vector<bool> reached = region.remembered_evidence ? add_remembered_evidence(model, stats, min_weight)
                                                                 : std::vector<bool>(stats.size(), true);
   const Vector data_centre = data.inputs.colwise().mean().transpose();
   const Matrix gram = region.expert_kl == ExpertKl::data ? input_gram(data, data_centre) : Matrix();
+  // The M-step writes only the experts of weight ≥ min_weight: only those can change.
+  std::vector<Expert> written;
+  if (changed != nullptr)
+    for (int j = 0; j < model.size(); ++j)
+      if (stats[static_cast<std::size_t>(j)].weight >= min_weight) written.push_back(model.expert(j));
   update_priors(model, stats, min_weight);
   for (int j = 0; j < model.size(); ++j) {
     const ExpertStatistics& s = stats[static_cast<std::size_t>(j)];
@@ -165,6 +171,12 @@ double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& r
     const Matrix kl_gram = region.expert_kl == ExpertKl::gate ? gate_gram(ref.gate, s.centre, data.size())
                                                               : recentre_gram(gram, data_centre, s.centre);
     bounded_expert_step(e.beta, ref.beta, ref.variance, s, kl_gram, data.size(), region.epsilon(j));
+  }
+  if (changed != nullptr) {
+    *changed = false;
+    auto was = written.begin();
+    for (int j = 0; j < model.size() && !*changed; ++j)
+      if (stats[static_cast<std::size_t>(j)].weight >= min_weight) *changed = !same_parameters(*was++, model.expert(j));
   }
   return before;
 }

@@ -67,6 +67,10 @@ double expert_kl(const Matrix& beta, const Matrix& reference_beta, double varian
                  const Vector& centre, Eigen::Index n_points);
 
 /// One bounded EM iteration in place (streamed E-step, as em_iteration); returns the joint log likelihood before it.
-double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& region, double min_weight);
+/// `changed`, when given, is set to whether any bit of the model changed. The iteration is a deterministic
+/// function of the model (with the same data and region): after one that changed nothing, every further
+/// one changes nothing either.
+double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& region, double min_weight,
+                            bool* changed = nullptr);
 
 }  // namespace wsmoe

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <exception>
 
+#include "core/row_figures_cache.hpp"
 #include "experiment/auto_values.hpp"
 #include "experiment/config_json.hpp"
 #include "experiment/outputs.hpp"
@@ -260,7 +261,11 @@ TrialResult run_trial(const RunConfig& run_config, const RunOptions& options, in
   if (options.listener != nullptr) options.listener->on_trial_prepared(trial, result.standardizer, result.online);
   const Standardizer* standardizer = trial_start.statistics();
   const Data test_units = trial_start.to_model_units(data.test);
-  const Evaluator evaluator = [&](const Model& m) { return evaluate_original(m, standardizer, data.test); };
+  // The curves evaluate the test set after every step; most steps move a few experts or none.
+  RowFiguresCache test_figures(test_units);
+  const Evaluator evaluator = [&](const Model& m) {
+    return evaluate_original(test_figures.figures(m), standardizer, data.test);
+  };
 
   TrialObserver observer(result, options.listener, !em && options.snapshots, standardizer, data.test,
                          retention_regions(data, config.split_column,

@@ -61,15 +61,20 @@ Matrix predict_original(const Model& model, const Standardizer* standardizer, co
   return standardizer->outputs_back(model.predict_rows(standardizer->inputs(inputs)));
 }
 
-Evaluation evaluate_original(const Model& model, const Standardizer* standardizer, const Data& data) {
-  if (standardizer == nullptr) return evaluate(model, data);
+Evaluation evaluate_original(const RowFigures& figures, const Standardizer* standardizer, const Data& data) {
+  if (standardizer == nullptr) return evaluate(figures, data.targets);
   Evaluation result;
   // y = μ + s·y_z, so p(y|x) = p(y_z|x_z) / Π_m s_m for every point.
-  result.log_likelihood = model.log_likelihood(standardizer->apply(data)) +
-                          static_cast<double>(data.size()) * standardizer->log_jacobian();
-  result.mse = mean_squared_error(predict_original(model, standardizer, data.inputs), data.targets);
+  result.log_likelihood =
+      figures.log_likelihood() + static_cast<double>(data.size()) * standardizer->log_jacobian();
+  result.mse = mean_squared_error(standardizer->outputs_back(figures.predicted), data.targets);
   result.rmse = std::sqrt(result.mse);
   return result;
+}
+
+Evaluation evaluate_original(const Model& model, const Standardizer* standardizer, const Data& data) {
+  return evaluate_original(row_figures(model, standardizer != nullptr ? standardizer->apply(data) : data),
+                           standardizer, data);
 }
 
 std::optional<Eigen::Index> first_non_finite_row(const Matrix& values) {

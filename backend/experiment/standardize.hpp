@@ -24,6 +24,8 @@ struct Standardizer {
 /// `inputs` is read in place (a Matrix, or a column-major view of another's memory such as a numpy array's).
 Matrix predict_original(const Model& model, const Standardizer* standardizer, const Eigen::Ref<const Matrix>& inputs);
 Evaluation evaluate_original(const Model& model, const Standardizer* standardizer, const Data& data);
+/// The same from the figures of data's rows in the model's units (`standardizer` applied to `data`).
+Evaluation evaluate_original(const RowFigures& figures, const Standardizer* standardizer, const Data& data);
 
 /// The first row of `values` that holds a NaN or an infinity (a prediction that overflowed for an
 /// input far outside the data), if any; callers refuse such a row rather than write it.

@@ -12,8 +12,9 @@ import wsmoe
 from conftest import TOKEN
 
 SMALL = {"dataset": "sine", "trials": 2, "days": 3, "threads": 1}
-# Long enough to be cancelled while it runs (minutes uncancelled), one thread so it leaves a core free.
-LONG = {"dataset": "sine", "trials": 1, "threads": 1, "days": 500, "optimization": {"iterations": 200}}
+# Long enough to be cancelled while it runs (about 6 s uncancelled in a native build on a 2-core EPYC:
+# four trials, since a night stops computing once its model settles), one thread so it leaves a core free.
+LONG = {"dataset": "sine", "trials": 4, "threads": 1, "days": 500, "optimization": {"iterations": 200}}
 
 
 def read_csv(path):

@@ -116,6 +116,46 @@ TEST_CASE("the optimisation phase measures every bound from the model as it bega
   }
 }
 
+/// Whether every expert of `a` has the same bits as `b`'s.
+bool same_model(const Model& a, const Model& b) {
+  if (a.size() != b.size()) return false;
+  for (int j = 0; j < a.size(); ++j)
+    if (!same_parameters(a.expert(j), b.expert(j))) return false;
+  return true;
+}
+
+TEST_CASE("an iteration that changed nothing is a fixed point, and the phase stops computing there") {
+  Model model = day_model(7);
+  const Data today = shifted_sine(57, 280, 0.0, 7.0, 0.5);
+  OptimizationOptions options;
+  options.iterations = 400;
+  auto phase = make_optimization_phase(options);
+  // ε = 0 keeps every gate and expert; the priors (2.14) move until they reach a fixed point in doubles.
+  const Vector eps = Vector::Zero(model.size());
+  const TrustRegion region{model, eps, options.expert_kl};
+
+  // Iterated by hand, every iteration computed.
+  Model by_hand = model;
+  int settled_at = 0;
+  for (int i = 1; i <= options.iterations; ++i) {
+    const Model before = by_hand;
+    bool changed = false;
+    bounded_em_iteration(by_hand, today, region, 1e-8, &changed);
+    CHECK(changed == !same_model(before, by_hand));
+    if (!changed && settled_at == 0) settled_at = i;
+  }
+  MESSAGE("the first iteration that changed nothing: ", settled_at, " of ", options.iterations);
+  REQUIRE(settled_at > 1);  // the first iterations move the model, and the night does settle
+  REQUIRE(settled_at < options.iterations);
+
+  // The phase, which stops iterating once an iteration changed nothing: the same bits.
+  Model by_phase = model;
+  int calls = 0;
+  phase->optimise(by_phase, today, eps, [&](int) { ++calls; });
+  CHECK(calls == options.iterations);  // every iteration is still reported
+  CHECK(same_model(by_phase, by_hand));
+}
+
 TEST_CASE("ε = 0 leaves every μ, Σ and β exactly as they were") {
   Model model = day_model(5);
   const Model reference = model;

@@ -175,9 +175,12 @@ inline bool eventually(const std::function<bool()>& condition,
   return true;
 }
 
-/// A run that takes long (tens of seconds) unless cancelled; cancellation is quick.
+/// A run long enough to be seen running, queued and cancelled (about 2 s in a native build on a 2-core
+/// EPYC, many times that under the sanitizers); cancellation is quick (every EM iteration checks for it).
+/// Six trials on one thread: a night's iterations stop computing once the model settles, so days and
+/// iterations alone no longer make a run long.
 inline json slow_config() {
-  return {{"profile", "thesis"}, {"trials", 1}, {"threads", 1}, {"days", 500}, {"optimization", {{"iterations", 200}}}};
+  return {{"profile", "thesis"}, {"trials", 6}, {"threads", 1}, {"days", 500}, {"optimization", {{"iterations", 200}}}};
 }
 
 /// One parsed Server-Sent Event.
