@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "core/evidence.hpp"
 #include "core/linalg.hpp"
@@ -74,6 +75,34 @@ double solve_multiplier(const std::function<double(double)>& kl, double epsilon,
   return hi;
 }
 
+namespace {
+
+/// solve_multiplier on η ↦ measure(make(η)), returning the candidate make(η) at the η it sets (none when η
+/// is infinite). The solver's answer is always the η of its latest feasible evaluation (KL ≤ ε), so that
+/// candidate is kept rather than made again.
+template <class Make, class Measure>
+auto solve_for_candidate(const Make& make, const Measure& measure, double epsilon, double scale, double& eta)
+    -> std::optional<decltype(make(0.0))> {
+  std::optional<decltype(make(0.0))> feasible;
+  double feasible_eta = std::numeric_limits<double>::quiet_NaN();
+  eta = solve_multiplier(
+      [&](double e) {
+        auto candidate = make(e);
+        const double kl = measure(candidate);
+        if (kl <= epsilon) {
+          feasible = std::move(candidate);
+          feasible_eta = e;
+        }
+        return kl;
+      },
+      epsilon, scale);
+  if (!std::isfinite(eta)) return std::nullopt;
+  if (!feasible || !same_bits(feasible_eta, eta)) return make(eta);
+  return feasible;
+}
+
+}  // namespace
+
 double bounded_gate_step(Gaussian& gate, const Gaussian& reference, const ExpertStatistics& stats, double epsilon) {
   if (epsilon <= 0.0) {
     gate = reference;
@@ -92,8 +121,10 @@ double bounded_gate_step(Gaussian& gate, const Gaussian& reference, const Expert
                           eta * to_ref * to_ref.transpose()) / (n_k + eta);
     return Gaussian(mu, sigma);
   };
-  const double eta = solve_multiplier([&](double e) { return kl_divergence(reference, candidate(e)); }, epsilon, n_k);
-  gate = std::isfinite(eta) ? candidate(eta) : reference;
+  double eta = 0.0;
+  auto found = solve_for_candidate(
+      candidate, [&](const Gaussian& c) { return kl_divergence(reference, c); }, epsilon, n_k, eta);
+  gate = found ? std::move(*found) : reference;
   return eta;
 }
 
@@ -140,9 +171,10 @@ double bounded_expert_step(Matrix& beta, const Matrix& reference_beta, double va
     const Matrix rhs = stats.cross + (eta / n) * kl_gram * ref_c;
     return Matrix(solve_spd(lhs, rhs));
   };
-  auto kl = [&](double eta) { return centred_expert_kl(candidate(eta) - ref_c, variance, kl_gram, n); };
-  const double eta = solve_multiplier(kl, epsilon, n);
-  beta = std::isfinite(eta) ? beta_from_centred(candidate(eta), stats.centre) : reference_beta;
+  double eta = 0.0;
+  const auto found = solve_for_candidate(
+      candidate, [&](const Matrix& c) { return centred_expert_kl(c - ref_c, variance, kl_gram, n); }, epsilon, n, eta);
+  beta = found ? beta_from_centred(*found, stats.centre) : reference_beta;
   return eta;
 }
 
