@@ -11,9 +11,9 @@ namespace wsmoe {
 double safe_log(double value) { return std::log(std::max(value, std::numeric_limits<double>::min())); }
 
 bool same_terms(const Expert& a, const Expert& b) {
-  return same_bits(a.alpha, b.alpha) && same_bits(a.variance, b.variance) && same_bits(a.gate.log_det(), b.gate.log_det()) &&
-         same_bits(a.gate.mean(), b.gate.mean()) && same_bits(a.gate.cholesky(), b.gate.cholesky()) &&
-         same_bits(a.beta, b.beta);
+  return same_bits(a.alpha, b.alpha) && same_bits(a.variance, b.variance) &&
+         same_bits(a.gate.log_det(), b.gate.log_det()) && same_bits(a.gate.mean(), b.gate.mean()) &&
+         same_bits(a.gate.cholesky(), b.gate.cholesky()) && same_bits(a.beta, b.beta);
 }
 
 namespace {

@@ -8,6 +8,7 @@
 
 #include "core/batch.hpp"
 #include "core/em.hpp"
+#include "core/random_mixture.hpp"
 #include "core/rng.hpp"
 
 #ifdef WSMOE_HAVE_OPENMP
@@ -18,36 +19,8 @@ using namespace wsmoe;
 
 namespace {
 
-/// n points in [−1, 1]^D with M outputs and k experts on random points, gates of variance `spread`
-/// (1e-5: narrow gates, nearly every pair negligible; 10: none), a third correlated;
-/// half the experts with σ² = 1e-4, so that their expert terms reach far above 0.
-struct Problem {
-  Data data;
-  Model model;
-};
-
-Problem problem(Eigen::Index n, int d, int m, int k, double spread, std::uint64_t seed) {
-  Rng rng(seed);
-  Problem p{{Matrix(n, d), Matrix(n, m)}, Model(d, m)};
-  for (Eigen::Index i = 0; i < n; ++i) {
-    for (int j = 0; j < d; ++j) p.data.inputs(i, j) = rng.uniform(-1.0, 1.0);
-    for (int o = 0; o < m; ++o) p.data.targets(i, o) = std::sin(3.0 * p.data.inputs(i, 0)) + 0.1 * rng.normal();
-  }
-  for (int j = 0; j < k; ++j) {
-    Expert e;
-    e.alpha = rng.uniform(0.5, 1.5);
-    Matrix a = Matrix::Identity(d, d) * std::sqrt(spread);
-    if (j % 3 == 0) a(d - 1, 0) = 0.5 * std::sqrt(spread);
-    e.gate = Gaussian(p.data.inputs.row(rng.below(static_cast<std::uint64_t>(n))).transpose(), a * a.transpose());
-    e.beta = Matrix(d + 1, m);
-    for (Eigen::Index i = 0; i < e.beta.size(); ++i) e.beta.data()[i] = rng.uniform(-1.0, 1.0);
-    e.variance = j % 2 == 0 ? 0.2 : 1e-4;
-    e.rls_p = Matrix::Identity(d + 1, d + 1);
-    p.model.add_expert(e);
-  }
-  p.model.normalise_priors();
-  return p;
-}
+using Problem = testing::RandomMixture;
+constexpr auto problem = testing::random_mixture;
 
 /// Bitwise equality of `count` doubles (an empty array has no data pointer to compare).
 bool same_bits(const double* a, const double* b, std::size_t count) {

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "core/linalg.hpp"
+#include "core/random_mixture.hpp"
 #include "core/rng.hpp"
 #include "core/row_figures_cache.hpp"
 
@@ -15,33 +16,8 @@ using namespace wsmoe;
 
 namespace {
 
-/// n points in [−1, 1]^d with m outputs, and an expert on each of k of them with isotropic gates of
-/// variance `spread` (1e-4: each row reached by a few experts only).
-struct Problem {
-  Data data;
-  Model model;
-};
-
-Problem problem(Eigen::Index n, int d, int m, int k, double spread, std::uint64_t seed) {
-  Rng rng(seed);
-  Problem p{{Matrix(n, d), Matrix(n, m)}, Model(d, m)};
-  for (Eigen::Index i = 0; i < n; ++i) {
-    for (int j = 0; j < d; ++j) p.data.inputs(i, j) = rng.uniform(-1.0, 1.0);
-    for (int o = 0; o < m; ++o) p.data.targets(i, o) = std::sin(3.0 * p.data.inputs(i, 0)) + 0.1 * rng.normal();
-  }
-  for (int j = 0; j < k; ++j) {
-    Expert e;
-    e.alpha = rng.uniform(0.5, 1.5);
-    e.gate = Gaussian(p.data.inputs.row(rng.below(static_cast<std::uint64_t>(n))).transpose(),
-                      spread * Matrix::Identity(d, d));
-    e.beta = Matrix(d + 1, m);
-    for (Eigen::Index i = 0; i < e.beta.size(); ++i) e.beta.data()[i] = rng.uniform(-1.0, 1.0);
-    e.variance = j % 2 == 0 ? 0.2 : 1e-3;
-    p.model.add_expert(e);
-  }
-  p.model.normalise_priors();
-  return p;
-}
+using Problem = testing::RandomMixture;
+constexpr auto problem = testing::random_mixture;
 
 /// Whether the cache's figures are bitwise those of a fresh pass with `model`.
 bool as_fresh(RowFiguresCache& cache, const Model& model) {
