@@ -8,9 +8,9 @@
 namespace wsmoe {
 namespace {
 
-/// An iteration that changed more than this share of the experts passes every row again: the terms of
-/// the changed experts on every row cost about as much as the pass.
-constexpr int kMostChangedPerExpert = 8;  // at most K / 8 changed
+/// With more than K / kWholePassShare changed experts every row is passed again: the changed experts'
+/// terms on every row would cost about as much as the pass.
+constexpr int kWholePassShare = 8;
 
 /// The parameters of `e` that the terms of a pass read.
 Expert term_parameters(const Expert& e) {
@@ -22,10 +22,9 @@ Expert term_parameters(const Expert& e) {
   return kept;
 }
 
-/// The least value the largest term of a row whose log-sum-exp over `k` experts is `lse` can have, less
-/// kSkipBelow: a term below it adds an exact 0 to the row's figures (−∞ when `lse` is not finite).
+/// The least value the largest term of a row whose (finite) log-sum-exp over K experts is `lse` can
+/// have, less kSkipBelow: a term below it adds an exact 0 to the row's figures.
 double negligible_below(double lse, double log_k) {
-  if (!std::isfinite(lse)) return -std::numeric_limits<double>::infinity();
   const double largest = lse - log_k;
   return largest - kSkipBelow - kSlack * std::abs(largest);
 }
@@ -59,11 +58,17 @@ const RowFigures& RowFiguresCache::figures(const Model& model) {
     if (!same_terms(model.expert(j), seen_[static_cast<std::size_t>(j)])) changed.push_back(j);
   rows_passed_ = 0;
   if (changed.empty()) return figures_;
-  if (static_cast<int>(changed.size()) * kMostChangedPerExpert > k) {
-    pass_all(model);
-    return figures_;
+  if (static_cast<int>(changed.size()) * kWholePassShare > k) {
+    figures_ = row_figures(model, data_);
+    rows_passed_ = data_.size();
+  } else {
+    pass_reached(model, changed);
   }
+  for (const int j : changed) seen_[static_cast<std::size_t>(j)] = term_parameters(model.expert(j));
+  return figures_;
+}
 
+void RowFiguresCache::pass_reached(const Model& model, const std::vector<int>& changed) {
   // The changed experts' gate and joint terms on every row, as they were and as they are.
   Model before(input_dim_, output_dim_), after(input_dim_, output_dim_);
   for (const int j : changed) {
@@ -72,9 +77,13 @@ const RowFigures& RowFiguresCache::figures(const Model& model) {
   }
   const Matrix gate_before = before.log_gate_terms(data_.inputs), gate_after = after.log_gate_terms(data_.inputs);
   const Matrix joint_before = before.log_joint_terms(data_), joint_after = after.log_joint_terms(data_);
-  const double log_k = std::log(static_cast<double>(k));
+  const double log_k = std::log(static_cast<double>(model.size()));
   std::vector<Eigen::Index> reached;
   for (Eigen::Index n = 0; n < data_.size(); ++n) {
+    if (!std::isfinite(figures_.log_gate(n)) || !std::isfinite(figures_.log_joint(n))) {
+      reached.push_back(n);  // no largest term to compare with
+      continue;
+    }
     const double gate_limit = negligible_below(figures_.log_gate(n), log_k);
     const double joint_limit = negligible_below(figures_.log_joint(n), log_k);
     for (Eigen::Index c = 0; c < gate_after.cols(); ++c) {
@@ -85,21 +94,17 @@ const RowFigures& RowFiguresCache::figures(const Model& model) {
       }
     }
   }
-
   rows_passed_ = static_cast<Eigen::Index>(reached.size());
-  if (!reached.empty()) {
-    const Data rows{data_.inputs(reached, Eigen::all), data_.targets(reached, Eigen::all)};
-    const RowFigures passed = row_figures(model, rows);
-    for (std::size_t i = 0; i < reached.size(); ++i) {
-      const Eigen::Index n = reached[i];
-      const auto r = static_cast<Eigen::Index>(i);
-      figures_.log_joint(n) = passed.log_joint(r);
-      figures_.log_gate(n) = passed.log_gate(r);
-      figures_.predicted.row(n) = passed.predicted.row(r);
-    }
+  if (reached.empty()) return;
+  const Data rows{data_.inputs(reached, Eigen::all), data_.targets(reached, Eigen::all)};
+  const RowFigures passed = row_figures(model, rows);
+  for (std::size_t i = 0; i < reached.size(); ++i) {
+    const Eigen::Index n = reached[i];
+    const auto r = static_cast<Eigen::Index>(i);
+    figures_.log_joint(n) = passed.log_joint(r);
+    figures_.log_gate(n) = passed.log_gate(r);
+    figures_.predicted.row(n) = passed.predicted.row(r);
   }
-  for (const int j : changed) seen_[static_cast<std::size_t>(j)] = term_parameters(model.expert(j));
-  return figures_;
 }
 
 }  // namespace wsmoe

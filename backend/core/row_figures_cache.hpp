@@ -14,8 +14,8 @@
 /// and after the change, its gate term log α_k p_k(x_n) below the gate's t̲_n − kSkipBelow and its joint
 /// term (2.12) below the joint's (each with kSlack of slack), then the row's largest term is an
 /// unchanged expert's on both sides and the changed experts add exact zeros on both sides: the row's
-/// figures are bitwise what they were. Every other row is passed again with the whole model, and the
-/// figures are bitwise those of row_figures(model, data).
+/// figures are bitwise what they were. Every other row (and every row whose figures are not finite) is
+/// passed again with the whole model, and the figures are bitwise those of row_figures(model, data).
 #include <vector>
 
 #include "core/model.hpp"
@@ -36,6 +36,9 @@ class RowFiguresCache {
  private:
   /// All rows passed with `model`, which becomes the one remembered.
   void pass_all(const Model& model);
+  /// The rows the `changed` experts reach, before or after their change, passed with `model` (whose other
+  /// experts are the remembered ones).
+  void pass_reached(const Model& model, const std::vector<int>& changed);
 
   Data data_;
   RowFigures figures_;
