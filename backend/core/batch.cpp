@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <new>
 #include <numeric>
@@ -23,10 +24,15 @@ constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 using Lanes = double __attribute__((vector_size(kLanes * sizeof(double))));
 static_assert(kBlockRows % kLanes == 0);
 
-// Unaligned access through a vector of doubles (which may alias doubles, and nothing else).
-using UnalignedLanes = double __attribute__((vector_size(kLanes * sizeof(double)), aligned(sizeof(double))));
-inline Lanes load(const double* p) { return *reinterpret_cast<const UnalignedLanes*>(p); }
-inline void store(double* p, Lanes v) { *reinterpret_cast<UnalignedLanes*>(p) = v; }
+// Unaligned access to kLanes doubles: a column of a matrix with an odd number of rows starts off the
+// vector alignment. Through memcpy, which compilers turn into one unaligned vector move (a pointer cast to
+// an under-aligned vector type is undefined behaviour, and clang keeps the vector's full alignment).
+inline Lanes load(const double* p) {
+  Lanes v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store(double* p, Lanes v) { std::memcpy(p, &v, sizeof v); }
 inline double lane_sum(Lanes v) {
   double s = 0.0;
   for (Eigen::Index i = 0; i < kLanes; ++i) s += v[i];
