@@ -3,10 +3,9 @@
 // row figures between points (core/row_figures_cache.hpp) and a settled night stops iterating.
 #include <doctest/doctest.h>
 
-#include <bit>
-#include <cstdint>
 #include <optional>
 
+#include "core/linalg.hpp"
 #include "experiment/config_json.hpp"
 #include "experiment/dataset.hpp"
 #include "experiment/runner.hpp"
@@ -15,8 +14,6 @@
 using namespace wsmoe;
 
 namespace {
-
-bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
 
 /// Evaluates the model of every curve point afresh and counts the points whose figures differ.
 class FreshEvaluation final : public RunListener {
