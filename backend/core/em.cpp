@@ -1,5 +1,6 @@
 #include "core/em.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 
@@ -217,6 +218,37 @@ double weighted_residual(const ExpertStatistics& stats, const Matrix& beta) {
   return std::max(value, 0.0);
 }
 
+Matrix determined_line(const ExpertStatistics& stats, const Matrix& old_beta, const Matrix& gate_cholesky) {
+  const auto d = stats.centre.size();
+  // T⁻¹ applied to the rows of a (D+1)-row matrix: the input rows through L⁻¹, the bias row unchanged.
+  const auto whiten = [&](Matrix m) {
+    gate_cholesky.triangularView<Eigen::Lower>().solveInPlace(m.topRows(d));
+    return m;
+  };
+  const Matrix gram_u = whiten(whiten(stats.gram).transpose());  // T⁻¹ G T⁻ᵀ (G symmetric)
+  const Matrix cross_u = whiten(stats.cross);
+  Matrix gamma = beta_to_centred(old_beta, stats.centre);
+  gamma.topRows(d) = gate_cholesky.transpose() * gamma.topRows(d);  // γ = Tᵀβ'
+  const Eigen::SelfAdjointEigenSolver<Matrix> eigen(gram_u);
+  const Matrix gradient = cross_u - gram_u * gamma;
+  for (Eigen::Index i = 0; i < eigen.eigenvalues().size(); ++i) {
+    const double lambda = eigen.eigenvalues()(i);
+    if (!(lambda >= 1.0)) continue;
+    const auto v = eigen.eigenvectors().col(i);
+    gamma += v * (v.transpose() * gradient) / lambda;
+  }
+  gate_cholesky.transpose().triangularView<Eigen::Upper>().solveInPlace(gamma.topRows(d));  // β' = T⁻ᵀγ
+  return beta_from_centred(gamma, stats.centre);
+}
+
+Matrix floored_covariance(const Matrix& covariance, double floor) {
+  const Eigen::SelfAdjointEigenSolver<Matrix> eigen(0.5 * (covariance + covariance.transpose()));
+  const Vector raised = eigen.eigenvalues().cwiseMax(floor);
+  const Matrix& v = eigen.eigenvectors();
+  const Matrix out = v * raised.asDiagonal() * v.transpose();
+  return 0.5 * (out + out.transpose());
+}
+
 void update_priors(Model& model, const std::vector<ExpertStatistics>& stats, double min_weight) {
   double kept_mass = 0.0;
   double active_weight = 0.0;
@@ -244,9 +276,14 @@ void m_step(Model& model, const std::vector<ExpertStatistics>& stats, const MSte
     follow_gate_mean(model, e, old_mean);
     // (2.17); a covariance collapsed onto fewer than D+1 points does not factorise: the gate then keeps
     // its Σ (μ still moves). That is a generalised EM step, so the likelihood still cannot fall.
-    e.gate.try_set_covariance(weighted_scatter(s) / s.weight);
+    const Matrix covariance = weighted_scatter(s) / s.weight;
+    e.gate.try_set_covariance(options.min_gate_eigenvalue > 0.0
+                                  ? floored_covariance(covariance, options.min_gate_eigenvalue)
+                                  : covariance);
     if (options.keep_underdetermined && s.weight < static_cast<double>(s.gram.rows())) continue;
-    e.beta = beta_from_centred(solve_spd(s.gram, s.cross), s.centre);  // weighted least squares
+    e.beta = options.keep_undetermined_directions
+                 ? determined_line(s, e.beta, e.gate.cholesky())
+                 : beta_from_centred(solve_spd(s.gram, s.cross), s.centre);  // weighted least squares
     if (options.learn_expert_variance) {
       const double m = static_cast<double>(s.cross.cols());
       e.variance = std::max(weighted_residual(s, e.beta) / (m * s.weight), options.min_expert_variance);

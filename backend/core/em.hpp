@@ -10,7 +10,10 @@
 ///   σ_k² = Σ_n h_nk ‖y_n − β_kᵀx̃_n‖² / (M N_k)   (only when learned)
 /// An expert with N_k below `min_weight` keeps μ, Σ, β and α; the others
 /// share the remaining prior mass in proportion to N_k (docs/design.md §4). With
-/// `keep_underdetermined`, one with N_k < D + 1 also keeps β and σ² (μ, Σ and α still move).
+/// `min_gate_eigenvalue`, Σ is the constrained maximum of the likelihood (floored_covariance). With
+/// `keep_underdetermined`, one with N_k < D + 1 also keeps β and σ² (μ, Σ and α still move). With
+/// `keep_undetermined_directions`, β moves only along the directions its points determine
+/// (determined_line below).
 /// A gate whose new covariance does not factorise (collapsed onto fewer than
 /// D+1 points) keeps its Σ while μ moves: a generalised EM step, so the joint
 /// likelihood still never falls (a ridge there would let it fall).
@@ -71,9 +74,35 @@ struct MStepOptions {
   /// (far from its gate) would set its whole line. Keeping them is a generalised EM step, as for a Σ
   /// that does not factorise, so the joint likelihood still cannot fall.
   bool keep_underdetermined = false;
+  /// β moves only along the directions the expert's points determine; along the others it keeps its
+  /// values (determined_line). The residual still cannot rise, so this too is a generalised EM step.
+  bool keep_undetermined_directions = false;
+  /// No eigenvalue of a gate's new Σ below this (0: none): the covariance of (2.17) has its eigenvalues
+  /// raised to it, eigenvectors kept (floored_covariance). A gate fitted to points along a trajectory
+  /// otherwise collapses onto it and leaves the prediction across it to whichever gate is widest.
+  double min_gate_eigenvalue = 0.0;
   /// Adds each expert's remembered evidence to today's statistics before the M-step (evidence.hpp).
   bool remembered_evidence = false;
 };
+
+/// The weighted least squares line of `stats`, moved from `old_beta` only along the directions the
+/// statistics determine. In the gate-whitened coordinates u = [L⁻¹(x − c); 1] (Σ = L Lᵀ the gate's
+/// covariance, `gate_cholesky`), the line's coefficients are γ = Tᵀβ' with T = diag(L, 1) and β' the
+/// line in z = [x − c; 1]; the weighted gram there is G_u = T⁻¹ G T⁻ᵀ = Σ_i λ_i v_i v_iᵀ. Along v_i the
+/// data pin the prediction one gate standard deviation away to a variance σ²/λ_i: a direction is
+/// determined when λ_i ≥ 1, i.e. when the points say as much about it as one point there would. Then
+///   γ = γ_old + Σ_{λ_i ≥ 1} v_i v_iᵀ (C_u − G_u γ_old) / λ_i,   C_u = T⁻¹ C,
+/// the least squares solution over γ_old + span{v_i : λ_i ≥ 1}; with every λ_i ≥ 1 it is the plain
+/// weighted least squares line. Points along a robot's trajectory vary in fewer directions than the
+/// gate spans, and a plain refit sets the slopes across the trajectory from the noise: lines that
+/// predict 10² a gate width away (docs/reliability.md). Returns β for x̃ = [x; 1].
+Matrix determined_line(const ExpertStatistics& stats, const Matrix& old_beta, const Matrix& gate_cholesky);
+
+/// The maximum-likelihood covariance under the constraint Σ ⪰ floor·I: the eigenvectors of `covariance`
+/// with its eigenvalues raised to at least `floor`. (For a Gaussian, the likelihood of a scatter S over
+/// {Σ ⪰ floor·I} is maximised there, so while the gate's old Σ satisfies the constraint the M-step is
+/// still a generalised EM step.) Symmetric by construction.
+Matrix floored_covariance(const Matrix& covariance, double floor);
 
 /// α of (2.14) with the keep rule for experts under `min_weight`.
 void update_priors(Model& model, const std::vector<ExpertStatistics>& stats, double min_weight);

@@ -40,7 +40,8 @@ class RulePruning final : public PruningPhase {
 
 class TrustRegionEm final : public OptimizationPhase {
  public:
-  explicit TrustRegionEm(const OptimizationOptions& options) : options_(options) {}
+  TrustRegionEm(const OptimizationOptions& options, double new_gate_variance)
+      : options_(options), min_gate_eigenvalue_(options.covariance_floor * new_gate_variance) {}
 
   [[nodiscard]] Vector bounds(const Model& model, const Vector& zeta) const override {
     if (!options_.bounds) return {};
@@ -64,6 +65,8 @@ class TrustRegionEm final : public OptimizationPhase {
     } else {
       MStepOptions m_options{options_.learn_expert_variance, kMinExpertWeight};
       m_options.keep_underdetermined = options_.keep_underdetermined;
+      m_options.keep_undetermined_directions = options_.keep_undetermined_directions;
+      m_options.min_gate_eigenvalue = min_gate_eigenvalue_;
       m_options.remembered_evidence = options_.evidence == Evidence::remembered;
       for (int i = 1; i <= options_.iterations; ++i) {
         em_iteration(model, today, m_options);
@@ -74,6 +77,7 @@ class TrustRegionEm final : public OptimizationPhase {
 
  private:
   OptimizationOptions options_;
+  double min_gate_eigenvalue_;
 };
 
 class RuleValidation final : public ValidationPhase {
@@ -124,8 +128,8 @@ HoldoutSplit split_holdout(const Data& day, double fraction, Rng& rng) {
 
 std::unique_ptr<WakePhase> make_wake_phase(const OnlineOptions& o) { return std::make_unique<OnlineWake>(o); }
 std::unique_ptr<PruningPhase> make_pruning_phase(const PruningOptions& o) { return std::make_unique<RulePruning>(o); }
-std::unique_ptr<OptimizationPhase> make_optimization_phase(const OptimizationOptions& o) {
-  return std::make_unique<TrustRegionEm>(o);
+std::unique_ptr<OptimizationPhase> make_optimization_phase(const OptimizationOptions& o, double new_gate_variance) {
+  return std::make_unique<TrustRegionEm>(o, new_gate_variance);
 }
 std::unique_ptr<ValidationPhase> make_validation_phase(const ValidationOptions& o) {
   return std::make_unique<RuleValidation>(o);
@@ -139,7 +143,7 @@ WakeSleepLearner::WakeSleepLearner(LearnerOptions options, int input_dim, int ou
       observer_(observer),
       wake_(make_wake_phase(options.online)),
       pruning_(make_pruning_phase(options.pruning)),
-      optimization_(make_optimization_phase(options.optimization)),
+      optimization_(make_optimization_phase(options.optimization, options.online.gate_variance)),
       validation_(make_validation_phase(options.validation)) {
   model_.set_rls_centre(options_.online.rls_centre);  // so a night without a day before it knows them too
   set_evaluation(evaluation);

@@ -121,7 +121,9 @@ class ValidationPhase {
 
 std::unique_ptr<WakePhase> make_wake_phase(const OnlineOptions& options);
 std::unique_ptr<PruningPhase> make_pruning_phase(const PruningOptions& options);
-std::unique_ptr<OptimizationPhase> make_optimization_phase(const OptimizationOptions& options);
+/// `new_gate_variance`: the online learner's Σ = v·I for a new expert, the unit of covariance_floor.
+std::unique_ptr<OptimizationPhase> make_optimization_phase(const OptimizationOptions& options,
+                                                           double new_gate_variance);
 std::unique_ptr<ValidationPhase> make_validation_phase(const ValidationOptions& options);
 
 // ---- the learner --------------------------------------------------------------

@@ -136,6 +136,10 @@ struct OptimizationOptions {
   ExpertKl expert_kl = ExpertKl::data;
   /// Unbounded EM: an expert with fewer effective points than D + 1 keeps its line (em.hpp).
   bool keep_underdetermined = false;
+  /// Unbounded EM: a line moves only along the directions its points determine (em.hpp determined_line).
+  bool keep_undetermined_directions = false;
+  /// Unbounded EM: no eigenvalue of a gate's Σ below covariance_floor × online.gate_variance (em.hpp).
+  double covariance_floor = 0.0;
   bool learn_expert_variance = false;  ///< unbounded EM only
   Evidence evidence = Evidence::today;
   /// With remembered evidence: the factor a night's statistics are multiplied by at each later night.

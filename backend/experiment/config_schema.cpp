@@ -580,6 +580,24 @@ std::vector<ConfigKey> build_keys() {
       "that reach it, which in issue 14's search ended plain-EM nights at RMSE up to 10⁵",
       ui("Keep underdetermined experts", "optimization", "bool", "Unbounded EM: N_k < D + 1 keeps β")));
   keys.push_back(boolean(
+      "optimization.keep_undetermined_directions",
+      [](auto& c) -> auto& { return c.optimization.keep_undetermined_directions; },
+      "unbounded EM (`bounds: false`): an expert's line moves only along the directions its points determine "
+      "(in its gate's whitened coordinates, those where the weighted gram's eigenvalue is at least 1: the points "
+      "pin the prediction one gate standard deviation away as well as one point there would); along the others "
+      "it keeps its values (a generalised EM step). false (both profiles): every coefficient is refitted, so "
+      "points along a trajectory set the slopes across it from their noise (docs/reliability.md: what it "
+      "changes in issue 14's search)",
+      ui("Keep undetermined directions", "optimization", "bool", "Unbounded EM: β moves where its points determine it")));
+  keys.push_back(number(
+      "optimization.covariance_floor", [](auto& c) -> auto& { return c.optimization.covariance_floor; },
+      at_least(0.0),
+      "unbounded EM (`bounds: false`): no eigenvalue of a gate's Σ below covariance_floor × `online.gate_variance` "
+      "(a new expert's width, in the units the model learns in): the maximum-likelihood Σ under that constraint, "
+      "its eigenvalues raised to the floor (a generalised EM step). 0 (both profiles): none, so a gate fitted to "
+      "points along a trajectory can collapse onto it (docs/reliability.md)",
+      ui("Covariance floor", "optimization", "number", "Unbounded EM: Σ ⪰ floor × gate variance")));
+  keys.push_back(boolean(
       "optimization.learn_expert_variance", [](auto& c) -> auto& { return c.optimization.learn_expert_variance; },
       "learn σ_k² (unbounded EM and method `em` only)",
       ui("Learn expert variance", "optimization", "bool", "Unbounded EM and method em only")));

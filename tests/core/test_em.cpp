@@ -1,7 +1,9 @@
 // Batch EM (§2.1.2, docs/design.md §4 with bounds off) and the start of method em (§5).
 #include <doctest/doctest.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -9,6 +11,7 @@
 #include "core/em.hpp"
 #include "core/em_init.hpp"
 #include "core/learner.hpp"
+#include "core/linalg.hpp"
 #include "core/model.hpp"
 #include "core/sine_fixture.hpp"
 
@@ -470,5 +473,152 @@ TEST_CASE("keep_underdetermined: an expert with N_k < D + 1 keeps its line; the 
     } else {
       CHECK(at_centre == doctest::Approx(3.0).epsilon(0.05));
     }
+  }
+}
+
+namespace {
+
+/// One expert at the origin with gate Σ = gate_variance·I and the line `beta` (x̃ = [x; 1]): every point's
+/// responsibility is 1, so its statistics are the data's.
+Model one_expert(int dim, double gate_variance, const Matrix& beta) {
+  Model model(dim, static_cast<int>(beta.cols()));
+  Expert e;
+  e.alpha = 1.0;
+  e.gate = Gaussian(Vector::Zero(dim), gate_variance * Matrix::Identity(dim, dim));
+  e.beta = beta;
+  e.variance = 1.0;
+  e.rls_p = Matrix::Identity(dim + 1, dim + 1);
+  model.add_expert(e);
+  return model;
+}
+
+/// n points with x₁ uniform in (−1, 1), every other input `across`·N(0, 1), y = 2x₁ + 0.01·N(0, 1).
+Data along_a_trajectory(std::uint64_t seed, int n, int dim, double across) {
+  Rng rng(seed);
+  Data data{Matrix(n, dim), Matrix(n, 1)};
+  for (int i = 0; i < n; ++i) {
+    data.inputs(i, 0) = rng.uniform(-1.0, 1.0);
+    for (int d = 1; d < dim; ++d) data.inputs(i, d) = across * rng.normal();
+    data.targets(i, 0) = 2.0 * data.inputs(i, 0) + 0.01 * rng.normal();
+  }
+  return data;
+}
+
+}  // namespace
+
+TEST_CASE("keep_undetermined_directions: points along a trajectory move the slope along it, not across it") {
+  // 40 points along x₁ through a gate of variance 0.5 in 3-D; across it they vary by 1e-4 (the noise of a
+  // recorded trajectory). The old line has slopes 1 (x₁), 5 and −3 (x₂, x₃) and intercept 0.3.
+  const Data data = along_a_trajectory(3, 40, 3, 1e-4);
+  Matrix old_beta(4, 1);
+  old_beta << 1.0, 5.0, -3.0, 0.3;
+  const Model model = one_expert(3, 0.5, old_beta);
+  const ExpertStatistics stats = streamed_statistics(model, data, Weights::joint)[0];
+  REQUIRE(stats.weight == doctest::Approx(40.0).epsilon(1e-12));
+  const Matrix refit = beta_from_centred(solve_spd(stats.gram, stats.cross), stats.centre);
+  const Matrix kept = determined_line(stats, old_beta, model.expert(0).gate.cholesky());
+  MESSAGE("weighted least squares: ", refit.transpose(), "; determined directions only: ", kept.transpose());
+  // Plain least squares sets the slopes across the trajectory from the noise: far from 5 and −3.
+  CHECK(std::abs(refit(1, 0) - 5.0) + std::abs(refit(2, 0) + 3.0) > 1.0);
+  CHECK(kept(0, 0) == doctest::Approx(2.0).epsilon(0.01));  // along it: the data's slope
+  CHECK(kept(1, 0) == doctest::Approx(5.0).epsilon(1e-3));   // across it: the old line's
+  CHECK(kept(2, 0) == doctest::Approx(-3.0).epsilon(1e-3));
+  // The intercept is determined: at the inputs' mean the line predicts the targets' mean.
+  const Vector mean = weighted_mean(stats);
+  const double at_mean = (kept.topRows(3).transpose() * mean)(0) + kept(3, 0);
+  CHECK(at_mean == doctest::Approx(data.targets.mean()).epsilon(1e-6).scale(1.0));
+  // Least squares over a subspace that holds the old line: its residual is at most the old one's.
+  CHECK(weighted_residual(stats, kept) <= weighted_residual(stats, old_beta));
+}
+
+TEST_CASE("determined_line: every direction determined gives the weighted least squares line") {
+  for (const int dim : {1, 2, 4, 6}) {
+    CAPTURE(dim);
+    const Data data = along_a_trajectory(static_cast<std::uint64_t>(10 + dim), 200, dim, 0.6);
+    const Matrix old_beta = Matrix::Constant(dim + 1, 1, 0.7);
+    const Model model = one_expert(dim, 0.3, old_beta);
+    const ExpertStatistics stats = streamed_statistics(model, data, Weights::joint)[0];
+    const Matrix refit = beta_from_centred(solve_spd(stats.gram, stats.cross), stats.centre);
+    const Matrix kept = determined_line(stats, old_beta, model.expert(0).gate.cholesky());
+    CHECK((kept - refit).cwiseAbs().maxCoeff() < 1e-9);
+  }
+}
+
+TEST_CASE("determined_line never raises the weighted residual (300 random experts, D up to 12)") {
+  double worst = -std::numeric_limits<double>::infinity();  // largest (after − before) / before
+  for (std::uint64_t seed = 1; seed <= 300; ++seed) {
+    Rng rng(seed);
+    const int dim = std::array{1, 2, 4, 6, 8, 12}[seed % 6];
+    const int n = 1 + static_cast<int>(rng.uniform(0.0, 3.0 * (dim + 1)));
+    const double scale = std::pow(10.0, rng.uniform(-3.0, 4.0));
+    Data data = along_a_trajectory(seed, n, dim, rng.uniform(0.0, 1.0) < 0.5 ? 1e-6 : 0.3);
+    data.inputs *= scale;
+    Matrix old_beta(dim + 1, 2);
+    for (Eigen::Index i = 0; i < old_beta.size(); ++i) old_beta(i) = rng.normal();
+    data.targets.conservativeResize(n, 2);
+    data.targets.col(1) = data.targets.col(0) * 0.5;
+    const Model model = one_expert(dim, scale * scale * rng.uniform(0.05, 2.0), old_beta);
+    const ExpertStatistics stats = streamed_statistics(model, data, Weights::joint)[0];
+    const Matrix kept = determined_line(stats, old_beta, model.expert(0).gate.cholesky());
+    REQUIRE(kept.allFinite());
+    const double before = weighted_residual(stats, old_beta);
+    const double after = weighted_residual(stats, kept);
+    CAPTURE(seed);
+    CHECK(after <= before * (1.0 + 1e-9) + 1e-12);
+    if (before > 0.0) worst = std::max(worst, (after - before) / before);
+  }
+  MESSAGE("largest relative rise of the residual: ", worst);
+}
+
+TEST_CASE("floored_covariance: the constrained maximum likelihood Σ ⪰ floor·I") {
+  Rng rng(5);
+  for (const int dim : {1, 3, 6}) {
+    CAPTURE(dim);
+    Matrix a(dim, dim);
+    for (Eigen::Index i = 0; i < a.size(); ++i) a(i) = rng.normal();
+    a.col(0).setZero();  // a scatter of rank D − 1: a gate collapsed onto a hyperplane
+    const Matrix scatter = a * a.transpose() / dim;
+    const double floor = 0.2;
+    const Matrix floored = floored_covariance(scatter, floor);
+    const Eigen::SelfAdjointEigenSolver<Matrix> eigen(floored);
+    CHECK(eigen.eigenvalues().minCoeff() >= floor * (1.0 - 1e-12));
+    CHECK((floored - floored.transpose()).norm() == 0.0);
+    // Q(Σ) = −log det Σ − tr(Σ⁻¹ S), the Gaussian log likelihood of the scatter up to constants, is highest
+    // at the floored Σ among feasible ones: S + floor·I and the floored Σ stretched along random directions.
+    const auto q = [&](const Matrix& sigma) {
+      const Eigen::LLT<Matrix> llt(sigma);
+      return -2.0 * Matrix(llt.matrixL()).diagonal().array().log().sum() - llt.solve(scatter).trace();
+    };
+    CHECK(q(floored) >= q(scatter + floor * Matrix::Identity(dim, dim)));
+    for (int trial = 0; trial < 20; ++trial) {
+      Vector v(dim);
+      for (int i = 0; i < dim; ++i) v(i) = rng.normal();
+      CHECK(q(floored) >= q(floored + 0.1 * v * v.transpose()));
+    }
+    // Eigenvalues already above the floor are kept.
+    const Matrix wide = scatter + Matrix::Identity(dim, dim);
+    CHECK((floored_covariance(wide, floor) - wide).cwiseAbs().maxCoeff() < 1e-12);
+  }
+}
+
+TEST_CASE("min_gate_eigenvalue: plain EM on points along a trajectory keeps the gate's width across it") {
+  const Data data = along_a_trajectory(7, 60, 3, 1e-5);
+  Matrix beta = Matrix::Zero(4, 1);
+  for (const double floor : {0.0, 0.05}) {
+    CAPTURE(floor);
+    Model model = one_expert(3, 0.5, beta);
+    MStepOptions options;
+    options.min_gate_eigenvalue = floor;
+    double previous = model.joint_log_likelihood(data);
+    for (int i = 0; i < 5; ++i) {
+      em_iteration(model, data, options);
+      const double now = model.joint_log_likelihood(data);
+      CHECK(now >= previous - 1e-9 * std::abs(previous));
+      previous = now;
+    }
+    const double smallest = Eigen::SelfAdjointEigenSolver<Matrix>(model.expert(0).gate.covariance()).eigenvalues()(0);
+    MESSAGE("floor ", floor, ": smallest eigenvalue of Σ ", smallest);
+    if (floor > 0.0) CHECK(smallest >= floor * (1.0 - 1e-12));
+    else CHECK(smallest < 1e-8);  // without it, the gate collapses onto the trajectory
   }
 }

@@ -44,7 +44,7 @@ struct RecordingPruning final : PruningPhase {
 
 struct RecordingOptimisation final : OptimizationPhase {
   RecordingOptimisation(Seen& seen, const OptimizationOptions& options)
-      : seen_(seen), real_(make_optimization_phase(options)) {}
+      : seen_(seen), real_(make_optimization_phase(options, OnlineOptions{}.gate_variance)) {}
   [[nodiscard]] Vector bounds(const Model& model, const Vector& zeta) const override {
     return real_->bounds(model, zeta);
   }

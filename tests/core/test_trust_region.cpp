@@ -102,7 +102,7 @@ TEST_CASE("the optimisation phase measures every bound from the model as it bega
   const Data today = shifted_sine(54, 280, 0.0, 7.0, 0.5);
   OptimizationOptions options;
   options.max_bound = 0.2;
-  auto phase = make_optimization_phase(options);
+  auto phase = make_optimization_phase(options, OnlineOptions{}.gate_variance);
   const Vector zeta = normalise_activity(responsibility_mass(model, today));
   const Vector eps = phase->bounds(model, zeta);
   REQUIRE(eps.size() == model.size());
@@ -129,7 +129,7 @@ TEST_CASE("an iteration that changed nothing is a fixed point, and the phase sto
   const Data today = shifted_sine(57, 280, 0.0, 7.0, 0.5);
   OptimizationOptions options;
   options.iterations = 400;
-  auto phase = make_optimization_phase(options);
+  auto phase = make_optimization_phase(options, OnlineOptions{}.gate_variance);
   // ε = 0 keeps every gate and expert; the priors (2.14) move until they reach a fixed point in doubles.
   const Vector eps = Vector::Zero(model.size());
   const TrustRegion region{model, eps, options.expert_kl};
@@ -263,9 +263,9 @@ TEST_CASE("trust_region_bounds: ε_k = max_bound·ζ_k, divided by t_k² with ti
   // and through the optimisation phase (bounds off: none)
   OptimizationOptions options;
   options.max_bound = 2.0;
-  CHECK((make_optimization_phase(options)->bounds(model, zeta) - aged).norm() < 1e-15);
+  CHECK((make_optimization_phase(options, OnlineOptions{}.gate_variance)->bounds(model, zeta) - aged).norm() < 1e-15);
   options.bounds = false;
-  CHECK(make_optimization_phase(options)->bounds(model, zeta).size() == 0);
+  CHECK(make_optimization_phase(options, OnlineOptions{}.gate_variance)->bounds(model, zeta).size() == 0);
 }
 
 TEST_CASE("solve_multiplier on a simple monotone function") {

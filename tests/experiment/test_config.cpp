@@ -62,6 +62,7 @@ const char* const kDefaults = R"({
   "pruning": { "enabled": true, "threshold": 1e-6, "rule": "protected", "merge_level": 0.2 },
   "optimization": { "enabled": true, "bounds": true, "max_bound": 1.0, "iterations": 40,
                     "time_consolidation": true, "expert_kl": "data", "keep_underdetermined": false,
+                    "keep_undetermined_directions": false, "covariance_floor": 0.0,
                     "learn_expert_variance": false, "evidence": "today", "evidence_decay": 1.0 },
   "sleep": { "max_cycles": 3 },
   "validation": { "enabled": true, "tolerance": 0.05, "rule": "relative", "data": "test",
@@ -84,6 +85,7 @@ const char* const kEverythingChanged = R"({
   "pruning": { "enabled": false, "threshold": 0.5, "rule": "swa", "merge_level": 0.5 },
   "optimization": { "enabled": false, "bounds": false, "max_bound": 2.5, "iterations": 0,
                     "time_consolidation": false, "expert_kl": "gate", "keep_underdetermined": true,
+                    "keep_undetermined_directions": true, "covariance_floor": 0.25,
                     "learn_expert_variance": true, "evidence": "remembered", "evidence_decay": 0.5 },
   "sleep": { "max_cycles": 7 },
   "validation": { "enabled": false, "tolerance": 0.0, "rule": "per_point", "data": "day",
@@ -378,6 +380,8 @@ TEST_CASE("learner_options and em_options follow the config") {
   CHECK(options.optimization.max_bound == 2.5);
   CHECK(options.optimization.expert_kl == wsmoe::ExpertKl::gate);
   CHECK(options.optimization.keep_underdetermined);
+  CHECK(options.optimization.keep_undetermined_directions);
+  CHECK(options.optimization.covariance_floor == 0.25);
   CHECK(options.optimization.evidence == wsmoe::Evidence::remembered);
   CHECK(options.optimization.evidence_decay == 0.5);
   CHECK(options.sleep.max_cycles == 7);
