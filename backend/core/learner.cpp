@@ -275,7 +275,10 @@ void WakeSleepLearner::night(const Data& data, int day_number) {
     Model after_optimisation;
     if (options_.optimization.enabled) {
       if (observer_ != nullptr) observer_->on_phase(day_number, Phase::optimize);
-      epsilon = optimization_->bounds(model_, zeta);
+      epsilon = optimization_->bounds(
+          model_, options_.optimization.bound_share == BoundShare::evidence
+                      ? evidence_share(model_, responsibility_mass(model_, data))
+                      : zeta);
       if (snapshots) observer_->on_snapshot({day_number, cycle, false, &model_, &epsilon, -1});
       optimization_->optimise(model_, data, epsilon, [&](int iteration) {
         check_stop();

@@ -124,10 +124,20 @@ enum class Evidence {
 inline constexpr EnumName<Evidence> kEvidenceNames[] = {{Evidence::today, "today"}, {Evidence::remembered, "remembered"}};
 constexpr std::span<const EnumName<Evidence>> enum_names(Evidence) { return kEvidenceNames; }
 
+/// What ζ_k of the bound ε_k = max_bound·ζ_k (4.29) is.
+enum class BoundShare {
+  activity,  ///< the thesis: the expert's share of the day's activity, normalised over the experts
+  evidence,  ///< today's share of the expert's own evidence, n_k / (n_k + W_k) (trust_region.hpp)
+};
+inline constexpr EnumName<BoundShare> kBoundShareNames[] = {{BoundShare::activity, "activity"},
+                                                            {BoundShare::evidence, "evidence"}};
+constexpr std::span<const EnumName<BoundShare>> enum_names(BoundShare) { return kBoundShareNames; }
+
 struct OptimizationOptions {
   bool enabled = true;
   bool bounds = true;              ///< KL trust regions (§4 step 2); off = plain EM
   double max_bound = 1.0;          ///< ε_k = max_bound · ζ_k
+  BoundShare bound_share = BoundShare::activity;  ///< what ζ_k is
   int iterations = 40;
   bool time_consolidation = true;  ///< ε_k ← ε_k / t_k²
   /// With `data`, an expert whose gate lies away from today's points may turn its line freely outside

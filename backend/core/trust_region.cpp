@@ -22,6 +22,17 @@ Vector trust_region_bounds(const Model& model, const Vector& zeta, double max_bo
   return epsilon;
 }
 
+Vector evidence_share(const Model& model, const Vector& today_mass) {
+  Vector share(model.size());
+  for (int j = 0; j < model.size(); ++j) {
+    const ExpertStatistics& memory = model.expert(j).evidence;
+    const double remembered = memory.empty() ? 0.0 : memory.weight;
+    const double total = today_mass(j) + remembered;
+    share(j) = total > 0.0 ? today_mass(j) / total : 0.0;
+  }
+  return share;
+}
+
 double solve_multiplier(const std::function<double(double)>& kl, double epsilon, double scale) {
   if (kl(0.0) <= epsilon) return 0.0;
   if (!(scale > 0.0)) scale = 1.0;

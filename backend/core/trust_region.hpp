@@ -43,8 +43,17 @@ struct TrustRegion {
 };
 
 /// ε_k = max_bound · ζ_k, divided by t_k² with time consolidation ("Slow Wave Activity Bounds").
-/// `zeta` is normalised to sum 1 over the experts.
+/// `zeta` is the share ζ_k: normalised activity (sums to 1 over the experts) or evidence_share.
 Vector trust_region_bounds(const Model& model, const Vector& zeta, double max_bound, bool time_consolidation);
+
+/// Today's share of each expert's evidence, ζ_k = n_k / (n_k + W_k): n_k = Σ_n h_nk over today's points
+/// (`today_mass`, responsibility_mass), W_k the weight of what it remembers (evidence.hpp; 0 if nothing).
+/// Normalised over the experts, the thesis' ζ gives each expert a share of one bound, so a day that
+/// reaches 2 experts loosens each ten times more than one that reaches 20; this share depends only on the
+/// expert's own evidence: a new expert may move as far as max_bound allows, one whose remembered points
+/// outweigh today's hundredfold only a hundredth of it, however many experts today reaches.
+/// 0/0 (no mass today, nothing remembered) is 0.
+Vector evidence_share(const Model& model, const Vector& today_mass);
 
 /// The smallest η ≥ 0 (to a relative 1e-12) with kl(η) ≤ epsilon, assuming kl falls in η;
 /// 0 when kl(0) ≤ epsilon. Returns +∞ when no finite η found satisfies the bound.

@@ -568,6 +568,15 @@ std::vector<ConfigKey> build_keys() {
       "optimization.time_consolidation", [](auto& c) -> auto& { return c.optimization.time_consolidation; },
       "ε_k ← ε_k / t_k²", ui("Time consolidation (ε/t²)", "optimization", "bool")));
   keys.push_back(enumeration(
+      "optimization.bound_share", [](auto& c) -> auto& { return c.optimization.bound_share; },
+      "ζ_k of ε_k = max_bound·ζ_k: `activity` (the thesis), the expert's share of the day's slow wave activity "
+      "normalised over the experts, so the fewer experts a day reaches the looser each bound; `evidence`, "
+      "today's share of the expert's own evidence n_k/(n_k + W_k), n_k its responsibility mass today and W_k "
+      "the weight it remembers (`evidence: remembered`; else 0, so every expert today reaches may move to "
+      "max_bound)",
+      labelled(ui("Bound share ζ", "optimization", "enum"),
+               {{"activity", "Share of activity (thesis)"}, {"evidence", "Today’s share of its evidence"}})));
+  keys.push_back(enumeration(
       "optimization.expert_kl", [](auto& c) -> auto& { return c.optimization.expert_kl; },
       "the inputs an expert's KL bound (4.31) averages over: today's data (the thesis; an expert away from "
       "today's points may then turn its line freely in its own region) or inputs drawn from the expert's "

@@ -268,6 +268,80 @@ TEST_CASE("trust_region_bounds: ε_k = max_bound·ζ_k, divided by t_k² with ti
   CHECK(make_optimization_phase(options, OnlineOptions{}.gate_variance)->bounds(model, zeta).size() == 0);
 }
 
+TEST_CASE("evidence_share: today's share of each expert's own evidence, whatever the other experts") {
+  Model model(1, 1);
+  for (const double remembered : {0.0, 30.0, 990.0, 0.0}) {
+    Expert e;
+    e.gate = Gaussian(Vector::Zero(1), Matrix::Identity(1, 1));
+    e.beta = Matrix::Zero(2, 1);
+    e.rls_p = Matrix::Identity(2, 2);
+    if (remembered > 0.0) {
+      e.evidence.centre = Vector::Zero(1);
+      e.evidence.weight = remembered;
+      e.evidence.gram = Matrix::Identity(2, 2) * remembered;
+      e.evidence.cross = Matrix::Zero(2, 1);
+    }
+    model.add_expert(e);
+  }
+  Vector today(4);
+  today << 12.0, 10.0, 10.0, 0.0;
+  const Vector share = evidence_share(model, today);
+  CHECK(share(0) == 1.0);                                        // new today: all its evidence is today's
+  CHECK(share(1) == doctest::Approx(0.25).epsilon(1e-15));       // 10 / (10 + 30)
+  CHECK(share(2) == doctest::Approx(0.01).epsilon(1e-15));       // 10 / (10 + 990)
+  CHECK(share(3) == 0.0);                                        // nothing at all: 0/0 is no move
+  // Unlike the normalised activity, an expert's share does not change when today reaches more experts.
+  Model wider = model;
+  for (int i = 0; i < 20; ++i) wider.add_expert(model.expert(0));
+  Vector wider_today = Vector::Constant(wider.size(), 10.0);
+  wider_today.head(4) = today;
+  CHECK(evidence_share(wider, wider_today).head(4) == share);
+}
+
+TEST_CASE("bound_share: evidence bounds each expert of the night by max_bound times its evidence share") {
+  struct Bounds final : Observer {
+    std::vector<Vector> epsilons;
+    std::vector<Model> models;
+    [[nodiscard]] bool wants_snapshots() const override { return true; }
+    void on_snapshot(const Snapshot& s) override {
+      if (s.after) return;
+      epsilons.push_back(*s.epsilon);
+      models.push_back(*s.model);
+    }
+  };
+  const Data train = sine_train(4);
+  const auto half = [&](Eigen::Index from) {
+    return Data{train.inputs.middleRows(from, train.size() / 2), train.targets.middleRows(from, train.size() / 2)};
+  };
+  for (const BoundShare share : {BoundShare::activity, BoundShare::evidence}) {
+    CAPTURE(to_string(share));
+    LearnerOptions options;
+    options.optimization.bound_share = share;
+    options.optimization.evidence = Evidence::remembered;
+    options.optimization.time_consolidation = false;
+    options.optimization.max_bound = 0.5;
+    options.sleep.max_cycles = 1;
+    Bounds observer;
+    WakeSleepLearner learner(options, 1, 1, 4, nullptr, &observer);
+    learner.learn_day(half(0));
+    learner.learn_day(half(train.size() / 2));
+    REQUIRE(observer.epsilons.size() == 2u);
+    const Model& second_night = observer.models[1];
+    const Vector& epsilon = observer.epsilons[1];
+    if (share == BoundShare::activity) {
+      CHECK(epsilon.sum() == doctest::Approx(0.5).epsilon(1e-12));  // one bound shared by every expert
+    } else {
+      // The night's ε from the model it starts from and the points it learns on (all of today's: no holdout).
+      const Vector expected = 0.5 * evidence_share(second_night, responsibility_mass(second_night, half(train.size() / 2)));
+      CHECK((epsilon - expected).cwiseAbs().maxCoeff() < 1e-15);
+      CHECK(epsilon.maxCoeff() <= 0.5);
+      int remembering = 0;
+      for (const auto& e : second_night.experts()) remembering += e.evidence.empty() ? 0 : 1;
+      CHECK(remembering > 0);  // the first night's experts remember, so their share is below 1
+    }
+  }
+}
+
 TEST_CASE("solve_multiplier on a simple monotone function") {
   auto kl = [](double eta) { return 1.0 / (1.0 + eta); };
   SUBCASE("active bound: kl(η) = ε at η = 1/ε − 1") {
