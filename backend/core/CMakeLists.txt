@@ -17,6 +17,7 @@ set(core_sources
   merging.cpp
   pruning.cpp
   validation.cpp
+  replay.cpp
   learner.cpp
 )
 add_library(wsmoe_core ${core_sources})

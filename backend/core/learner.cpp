@@ -8,6 +8,7 @@
 #include "core/em_init.hpp"
 #include "core/evidence.hpp"
 #include "core/pruning.hpp"
+#include "core/replay.hpp"
 #include "core/rls.hpp"
 #include "core/trust_region.hpp"
 #include "core/validation.hpp"
@@ -256,7 +257,13 @@ const Data& WakeSleepLearner::validation_data(const Data& learned) const {
 
 void WakeSleepLearner::night(const Data& data, int day_number) {
   if (model_.empty()) throw std::invalid_argument("the night has no model to work on (online learning is off?)");
-  const Data& validation = validation_data(data);
+  // Earlier regions, replayed from the model as the night begins, join today's validation points.
+  const Data& validation_points = validation_data(data);
+  const Data replayed = options_.validation.enabled
+                            ? replay_points(model_, data, validation_points.size(), options_.validation.replay, rng_)
+                            : Data{};
+  const Data with_replay = replayed.size() > 0 ? append(validation_points, replayed) : Data{};
+  const Data& validation = replayed.size() > 0 ? with_replay : validation_points;
   const bool snapshots = observer_ != nullptr && observer_->wants_snapshots();
   std::optional<Evaluation> kept;  // an accepted cycle's figures: the next cycle's "before"
   for (int cycle = 1; cycle <= options_.sleep.max_cycles; ++cycle) {

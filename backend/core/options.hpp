@@ -185,6 +185,7 @@ struct ValidationOptions {
   ValidationData data = ValidationData::test;
   double rmse_tolerance = 0.05;    ///< per_point_rmse: the RMSE may rise by this fraction of its value before
   double holdout_fraction = 0.1;   ///< holdout: the fraction of each day's points withheld (validation.hpp)
+  double replay = 0.0;             ///< pseudo-points of the regions today does not reach (replay.hpp); 0: none
 };
 
 enum class EmInit {

@@ -662,6 +662,13 @@ std::vector<ConfigKey> build_keys() {
       "at most N − 1 (a day of one point has none). 0.1 costs a tenth of the day's data and leaves 10 points to "
       "validate on from a day of 100",
       ui("Holdout fraction", "sleep", "number", "Share of each day's points only validation sees (holdout)")));
+  keys.push_back(number(
+      "validation.replay", [](auto& c) -> auto& { return c.validation.replay; }, at_least(0.0),
+      "REM replay (core/replay.hpp): pseudo-points drawn from the gates of the experts today's data does not reach "
+      "(Σ_n g_k(x_n) < 1), labelled by the model's prediction as the night begins, join the validation points: "
+      "replay × n_v × (their prior mass / the others') of them (n_v the validation points), so a night that ruins "
+      "an earlier region is rolled back. 0 (the thesis): validation sees today's points only (or the test set)",
+      ui("Replay", "sleep", "number", "Pseudo-points of earlier regions in validation, relative to their prior mass")));
 
   // em — method em (docs/design.md §5, Table 6.3)
   keys.push_back(integer(

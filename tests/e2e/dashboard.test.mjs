@@ -46,7 +46,7 @@ test('the dashboard loads with presets and built-in datasets', async () => {
   for (const id of ['preset', 'profile', 'dataset', 'dataset-upload', 'method', 'splitting-threshold', 'pruning-threshold', 'bounds',
     'max-bound', 'days', 'split', 'trials', 'seed', 'start-run', 'run-list', 'compare', 'chart-model', 'chart-gates',
     'chart-ll', 'chart-rmse', 'chart-size', 'chart-retention', 'summary-table', 'download-summary', 'download-trials',
-    'download-curves', 'download-model']) {
+    'download-curves', 'download-model', 'download-output-errors']) {
     assert.equal(await page.locator(tid(id)).count(), 1, `data-testid=${id}`);
   }
 });

@@ -66,7 +66,7 @@ const char* const kDefaults = R"({
                     "learn_expert_variance": false, "evidence": "today", "evidence_decay": 1.0 },
   "sleep": { "max_cycles": 3 },
   "validation": { "enabled": true, "tolerance": 0.05, "rule": "relative", "data": "test",
-                  "rmse_tolerance": 0.05, "holdout_fraction": 0.1 },
+                  "rmse_tolerance": 0.05, "holdout_fraction": 0.1, "replay": 0.0 },
   "em": { "experts": 20, "iterations": 40, "init": "even", "gate_variance": "auto",
           "expert_init_range": 1.0, "first_step": "gating" } })";
 
@@ -89,7 +89,7 @@ const char* const kEverythingChanged = R"({
                     "learn_expert_variance": true, "evidence": "remembered", "evidence_decay": 0.5 },
   "sleep": { "max_cycles": 7 },
   "validation": { "enabled": false, "tolerance": 0.0, "rule": "per_point", "data": "day",
-                  "rmse_tolerance": 0.25, "holdout_fraction": 0.3 },
+                  "rmse_tolerance": 0.25, "holdout_fraction": 0.3, "replay": 0.5 },
   "em": { "experts": 5, "iterations": 12, "init": "kmeans++", "gate_variance": 0.125,
           "expert_init_range": 0.5, "first_step": "joint" } })";
 
@@ -387,6 +387,7 @@ TEST_CASE("learner_options and em_options follow the config") {
   CHECK(options.optimization.evidence_decay == 0.5);
   CHECK(options.sleep.max_cycles == 7);
   CHECK(options.validation.data == wsmoe::ValidationData::day);
+  CHECK(options.validation.replay == 0.5);
 
   const wsmoe::EmOptions em = wsmoe::em_options(config);
   CHECK(em.experts == 5);

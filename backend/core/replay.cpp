@@ -1,0 +1,49 @@
+#include "core/replay.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "core/pruning.hpp"
+
+namespace wsmoe {
+
+Data replay_points(const Model& model, const Data& today, Eigen::Index validation_points, double weight, Rng& rng) {
+  Data none{Matrix(0, model.input_dim()), Matrix(0, model.output_dim())};
+  if (!(weight > 0.0) || model.empty() || validation_points <= 0 || today.size() == 0) return none;
+  const Vector coverage = gate_coverage(model, today);
+  std::vector<int> uncovered;
+  double uncovered_mass = 0.0, covered_mass = 0.0;
+  for (int k = 0; k < model.size(); ++k) {
+    if (coverage(k) < 1.0) {
+      uncovered.push_back(k);
+      uncovered_mass += model.expert(k).alpha;
+    } else {
+      covered_mass += model.expert(k).alpha;
+    }
+  }
+  if (uncovered.empty() || !(uncovered_mass > 0.0) || !(covered_mass > 0.0)) return none;
+  const double wanted = weight * static_cast<double>(validation_points) * uncovered_mass / covered_mass;
+  const auto count = static_cast<Eigen::Index>(std::min(std::round(wanted), static_cast<double>(kMaxReplayPoints)));
+  if (count <= 0) return none;
+
+  std::vector<double> cumulative;  // of α over the uncovered experts, for drawing one
+  double running = 0.0;
+  for (const int k : uncovered) cumulative.push_back(running += model.expert(k).alpha);
+  const int d = model.input_dim();
+  Matrix inputs(count, d);
+  Vector z(d);
+  for (Eigen::Index i = 0; i < count; ++i) {
+    const double u = rng.uniform() * running;
+    const auto pick = std::upper_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin();
+    const Gaussian& gate = model.expert(uncovered[static_cast<std::size_t>(
+                                            std::min<std::ptrdiff_t>(pick, static_cast<std::ptrdiff_t>(uncovered.size()) - 1))])
+                               .gate;
+    for (int j = 0; j < d; ++j) z(j) = rng.normal();
+    inputs.row(i) = (gate.mean() + gate.cholesky() * z).transpose();
+  }
+  Matrix targets = model.predict_rows(inputs);
+  return {std::move(inputs), std::move(targets)};
+}
+
+}  // namespace wsmoe
