@@ -8,9 +8,11 @@
 
 #include "core/learner.hpp"
 #include "core/linalg.hpp"
+#include "core/night_fixture.hpp"
 #include "core/replay.hpp"
 
 using namespace wsmoe;
+using namespace wsmoe::testing;
 
 namespace {
 
@@ -80,33 +82,6 @@ TEST_CASE("replay_points: none with weight 0 or when today covers every expert; 
   CHECK(replay_points(two_regions(), today, 0, 1.0, rng).size() == 0);
 }
 
-namespace {
-
-struct TwoRegionsWake final : WakePhase {
-  int learn(Model& model, const Data&, std::span<const int>, Rng&, int) override {
-    model = two_regions();
-    return 0;
-  }
-};
-
-/// A night that leaves today's region as it is and ruins the earlier one (its line moved to 100).
-struct ForgettingNight final : OptimizationPhase {
-  [[nodiscard]] Vector bounds(const Model&, const Vector&) const override { return {}; }
-  void optimise(Model& model, const Data&, const Vector&, const std::function<void(int)>& after_iteration) override {
-    model = two_regions(5.0, 100.0);
-    after_iteration(1);
-  }
-};
-
-struct ValidateRows final : Observer {
-  std::vector<CurvePoint> rows;
-  void on_curve(const CurvePoint& point, const Model&) override {
-    if (point.phase == Phase::validate) rows.push_back(point);
-  }
-};
-
-}  // namespace
-
 TEST_CASE("validation.replay: a night that ruins a region today does not reach is rolled back") {
   const Data day = flat_day(30);
   for (const double replay : {0.0, 1.0}) {
@@ -119,8 +94,9 @@ TEST_CASE("validation.replay: a night that ruins a region today does not reach i
     options.sleep.max_cycles = 1;
     ValidateRows observer;
     WakeSleepLearner learner(options, 1, 1, 1, nullptr, &observer);
-    learner.set_wake_phase(std::make_unique<TwoRegionsWake>());
-    learner.set_optimization_phase(std::make_unique<ForgettingNight>());
+    learner.set_wake_phase(std::make_unique<ModelWake>(two_regions()));
+    // The night leaves today's region as it is and ruins the earlier one (its line moved to 100).
+    learner.set_optimization_phase(std::make_unique<ModelNight>(two_regions(5.0, 100.0)));
     learner.learn_day(day);
     REQUIRE(observer.rows.size() == 1);
     const ValidationCheck& check = *observer.rows.front().validation;

@@ -9,9 +9,11 @@
 #include <vector>
 
 #include "core/learner.hpp"
+#include "core/night_fixture.hpp"
 #include "core/validation.hpp"
 
 using namespace wsmoe;
+using namespace wsmoe::testing;
 
 namespace {
 
@@ -73,30 +75,6 @@ Data flat_day(int n) {
   for (int i = 0; i < n; ++i) day.inputs(i, 0) = static_cast<double>(i) / (n - 1);
   return day;
 }
-
-/// Starts the model as honest_model (the day's learning).
-struct HonestWake final : WakePhase {
-  int learn(Model& model, const Data&, std::span<const int>, Rng&, int) override {
-    model = honest_model();
-    return 1;
-  }
-};
-
-/// Replaces the model by ruined_model (a night that ruins the mean prediction).
-struct RuinousNight final : OptimizationPhase {
-  [[nodiscard]] Vector bounds(const Model&, const Vector&) const override { return {}; }
-  void optimise(Model& model, const Data&, const Vector&, const std::function<void(int)>& after_iteration) override {
-    model = ruined_model();
-    after_iteration(1);
-  }
-};
-
-struct ValidateRows final : Observer {
-  std::vector<CurvePoint> rows;
-  void on_curve(const CurvePoint& point, const Model&) override {
-    if (point.phase == Phase::validate) rows.push_back(point);
-  }
-};
 
 }  // namespace
 
@@ -222,8 +200,8 @@ TEST_CASE("a validate row carries what the rule compared and its reason; a rejec
     options.sleep.max_cycles = 1;
     ValidateRows observer;
     WakeSleepLearner learner(options, 1, 1, 1, nullptr, &observer);
-    learner.set_wake_phase(std::make_unique<HonestWake>());
-    learner.set_optimization_phase(std::make_unique<RuinousNight>());
+    learner.set_wake_phase(std::make_unique<ModelWake>(honest_model()));
+    learner.set_optimization_phase(std::make_unique<ModelNight>(ruined_model()));  // ruins the mean prediction
     learner.learn_day(day);
     REQUIRE(observer.rows.size() == 1);
     const CurvePoint& row = observer.rows.front();
@@ -252,8 +230,8 @@ TEST_CASE("rows other than validate carry no validation figures") {
     }
   } observer;
   WakeSleepLearner learner(options, 1, 1, 1, nullptr, &observer);
-  learner.set_wake_phase(std::make_unique<HonestWake>());
-  learner.set_optimization_phase(std::make_unique<RuinousNight>());
+  learner.set_wake_phase(std::make_unique<ModelWake>(honest_model()));
+  learner.set_optimization_phase(std::make_unique<ModelNight>(ruined_model()));  // ruins the mean prediction
   learner.learn_day(flat_day(10));
   CHECK(observer.without == 0);
   CHECK(observer.with == 3);  // wake, optimize, validate
