@@ -34,11 +34,10 @@ Data replay_points(const Model& model, const Data& today, Eigen::Index validatio
   Matrix inputs(count, d);
   Vector z(d);
   for (Eigen::Index i = 0; i < count; ++i) {
-    const double u = rng.uniform() * running;
-    const auto pick = std::upper_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin();
-    const Gaussian& gate = model.expert(uncovered[static_cast<std::size_t>(
-                                            std::min<std::ptrdiff_t>(pick, static_cast<std::ptrdiff_t>(uncovered.size()) - 1))])
-                               .gate;
+    const double u = rng.uniform() * running;  // the expert whose share of the mass u falls in
+    const auto above = std::upper_bound(cumulative.begin(), cumulative.end(), u);
+    const std::size_t pick = std::min(static_cast<std::size_t>(above - cumulative.begin()), uncovered.size() - 1);
+    const Gaussian& gate = model.expert(uncovered[pick]).gate;
     for (int j = 0; j < d; ++j) z(j) = rng.normal();
     inputs.row(i) = (gate.mean() + gate.cholesky() * z).transpose();
   }
