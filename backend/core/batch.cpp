@@ -443,22 +443,46 @@ void weighted_moments(const Block& block, const double* centre, const double* h,
     column[i] = i < d ? block.input(i) : i == d ? ones() : block.target(i - d - 1);
     offset[i] = i < d ? centre[i] : 0.0;
   }
-  constexpr int kGroup = 12;  // accumulators held in registers at a time
+  // Two rows i, i + 1 of the upper triangle at a time share each f_j they load; every sum (i, j) still adds
+  // h f_i f_j over the points in the same order, so the result does not depend on the tiling.
+  constexpr int kGroup = kLanes >= 8 ? 12 : 6;  // columns per tile: 2·kGroup + 1 accumulators in registers
+  // Entry (i, j ≥ i) of the row-major upper triangle of f × f in `sums`.
+  const auto entry = [features](int i, int j) { return i * features - i * (i - 1) / 2 + (j - i); };
   with_dimension<kMaxFixedFeatures>(features, [&]<int kF>(int count) {
     const int f = kF > 0 ? kF : count;
-    double* out = sums;
-#pragma GCC unroll 12
-    for (int i = 0; i < f; ++i) {
-      for (int j0 = i; j0 < f; j0 += kGroup) {
+    int i = 0;
+    for (; i + 1 < f; i += 2) {
+      Lanes diagonal = {};  // (i, i), which only the first row has
+      for (int j0 = i + 1; j0 < f; j0 += kGroup) {
         const int group = std::min(kGroup, f - j0);
-        Lanes acc[kGroup] = {};
+        Lanes first[kGroup] = {}, second[kGroup] = {};
         for (const Eigen::Index p : groups) {
-          const Lanes hf = load(h + p) * (load(column[i] + p) - offset[i]);
+          const Lanes h_p = load(h + p);
+          const Lanes f_i = load(column[i] + p) - offset[i];
+          const Lanes hf_i = h_p * f_i;
+          const Lanes hf_next = h_p * (load(column[i + 1] + p) - offset[i + 1]);
+          if (j0 == i + 1) diagonal += hf_i * f_i;
 #pragma GCC unroll 12
-          for (int t = 0; t < group; ++t) acc[t] += hf * (load(column[j0 + t] + p) - offset[j0 + t]);
+          for (int t = 0; t < group; ++t) {
+            const Lanes f_j = load(column[j0 + t] + p) - offset[j0 + t];
+            first[t] += hf_i * f_j;
+            second[t] += hf_next * f_j;
+          }
         }
-        for (int t = 0; t < group; ++t) *out++ += lane_sum(acc[t]);
+        for (int t = 0; t < group; ++t) {
+          sums[entry(i, j0 + t)] += lane_sum(first[t]);
+          sums[entry(i + 1, j0 + t)] += lane_sum(second[t]);
+        }
       }
+      sums[entry(i, i)] += lane_sum(diagonal);
+    }
+    if (i < f) {  // the last row of an odd f: (f − 1, f − 1) alone
+      Lanes last = {};
+      for (const Eigen::Index p : groups) {
+        const Lanes hf = load(h + p) * (load(column[i] + p) - offset[i]);
+        last += hf * (load(column[i] + p) - offset[i]);
+      }
+      sums[entry(i, i)] += lane_sum(last);
     }
   });
 }
