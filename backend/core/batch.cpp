@@ -443,13 +443,32 @@ void weighted_moments(const Block& block, const double* centre, const double* h,
     column[i] = i < d ? block.input(i) : i == d ? ones() : block.target(i - d - 1);
     offset[i] = i < d ? centre[i] : 0.0;
   }
-  // Two rows i, i + 1 of the upper triangle at a time share each f_j they load; every sum (i, j) still adds
-  // h f_i f_j over the points in the same order, so the result does not depend on the tiling.
-  constexpr int kGroup = kLanes >= 8 ? 12 : 6;  // columns per tile: 2·kGroup + 1 accumulators in registers
   // Entry (i, j ≥ i) of the row-major upper triangle of f × f in `sums`.
   const auto entry = [features](int i, int j) { return i * features - i * (i - 1) / 2 + (j - i); };
   with_dimension<kMaxFixedFeatures>(features, [&]<int kF>(int count) {
     const int f = kF > 0 ? kF : count;
+    if constexpr (kLanes < 8 && kF > 0) {
+      // AVX2 and SSE have 16 registers: with f known at compile time, one row of 12 accumulators at a time
+      // is faster than the pairs below (measured); in the same order of summation.
+      double* out = sums;
+#pragma GCC unroll 12
+      for (int i = 0; i < f; ++i) {
+        for (int j0 = i; j0 < f; j0 += 12) {
+          const int group = std::min(12, f - j0);
+          Lanes acc[12] = {};
+          for (const Eigen::Index p : groups) {
+            const Lanes hf = load(h + p) * (load(column[i] + p) - offset[i]);
+#pragma GCC unroll 12
+            for (int t = 0; t < group; ++t) acc[t] += hf * (load(column[j0 + t] + p) - offset[j0 + t]);
+          }
+          for (int t = 0; t < group; ++t) *out++ += lane_sum(acc[t]);
+        }
+      }
+      return;
+    }
+    // Otherwise two rows i, i + 1 of the triangle at a time share each f_j they load and centre; every sum
+    // (i, j) still adds h f_i f_j over the points in the same order, so the result does not depend on it.
+    constexpr int kGroup = kLanes >= 8 ? 12 : 4;  // 2·kGroup + 1 accumulators in registers (measured)
     int i = 0;
     for (; i + 1 < f; i += 2) {
       Lanes diagonal = {};  // (i, i), which only the first row has
