@@ -13,11 +13,12 @@ Data replay_points(const Model& model, const Data& today, Eigen::Index validatio
   if (!(weight > 0.0) || model.empty() || validation_points <= 0 || today.size() == 0) return none;
   const Vector coverage = gate_coverage(model, today);
   std::vector<int> uncovered;
+  std::vector<double> cumulative;  // α summed over the uncovered experts so far, for drawing one
   double uncovered_mass = 0.0, covered_mass = 0.0;
   for (int k = 0; k < model.size(); ++k) {
     if (coverage(k) < 1.0) {
       uncovered.push_back(k);
-      uncovered_mass += model.expert(k).alpha;
+      cumulative.push_back(uncovered_mass += model.expert(k).alpha);
     } else {
       covered_mass += model.expert(k).alpha;
     }
@@ -27,14 +28,11 @@ Data replay_points(const Model& model, const Data& today, Eigen::Index validatio
   const auto count = static_cast<Eigen::Index>(std::min(std::round(wanted), static_cast<double>(kMaxReplayPoints)));
   if (count <= 0) return none;
 
-  std::vector<double> cumulative;  // of α over the uncovered experts, for drawing one
-  double running = 0.0;
-  for (const int k : uncovered) cumulative.push_back(running += model.expert(k).alpha);
   const int d = model.input_dim();
   Matrix inputs(count, d);
   Vector z(d);
   for (Eigen::Index i = 0; i < count; ++i) {
-    const double u = rng.uniform() * running;  // the expert whose share of the mass u falls in
+    const double u = rng.uniform() * uncovered_mass;  // the expert whose share of the mass u falls in
     const auto above = std::upper_bound(cumulative.begin(), cumulative.end(), u);
     const std::size_t pick = std::min(static_cast<std::size_t>(above - cumulative.begin()), uncovered.size() - 1);
     const Gaussian& gate = model.expert(uncovered[pick]).gate;

@@ -1,12 +1,26 @@
 #pragma once
 // Stand-in phases and an observer for the tests of a night's validation (test_validation.cpp,
-// test_replay.cpp): a day and a night that each put a given model in place, and the validate rows.
+// test_replay.cpp): a 1-D constant expert, a day and a night that each put a given model in place, and the
+// validate rows.
 #include <utility>
 #include <vector>
 
 #include "core/learner.hpp"
 
 namespace wsmoe::testing {
+
+/// An expert over x ∈ R with its gate at `mean` (variance `variance`) predicting the constant `level`, with
+/// noise variance 0.1 and prior `alpha`.
+inline Expert constant_expert(double mean, double variance, double level, double alpha) {
+  Expert e;
+  e.alpha = alpha;
+  e.gate = Gaussian(Vector::Constant(1, mean), Matrix::Constant(1, 1, variance));
+  e.beta = Matrix(2, 1);
+  e.beta << 0.0, level;
+  e.variance = 0.1;
+  e.rls_p = Matrix::Identity(2, 2);
+  return e;
+}
 
 /// A day's learning that leaves `model` as the day's model.
 struct ModelWake final : WakePhase {

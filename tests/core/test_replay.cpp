@@ -16,18 +16,6 @@ using namespace wsmoe::testing;
 
 namespace {
 
-/// An expert over x ∈ R with its gate at `mean` (variance `variance`) predicting the constant `level`.
-Expert constant_expert(double mean, double variance, double level, double alpha) {
-  Expert e;
-  e.alpha = alpha;
-  e.gate = Gaussian(Vector::Constant(1, mean), Matrix::Constant(1, 1, variance));
-  e.beta = Matrix(2, 1);
-  e.beta << 0.0, level;
-  e.variance = 0.1;
-  e.rls_p = Matrix::Identity(2, 2);
-  return e;
-}
-
 /// Today's expert at 0.5 (y = 0) and an earlier day's at `far` (y = 3), with priors 0.75 and 0.25.
 Model two_regions(double far = 5.0, double far_level = 3.0) {
   Model model(1, 1);

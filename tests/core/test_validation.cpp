@@ -42,21 +42,12 @@ ValidationOptions with_rule(ValidationRule rule) {
 }
 
 /// An expert over x ∈ R with a wide gate at 0.5 predicting the constant `level` with variance 0.1.
-Expert constant_expert(double level, double alpha) {
-  Expert e;
-  e.alpha = alpha;
-  e.gate = Gaussian(Vector::Constant(1, 0.5), Matrix::Identity(1, 1));
-  e.beta = Matrix(2, 1);
-  e.beta << 0.0, level;
-  e.variance = 0.1;
-  e.rls_p = Matrix::Identity(2, 2);
-  return e;
-}
+Expert wide_expert(double level, double alpha) { return constant_expert(0.5, 1.0, level, alpha); }
 
 /// One expert predicting 0.5 everywhere.
 Model honest_model() {
   Model model(1, 1);
-  model.add_expert(constant_expert(0.5, 1.0));
+  model.add_expert(wide_expert(0.5, 1.0));
   return model;
 }
 
@@ -64,8 +55,8 @@ Model honest_model() {
 /// better than honest_model's on y = 0 (one expert explains every point), its mean prediction 500 ruined.
 Model ruined_model() {
   Model model(1, 1);
-  model.add_expert(constant_expert(0.0, 0.5));
-  model.add_expert(constant_expert(1000.0, 0.5));
+  model.add_expert(wide_expert(0.0, 0.5));
+  model.add_expert(wide_expert(1000.0, 0.5));
   return model;
 }
 
