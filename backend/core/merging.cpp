@@ -14,17 +14,18 @@ namespace {
 
 constexpr double kMinWeight = 1e-8;  // statistics lighter than this are none (em.hpp's keep rule)
 
-/// The weighted least squares line of `s` in its centred coordinates and its residual Σ h ‖y − β̂ᵀz‖².
-struct LineFit {
-  Matrix beta_centred;
-  double residual = 0.0;
-};
+/// Σ h ‖y − βᵀx̃‖² of the points behind `s` for the line β (x̃ = [x; 1]), from the statistics alone.
+double residual_of(const ExpertStatistics& s, const Matrix& beta) {
+  const Matrix gamma = beta_to_centred(beta, s.centre);
+  return std::max(s.target_energy - 2.0 * (gamma.transpose() * s.cross).trace() +
+                      (gamma.transpose() * s.gram * gamma).trace(),
+                  0.0);
+}
 
-LineFit fit_line(const ExpertStatistics& s) {
-  LineFit fit;
-  fit.beta_centred = solve_spd(s.gram, s.cross);
-  fit.residual = std::max(s.target_energy - (fit.beta_centred.transpose() * s.cross).trace(), 0.0);
-  return fit;
+/// Σ h ‖y − β̂ᵀz‖² of the weighted least squares line of `s` (the best any one line does on its points).
+double least_squares_residual(const ExpertStatistics& s) {
+  const Matrix beta_centred = solve_spd(s.gram, s.cross);
+  return std::max(s.target_energy - (beta_centred.transpose() * s.cross).trace(), 0.0);
 }
 
 /// q with P(χ²_dof > q) = level, by bisection on log_chi2_survival (gaussian.hpp) to a relative 1e-12.
@@ -61,16 +62,31 @@ int nearest_neighbour(const Model& model, int k, const std::vector<bool>& eligib
   return best;
 }
 
-}  // namespace
+/// The gate and line a and b merge into: the moment-matched gate, and the line of s_a + s_b along the
+/// directions those statistics determine in that gate's whitened coordinates, the n-weighted mean of the
+/// two lines along the others (em.hpp determined_line). Points along a trajectory through both gates
+/// leave directions across it undetermined; there a least squares line takes its slopes from the noise
+/// and, a gate width away, predicts 10² times the outputs' spread (docs/reliability.md).
+struct MergedFit {
+  Gaussian gate;
+  Matrix beta;
+};
 
-namespace {
+MergedFit merged_fit(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb) {
+  const double na = sa.weight, nb = sb.weight;
+  Gaussian gate = moment_matched(a.gate, na, b.gate, nb);
+  const Matrix mean_line = (na * a.beta + nb * b.beta) / (na + nb);
+  Matrix beta = determined_line(sum(sa, sb), mean_line, gate.cholesky());
+  return {std::move(gate), std::move(beta)};
+}
 
 /// q − T for a critical value q and the pair's own residuals RSS_a, RSS_b already computed (once per
-/// round of merging, not once per pair).
-double gain_against(const ExpertStatistics& sa, const ExpertStatistics& sb, double residual_a, double residual_b,
-                    double pooled_variance, double critical) {
-  const double statistic = (fit_line(sum(sa, sb)).residual - residual_a - residual_b) / pooled_variance;
-  return critical - statistic;
+/// round of merging, not once per pair). RSS(s_a + s_b) is that of the line the merged expert would
+/// take, so a pair merges only when the line it would get explains both.
+double gain_against(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb,
+                    double residual_a, double residual_b, double pooled_variance, double critical) {
+  const double merged_residual = residual_of(sum(sa, sb), merged_fit(a, b, sa, sb).beta);
+  return critical - (merged_residual - residual_a - residual_b) / pooled_variance;
 }
 
 /// q of the test: P(χ²_p > q) = level with p = (D+1)·M, the coefficients the second line adds.
@@ -80,23 +96,20 @@ double critical_value(Eigen::Index coefficients, double level) {
 
 }  // namespace
 
-double merge_gain(const ExpertStatistics& sa, const ExpertStatistics& sb, double pooled_variance, double level) {
-  return gain_against(sa, sb, fit_line(sa).residual, fit_line(sb).residual, pooled_variance,
+double merge_gain(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb,
+                  double pooled_variance, double level) {
+  return gain_against(a, b, sa, sb, least_squares_residual(sa), least_squares_residual(sb), pooled_variance,
                       critical_value(sa.cross.size(), level));
 }
 
 Expert merged_expert(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb,
                      RlsCentre rls_centre) {
   const double na = sa.weight, nb = sb.weight;
-  const ExpertStatistics s = sum(sa, sb);
+  MergedFit fit = merged_fit(a, b, sa, sb);
   Expert out;
   out.alpha = a.alpha + b.alpha;
-  out.gate = moment_matched(a.gate, na, b.gate, nb);
-  if (s.weight >= static_cast<double>(s.gram.rows())) {
-    out.beta = beta_from_centred(fit_line(s).beta_centred, s.centre);
-  } else {
-    out.beta = (na * a.beta + nb * b.beta) / (na + nb);
-  }
+  out.gate = std::move(fit.gate);
+  out.beta = std::move(fit.beta);
   out.variance = (na * a.variance + nb * b.variance) / (na + nb);
   Matrix pa = a.rls_p, pb = b.rls_p;  // both in the merged gate's coordinates (rls.hpp)
   if (rls_centre == RlsCentre::gate) {
@@ -124,7 +137,7 @@ int merge_experts(Model& model, Vector& zeta, const std::vector<ExpertStatistics
     // The Chow test needs each line determined by its own statistics: at least D + 1 effective points.
     eligible[static_cast<std::size_t>(j)] = s.weight >= static_cast<double>(s.gram.rows());
     total_weight += s.weight;
-    own_residual[static_cast<std::size_t>(j)] = fit_line(s).residual;
+    own_residual[static_cast<std::size_t>(j)] = least_squares_residual(s);
     residual += own_residual[static_cast<std::size_t>(j)];
   }
   const double outputs = static_cast<double>(model.output_dim());
@@ -142,8 +155,8 @@ int merge_experts(Model& model, Vector& zeta, const std::vector<ExpertStatistics
     const int b = nearest_neighbour(model, a, eligible);
     if (b < 0) continue;
     const auto ia = static_cast<std::size_t>(a), ib = static_cast<std::size_t>(b);
-    const double gain =
-        gain_against(stats[ia], stats[ib], own_residual[ia], own_residual[ib], pooled_variance, critical);
+    const double gain = gain_against(model.expert(a), model.expert(b), stats[ia], stats[ib], own_residual[ia],
+                                     own_residual[ib], pooled_variance, critical);
     if (gain > 0.0) candidates.push_back({a, b, gain});
   }
   // Largest gain first; ties by index, so the order never depends on the sort's implementation.

@@ -3,15 +3,20 @@
 /// explains their points almost as well, so the model's size follows the evidence.
 ///
 /// Every quantity comes from each expert's weighted sufficient statistics s_k (em.hpp: today's under
-/// the current model plus what it remembers, evidence.hpp), never from stored points. With β̂_k the
-/// weighted least squares line of s_k and RSS_k = Σ h ‖y − β̂_kᵀz‖² its residual (both from s_k alone),
-/// a pair (a, b) merges when a likelihood-ratio test cannot tell one line from two (the Chow test):
-///   T = (RSS(s_a + s_b) − RSS_a − RSS_b) / σ̂²,   merge when T < q,  P(χ²_p > q) = level,
+/// the current model plus what it remembers, evidence.hpp), never from stored points. The merged expert
+/// takes the moment-matched gate (Runnalls 2007)
+///   μ = (n_a μ_a + n_b μ_b)/n,   Σ = Σ_{i ∈ {a,b}} (n_i/n) (Σ_i + (μ_i − μ)(μ_i − μ)ᵀ),  n = n_a + n_b,
+/// which covers both regions, and the line β_ab of s_a + s_b along the directions those statistics
+/// determine in that gate's whitened coordinates, the n-weighted mean of the two lines along the others
+/// (em.hpp determined_line): a day's points along a trajectory through both gates say nothing of the
+/// slopes across it, and a least squares line would take those from the noise. With RSS_k the residual
+/// Σ h ‖y − β̂ᵀz‖² of s_k's own least squares line and RSS_ab that of β_ab on s_a + s_b, the pair merges
+/// when a likelihood-ratio test cannot tell the one line from two (the Chow test):
+///   T = (RSS_ab − RSS_a − RSS_b) / σ̂²,   merge when T < q,  P(χ²_p > q) = level,
 /// p = (D+1)·M the coefficients the second line adds, σ̂² = Σ_k RSS_k / (M Σ_k n_k) the model's pooled
 /// residual variance (the test does not depend on the output units nor on the expert variance the model
-/// was given). The merged expert takes the moment-matched gate (Runnalls 2007)
-///   μ = (n_a μ_a + n_b μ_b)/n,   Σ = Σ_{i ∈ {a,b}} (n_i/n) (Σ_i + (μ_i − μ)(μ_i − μ)ᵀ),  n = n_a + n_b,
-/// which covers both regions, and the line of s_a + s_b. The gates do not enter the test: where each
+/// was given). β_ab fits no better than least squares does, so T is never below Chow's and the test
+/// merges no pair the least squares line alone would not. The gates do not enter the test: where each
 /// expert is responsible is the gates' business, whether one line explains both regions is the test's.
 /// Each expert is tested against its nearest neighbour (the Mahalanobis distance of the other's mean
 /// under its own gate); pairs merge in order of gain q − T, each expert at most once per call. An expert
@@ -25,11 +30,11 @@
 
 namespace wsmoe {
 
-/// q − T for the pair with statistics sa and sb (any centres): positive when the pair merges.
-double merge_gain(const ExpertStatistics& sa, const ExpertStatistics& sb, double pooled_variance, double level);
+/// q − T for the experts a and b with statistics sa and sb (any centres): positive when the pair merges.
+double merge_gain(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb,
+                  double pooled_variance, double level);
 
-/// The expert that replaces a and b: the moment-matched gate, α_a + α_b, the line of s_a + s_b (the
-/// n-weighted mean of the two lines while s_a + s_b has fewer effective points than D + 1), the RLS
+/// The expert that replaces a and b: the moment-matched gate, α_a + α_b, the line β_ab above, the RLS
 /// information of both, (P_a⁻¹ + P_b⁻¹)⁻¹ (each P first re-expressed for the merged gate's mean when the
 /// model's RLS is centred, rls.hpp), the older age, the summed slow wave activity and gating
 /// denominators, and both remembered evidences.

@@ -55,24 +55,28 @@ const auto kKink = [](double x) { return std::abs(x - 1.0) * 3.0; };  // two lin
 }  // namespace
 
 TEST_CASE("two neighbours on one line merge; two on a kink do not") {
+  const Expert a = expert_at(0.0, 0.0, 0.0), b = expert_at(2.0, 0.0, 0.0);  // lines not yet fitted
   const ExpertStatistics left = statistics(0.0, kLine, 1), right = statistics(2.0, kLine, 2);
-  CHECK(merge_gain(left, right, pooled(left, right), 0.2) > 0.0);
+  CHECK(merge_gain(a, b, left, right, pooled(left, right), 0.2) > 0.0);
   const ExpertStatistics kink_left = statistics(0.0, kKink, 1), kink_right = statistics(2.0, kKink, 2);
-  CHECK(merge_gain(kink_left, kink_right, pooled(kink_left, kink_right), 0.2) < 0.0);
+  CHECK(merge_gain(a, b, kink_left, kink_right, pooled(kink_left, kink_right), 0.2) < 0.0);
 }
 
 TEST_CASE("the test does not depend on the output units, and a higher level merges less") {
   const auto bend = [](double x) { return 2.0 * x + 0.04 * x * x; };  // nearly one line
   const ExpertStatistics a = statistics(0.0, bend, 3), b = statistics(2.0, bend, 4);
   const ExpertStatistics a_big = statistics(0.0, bend, 3, 1024.0), b_big = statistics(2.0, bend, 4, 1024.0);
+  const Expert ea = expert_at(0.0, 0.0, 0.0), eb = expert_at(2.0, 0.0, 0.0);
+  const auto gain = [&](const ExpertStatistics& sa, const ExpertStatistics& sb, double level) {
+    return merge_gain(ea, eb, sa, sb, pooled(sa, sb), level);
+  };
   for (const double level : {0.01, 0.05, 0.2, 0.9}) {
     CAPTURE(level);
-    CHECK(merge_gain(a_big, b_big, pooled(a_big, b_big), level) ==
-          doctest::Approx(merge_gain(a, b, pooled(a, b), level)).epsilon(1e-9));
+    CHECK(gain(a_big, b_big, level) == doctest::Approx(gain(a, b, level)).epsilon(1e-9));
   }
   // q falls as the level rises: the same pair needs a smaller statistic to merge.
-  CHECK(merge_gain(a, b, pooled(a, b), 0.01) > merge_gain(a, b, pooled(a, b), 0.2));
-  CHECK(merge_gain(a, b, pooled(a, b), 0.2) > merge_gain(a, b, pooled(a, b), 0.9));
+  CHECK(gain(a, b, 0.01) > gain(a, b, 0.2));
+  CHECK(gain(a, b, 0.2) > gain(a, b, 0.9));
 }
 
 TEST_CASE("the merged expert: the moment-matched gate, summed priors and evidence, the line of both") {
@@ -119,7 +123,8 @@ TEST_CASE("an expert whose statistics cannot determine its own line (fewer than 
   const ExpertStatistics left = statistics(0.0, kLine, 1);
   const ExpertStatistics weak = scaled(statistics(2.0, kLine, 2), 1.5 / 40.0);
   REQUIRE(weak.weight == doctest::Approx(1.5));
-  CHECK(merge_gain(left, weak, pooled(left, statistics(2.0, kLine, 2)), 0.2) > 0.0);  // the test alone would merge
+  CHECK(merge_gain(expert_at(0.0, 2.0, -1.0), expert_at(2.0, 2.0, -1.0), left, weak,
+                   pooled(left, statistics(2.0, kLine, 2)), 0.2) > 0.0);  // the test alone would merge
   Model model(1, 1);
   model.add_expert(expert_at(0.0, 2.0, -1.0));
   model.add_expert(expert_at(2.0, 2.0, -1.0));
@@ -129,4 +134,78 @@ TEST_CASE("an expert whose statistics cannot determine its own line (fewer than 
   CHECK(model.size() == 2);
   // With the weight of 40 points the same pair merges.
   CHECK(merge_experts(model, zeta, {left, statistics(2.0, kLine, 2)}, 0.2) == 1);
+}
+
+namespace {
+
+/// An expert with gate N((centre, 0), 0.25·I) on two inputs and β = [s₁; s₂; intercept].
+Expert expert_2d(double centre, double slope1, double slope2, double intercept) {
+  Expert e;
+  e.alpha = 0.5;
+  e.gate = Gaussian((Vector(2) << centre, 0.0).finished(), 0.25 * Matrix::Identity(2, 2));
+  e.beta = (Matrix(3, 1) << slope1, slope2, intercept).finished();
+  e.variance = 0.1;
+  e.rls_p = 10.0 * Matrix::Identity(3, 3);
+  return e;
+}
+
+/// 40 points of a day's trajectory through the expert at `centre`: x₁ = centre ± 1 (uniform), x₂ within
+/// 10⁻⁵ of `across`, y = f(x₁, x₂) + 0.05·noise, every weight 1.
+template <class F>
+ExpertStatistics trajectory_statistics(double centre, double across, F f, std::uint64_t seed) {
+  Rng rng(seed);
+  Data data{Matrix(40, 2), Matrix(40, 1)};
+  for (int i = 0; i < 40; ++i) {
+    data.inputs(i, 0) = centre + rng.uniform(-1.0, 1.0);
+    data.inputs(i, 1) = across + 1e-5 * rng.normal();
+    data.targets(i, 0) = f(data.inputs(i, 0), data.inputs(i, 1)) + 0.05 * rng.normal();
+  }
+  Model one(2, 1);
+  one.add_expert(expert_2d(centre, 0.0, 0.0, 0.0));
+  return streamed_statistics(one, data, Weights::gating).front();
+}
+
+/// Σ h ‖y − β̂ᵀz‖² of the least squares line of `s`.
+double least_squares_residual(const ExpertStatistics& s) {
+  return s.target_energy - (solve_spd(s.gram, s.cross).transpose() * s.cross).trace();
+}
+
+}  // namespace
+
+TEST_CASE("a merged line keeps the pair's slopes across the directions a day's trajectory leaves open") {
+  // Both experts learned earlier that y rises by 1 per unit of x₂; today's points run along x₂ ≈ 0.
+  const auto plane = [](double x1, double x2) { return 2.0 * x1 + x2 - 1.0; };
+  const Expert a = expert_2d(0.0, 2.0, 1.0, -1.0), b = expert_2d(2.0, 2.0, 1.0, -1.0);
+  const ExpertStatistics sa = trajectory_statistics(0.0, 0.0, plane, 21), sb = trajectory_statistics(2.0, 0.0, plane, 22);
+  // Least squares on the pair's points sets the slope across from the noise (the hazard, not the answer):
+  const Matrix least_squares = beta_from_centred(solve_spd(sum(sa, sb).gram, sum(sa, sb).cross), sa.centre);
+  CHECK(std::abs(least_squares(1, 0) - 1.0) > 1.0);
+  const Expert m = merged_expert(a, b, sa, sb, RlsCentre::origin);
+  CHECK(m.beta(0, 0) == doctest::Approx(2.0).epsilon(0.01));   // along the trajectory: today's points
+  CHECK(m.beta(1, 0) == doctest::Approx(1.0).epsilon(1e-3));   // across it: the pair's own slope, kept
+  CHECK(m.beta(2, 0) == doctest::Approx(-1.0).epsilon(0.02));
+  // A gate width (0.5) across the trajectory the merged expert still predicts the plane.
+  const Vector far = (Vector(3) << 1.0, 0.5, 1.0).finished();
+  CHECK((m.beta.transpose() * far)(0) == doctest::Approx(plane(1.0, 0.5)).epsilon(0.02));
+}
+
+TEST_CASE("a pair that one line explains only through a direction its points leave open does not merge") {
+  // Two parallel trajectories 0.01 apart across x₂ with outputs 6 apart: a least squares line explains
+  // both with a slope of 600 across them, which no point checks a gate width (0.5) away.
+  const auto lower = [](double x1, double) { return 2.0 * x1 - 1.0; };
+  const auto upper = [](double x1, double) { return 2.0 * x1 + 5.0; };
+  const Expert a = expert_2d(0.0, 2.0, 0.0, -1.0), b = expert_2d(2.0, 2.0, 0.0, 5.0);
+  const ExpertStatistics sa = trajectory_statistics(0.0, 0.0, lower, 31), sb = trajectory_statistics(2.0, 0.01, upper, 32);
+  const double own = least_squares_residual(sa) + least_squares_residual(sb);
+  const double pooled_variance = own / (sa.weight + sb.weight);
+  // Chow's statistic with the least squares line of both is that of one line for both: it would merge.
+  CHECK((least_squares_residual(sum(sa, sb)) - own) / pooled_variance < 4.0);
+  CHECK(merge_gain(a, b, sa, sb, pooled_variance, 0.2) < -1e4);  // with the line the merged expert would take
+  Model model(2, 1);
+  model.add_expert(a);
+  model.add_expert(b);
+  model.normalise_priors();
+  Vector zeta = Vector::Constant(2, 0.5);
+  CHECK(merge_experts(model, zeta, {sa, sb}, 0.2) == 0);
+  CHECK(model.size() == 2);
 }
