@@ -53,7 +53,7 @@ class TrustRegionEm final : public OptimizationPhase {
                 const std::function<void(int)>& after_iteration) override {
     if (options_.bounds) {
       const TrustRegion region{model, epsilon, options_.expert_kl,  // the reference: the model as it began
-                               options_.evidence == Evidence::remembered};
+                               options_.evidence == Evidence::remembered, options_.bound_priors};
       bool settled = false;  // after an iteration that changed nothing, every further one is the same no-op
       for (int i = 1; i <= options_.iterations; ++i) {
         if (!settled) {

@@ -140,6 +140,9 @@ struct OptimizationOptions {
   BoundShare bound_share = BoundShare::activity;  ///< what ζ_k is
   int iterations = 40;
   bool time_consolidation = true;  ///< ε_k ← ε_k / t_k²
+  /// Bounded EM: the priors α move too only as far as KL(α_ref ‖ α) ≤ Σ_k ε_k (trust_region.hpp
+  /// bounded_prior_step); false (the thesis) sets them by (2.14) however small the bounds.
+  bool bound_priors = false;
   /// With `data`, an expert whose gate lies away from today's points may turn its line freely outside
   /// them (the bound only sees today's inputs), which ruins its own region; `gate` bounds the change
   /// where the expert is responsible.

@@ -189,6 +189,53 @@ double bounded_expert_step(Matrix& beta, const Matrix& reference_beta, double va
   return eta;
 }
 
+double bounded_prior_step(Vector& alpha, const Vector& nearest, const Vector& reference_alpha, double epsilon) {
+  const Vector unbounded = alpha;
+  const auto at = [&](double eta) -> Vector { return (unbounded + eta * nearest) / (1.0 + eta); };
+  const auto kl = [&](double eta) {
+    const Vector a = at(eta);
+    double value = 0.0;
+    for (Eigen::Index k = 0; k < a.size(); ++k)
+      if (reference_alpha(k) > 0.0) value += reference_alpha(k) * std::log(reference_alpha(k) / a(k));
+    return std::isnan(value) ? std::numeric_limits<double>::infinity() : std::max(value, 0.0);
+  };
+  const double eta = solve_multiplier(kl, epsilon, 1.0);
+  alpha = std::isfinite(eta) ? at(eta) : nearest;
+  return eta;
+}
+
+namespace {
+
+/// (2.14) with em.hpp's keep rule (update_priors), then bounded_prior_step with ε = Σ_k ε_k: the experts
+/// under `min_weight` keep their α, the others move from α̂ towards α_ref's shape on them,
+/// ρ_k = (1 − kept mass) α_ref,k / Σ_active α_ref. ε = 0 keeps every α exactly.
+void bounded_priors(Model& model, const std::vector<ExpertStatistics>& stats, const TrustRegion& region,
+                    double min_weight) {
+  const double epsilon = region.epsilon.sum();
+  if (!(epsilon > 0.0)) return;
+  const int k = model.size();
+  Vector kept(k), reference_alpha(k);
+  for (int j = 0; j < k; ++j)
+    kept(j) = model.expert(j).alpha, reference_alpha(j) = region.reference.expert(j).alpha;
+  update_priors(model, stats, min_weight);
+  Vector alpha(k), nearest(k);
+  double kept_mass = 0.0, active_reference = 0.0;
+  for (int j = 0; j < k; ++j) {
+    alpha(j) = model.expert(j).alpha;
+    if (stats[static_cast<std::size_t>(j)].weight < min_weight) kept_mass += kept(j);
+    else active_reference += reference_alpha(j);
+  }
+  if (!(active_reference > 0.0)) return;
+  for (int j = 0; j < k; ++j)
+    nearest(j) = stats[static_cast<std::size_t>(j)].weight < min_weight
+                     ? kept(j)
+                     : (1.0 - kept_mass) * reference_alpha(j) / active_reference;
+  bounded_prior_step(alpha, nearest, reference_alpha, epsilon);
+  for (int j = 0; j < k; ++j) model.expert(j).alpha = alpha(j);
+}
+
+}  // namespace
+
 double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& region, double min_weight,
                             bool* changed) {
   double before = 0.0;
@@ -198,11 +245,16 @@ double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& r
   const Vector data_centre = data.inputs.colwise().mean().transpose();
   const Matrix gram = region.expert_kl == ExpertKl::data ? input_gram(data, data_centre) : Matrix();
   // The M-step writes only the experts of weight ≥ min_weight: only those can change.
+  const auto written_to = [&](int j) { return stats[static_cast<std::size_t>(j)].weight >= min_weight; };
   std::vector<Expert> written;
   if (changed != nullptr)
     for (int j = 0; j < model.size(); ++j)
-      if (stats[static_cast<std::size_t>(j)].weight >= min_weight) written.push_back(model.expert(j));
-  update_priors(model, stats, min_weight);
+      if (written_to(j)) written.push_back(model.expert(j));
+  if (region.bound_priors) {
+    bounded_priors(model, stats, region, min_weight);
+  } else {
+    update_priors(model, stats, min_weight);
+  }
   for (int j = 0; j < model.size(); ++j) {
     const ExpertStatistics& s = stats[static_cast<std::size_t>(j)];
     if (s.weight < min_weight || !reached[static_cast<std::size_t>(j)]) continue;
@@ -219,7 +271,7 @@ double bounded_em_iteration(Model& model, const Data& data, const TrustRegion& r
     *changed = false;
     auto was = written.begin();
     for (int j = 0; j < model.size() && !*changed; ++j)
-      if (stats[static_cast<std::size_t>(j)].weight >= min_weight) *changed = !same_parameters(*was++, model.expert(j));
+      if (written_to(j)) *changed = !same_parameters(*was++, model.expert(j));
   }
   return before;
 }

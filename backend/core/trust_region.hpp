@@ -40,6 +40,8 @@ struct TrustRegion {
   /// The M-step's statistics are today's plus each expert's remembered evidence (evidence.hpp); the
   /// bounds still measure the change against the reference on today's N points.
   bool remembered_evidence = false;
+  /// The priors' step is bounded as well (bounded_prior_step, with ε = Σ_k ε_k; ε = 0 keeps every α).
+  bool bound_priors = false;
 };
 
 /// ε_k = max_bound · ζ_k, divided by t_k² with time consolidation ("Slow Wave Activity Bounds").
@@ -58,6 +60,20 @@ Vector evidence_share(const Model& model, const Vector& today_mass);
 /// The smallest η ≥ 0 (to a relative 1e-12) with kl(η) ≤ epsilon, assuming kl falls in η;
 /// 0 when kl(0) ≤ epsilon. Returns +∞ when no finite η found satisfies the bound.
 double solve_multiplier(const std::function<double(double)>& kl, double epsilon, double scale);
+
+/// The bounded update of the priors. (2.14) with em.hpp's keep rule gives α̂: the experts today does not
+/// reach keep their α, the others share the rest in proportion to N_k, which maximises Σ_k N_k log α_k
+/// with those α fixed. Under the bound KL(α_ref ‖ α) ≤ epsilon the Lagrangian Σ_k (N_k + η' α_ref,k) log α_k
+/// is maximised on the same set by
+///   α(η) = (α̂ + η ρ) / (1 + η),
+/// ρ (`nearest`) the α of that set nearest α_ref (the kept α, and α_ref's shape on the rest), with the
+/// smallest η ≥ 0 that meets the bound (solve_multiplier; ρ when none does): the same interpolation between
+/// the unbounded step and the reference as the gate and expert steps, and a generalised EM step, since
+/// the current α is feasible. A night whose bounds are all but 0 cannot move a gate or a line, yet without
+/// this its α follows today's responsibilities: on a day confined to a slab it hands the prior mass to the
+/// few experts the slab reaches (or, with remembered evidence, back to experts the day's online learning had
+/// faded), and the prediction with it. `alpha` holds α̂ on entry and α(η) on return; returns η.
+double bounded_prior_step(Vector& alpha, const Vector& nearest, const Vector& reference_alpha, double epsilon);
 
 /// The bounded gate update for one expert. Returns the multiplier η used.
 double bounded_gate_step(Gaussian& gate, const Gaussian& reference, const ExpertStatistics& stats, double epsilon);

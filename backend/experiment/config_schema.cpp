@@ -583,6 +583,13 @@ std::vector<ConfigKey> build_keys() {
       "reference gate (docs/design.md §4 step 2)",
       labelled(ui("Expert KL over", "optimization", "enum"), {{"data", "Today’s data (thesis)"}, {"gate", "Its gate"}})));
   keys.push_back(boolean(
+      "optimization.bound_priors", [](auto& c) -> auto& { return c.optimization.bound_priors; },
+      "bounded EM: the priors α move only as far as KL(α_ref ‖ α) ≤ Σ_k ε_k, the sum of the experts' bounds "
+      "(the experts today does not reach keep theirs; docs/design.md §4 step 2); false (the thesis) sets α by "
+      "(2.14) however small the bounds, so a night whose gates and lines cannot move may still hand the prior "
+      "mass to the experts today reaches",
+      ui("Bound the priors", "optimization", "bool", "Bounded EM: α within the bounds too")));
+  keys.push_back(boolean(
       "optimization.keep_underdetermined", [](auto& c) -> auto& { return c.optimization.keep_underdetermined; },
       "unbounded EM (`bounds: false`): an expert with fewer effective points N_k than D + 1 keeps its line "
       "(a generalised EM step); false (the thesis) refits it by weighted least squares to the few far points "
@@ -748,9 +755,11 @@ const json& default_profile_overrides() {
         {"p_init", "auto"},
         {"window", "auto"}}},
       // Issue 14: a night's expert KL over today's data lets old experts' lines turn in their own regions,
-      // and plain EM refits experts that only far points reach. Issue 15: the night fits each expert to
-      // what earlier nights fitted it to as well as to today's points (evidence.hpp).
-      {"optimization", {{"expert_kl", "gate"}, {"keep_underdetermined", true}, {"evidence", "remembered"}}},
+      // plain EM refits experts that only far points reach, and a bounded night's α followed today's
+      // responsibilities however small its bounds. Issue 15: the night fits each expert to what earlier
+      // nights fitted it to as well as to today's points (evidence.hpp).
+      {"optimization",
+       {{"expert_kl", "gate"}, {"keep_underdetermined", true}, {"bound_priors", true}, {"evidence", "remembered"}}},
       // Issue 15: merge neighbours that one line explains, so the model's size follows the evidence (merging.hpp).
       {"pruning", {{"rule", "merge"}}},
       // Judge a night by the mean prediction too, on points neither the day nor the night learned (docs/config.md).

@@ -1,11 +1,12 @@
 // The night's guarantees (issue 14 item 2), as properties over random tasks: D ∈ {1, 2, 4, 6, 8, 12},
 // M ∈ {1, 3}, inputs whose scales differ by up to 10⁷, today's data covering part of yesterday's
 // region and part new, bounds from tiny to loose. For every option that changes the bounded night
-// (optimization.expert_kl, optimization.evidence), each bounded EM iteration must
+// (optimization.expert_kl, optimization.evidence, optimization.bound_priors), each bounded EM iteration must
 //  - not decrease (with today's evidence) the joint log likelihood Σ_n log p(x_n, y_n) of today's data (the objective of the
 //    generalised EM step: each M-step maximises the expected complete-data LL inside the trust region,
 //    and the current model is inside it) beyond round-off;
-//  - keep every gate KL and every expert KL within ε_k (1e-9 relative plus 1e-12 absolute);
+//  - keep every gate KL and every expert KL within ε_k (1e-9 relative plus 1e-12 absolute), and with
+//    bound_priors the priors' KL(α_ref ‖ α) within Σ_k ε_k;
 //  - keep every Σ symmetric positive definite, no eigenvalue of Σ_ref^{-1/2} Σ Σ_ref^{-1/2} below the
 //    floor λ(ε_k) that the gate bound implies (1/λ − 1 + ln λ = 2ε_k: 0.041 at ε = 10, 0.22 at ε = 1, 0.56 at ε = 0.1),
 //    and every β finite;
@@ -153,7 +154,8 @@ struct NightFigures {
   int merged = 0;                ///< experts removed by the round of merging (remembered evidence only)
 };
 
-NightFigures run_night(const RandomTask& task, std::uint64_t seed, ExpertKl expert_kl, Evidence evidence) {
+NightFigures run_night(const RandomTask& task, std::uint64_t seed, ExpertKl expert_kl, Evidence evidence,
+                       bool bound_priors) {
   Rng rng(seed);
   const Data yesterday = task.sample(40 * (task.d + 1), -1.0, 1.0, rng);
   // Today: a slab along input 0 that starts inside yesterday's range or beyond it, of varying width.
@@ -167,7 +169,8 @@ NightFigures run_night(const RandomTask& task, std::uint64_t seed, ExpertKl expe
   // gates can be) spread evenly over the experts.
   const Vector zeta = rng.uniform() < 0.5 ? normalise_activity(responsibility_mass(model, today))
                                           : Vector(Vector::Constant(model.size(), 1.0 / model.size()));
-  const TrustRegion region{model, trust_region_bounds(model, zeta, max_bound, true), expert_kl, remembers};
+  const TrustRegion region{model, trust_region_bounds(model, zeta, max_bound, true), expert_kl, remembers,
+                           bound_priors};
 
   NightFigures f;
   double previous = -std::numeric_limits<double>::infinity();
@@ -176,6 +179,14 @@ NightFigures run_night(const RandomTask& task, std::uint64_t seed, ExpertKl expe
       const double ll = bounded_em_iteration(model, today, region, 1e-8);
       if (std::isfinite(previous)) f.worst_ll_fall = std::max(f.worst_ll_fall, (previous - ll) / std::abs(previous));
       previous = ll;
+    }
+    if (bound_priors) {  // KL(α_ref ‖ α) within Σ_k ε_k
+      double prior_kl = 0.0;
+      for (int j = 0; j < model.size(); ++j) {
+        const double ref = region.reference.expert(j).alpha;
+        if (ref > 0.0) prior_kl += ref * std::log(ref / model.expert(j).alpha);
+      }
+      if (prior_kl > region.epsilon.sum() * (1.0 + 1e-9) + 1e-12) ++f.kl_violations;
     }
     for (int j = 0; j < model.size(); ++j) {
       const Expert& e = model.expert(j);
@@ -232,12 +243,22 @@ NightFigures run_night(const RandomTask& task, std::uint64_t seed, ExpertKl expe
 TEST_CASE("the bounded night: monotone, within every bound, positive definite and finite, on 300 random tasks") {
   // With remembered evidence (evidence.hpp) the M-step ascends today's LL plus the remembered statistics'
   // expected complete-data LL, which today's LL alone does not measure: every other property must hold.
-  for (const auto& variant : {std::pair{ExpertKl::data, Evidence::today}, std::pair{ExpertKl::gate, Evidence::today},
-                              std::pair{ExpertKl::gate, Evidence::remembered}}) {
-    const ExpertKl expert_kl = variant.first;  // not a structured binding: CAPTURE's lambda takes it
-    const Evidence evidence = variant.second;
+  // With bound_priors the priors' step is bounded too (KL(α_ref ‖ α) ≤ Σ ε_k, counted with the KLs).
+  struct Variant {
+    ExpertKl expert_kl;
+    Evidence evidence;
+    bool bound_priors;
+  };
+  for (const Variant& variant : {Variant{ExpertKl::data, Evidence::today, false}, Variant{ExpertKl::gate, Evidence::today, false},
+                                 Variant{ExpertKl::gate, Evidence::remembered, false},
+                                 Variant{ExpertKl::gate, Evidence::today, true},
+                                 Variant{ExpertKl::gate, Evidence::remembered, true}}) {
+    const ExpertKl expert_kl = variant.expert_kl;  // copies: CAPTURE's lambda takes them
+    const Evidence evidence = variant.evidence;
+    const bool bound_priors = variant.bound_priors;
     CAPTURE(static_cast<int>(expert_kl));
     CAPTURE(static_cast<int>(evidence));
+    CAPTURE(bound_priors);
     NightFigures worst;
     std::uint64_t seed = 1;
     for (const int d : {1, 2, 4, 6, 8, 12}) {
@@ -248,7 +269,7 @@ TEST_CASE("the bounded night: monotone, within every bound, positive definite an
           CAPTURE(seed);
           Rng task_rng(1000 + seed);
           const RandomTask task(d, m, task_rng);
-          const NightFigures f = run_night(task, seed, expert_kl, evidence);
+          const NightFigures f = run_night(task, seed, expert_kl, evidence, bound_priors);
           if (evidence == Evidence::today) CHECK(f.worst_ll_fall <= 1e-9);
           CHECK(f.kl_violations == 0);
           CHECK(f.non_finite == 0);
@@ -263,7 +284,8 @@ TEST_CASE("the bounded night: monotone, within every bound, positive definite an
       }
     }
     MESSAGE("expert_kl ", expert_kl == ExpertKl::gate ? "gate" : "data", ", evidence ",
-            std::string(evidence == Evidence::today ? "today" : "remembered"), ": largest LL fall ", worst.worst_ll_fall,
+            std::string(evidence == Evidence::today ? "today" : "remembered"), std::string(bound_priors ? ", priors bounded" : ""),
+            ": largest LL fall ", worst.worst_ll_fall,
             ", KL violations ", worst.kl_violations, ", largest KL/ε ", worst.worst_kl_ratio,
             ", largest |ŷ − ȳ|/std near a gate ", worst.worst_spread, " (at most ", kSpreadMultiple, "), experts merged ",
             worst.merged);

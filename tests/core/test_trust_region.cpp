@@ -170,6 +170,64 @@ TEST_CASE("ε = 0 leaves every μ, Σ and β exactly as they were") {
   }
 }
 
+TEST_CASE("ε = 0 with bound_priors leaves the priors exactly as they were too; without, (2.14) moves them") {
+  const Data today = shifted_sine(56, 280, 3.0, 4.0, 0.0);  // a slab: today reaches a few experts
+  for (const bool bound_priors : {false, true}) {
+    CAPTURE(bound_priors);
+    Model model = day_model(5);
+    const Model reference = model;
+    const TrustRegion region{model, Vector::Zero(model.size()), ExpertKl::data, false, bound_priors};
+    for (int i = 0; i < 5; ++i) bounded_em_iteration(model, today, region, 1e-8);
+    double largest_move = 0.0;
+    for (int j = 0; j < model.size(); ++j) {
+      CHECK(model.expert(j).gate.mean() == reference.expert(j).gate.mean());
+      CHECK(model.expert(j).beta == reference.expert(j).beta);
+      largest_move = std::max(largest_move, std::abs(model.expert(j).alpha - reference.expert(j).alpha));
+    }
+    if (bound_priors) CHECK(largest_move == 0.0);
+    else CHECK(largest_move > 0.05);  // the hole the option closes: gates and lines fixed, α handed to the slab
+  }
+}
+
+TEST_CASE("bounded_prior_step: the longest step from (2.14)'s α̂ towards α_ref within KL(α_ref ‖ α) ≤ ε") {
+  Rng rng(77);
+  const auto kl = [](const Vector& ref, const Vector& a) {
+    double value = 0.0;
+    for (Eigen::Index k = 0; k < a.size(); ++k) value += ref(k) * std::log(ref(k) / a(k));
+    return value;
+  };
+  const auto expected_ll = [](const Vector& unbounded, const Vector& a) {  // Σ_k N_k log α_k with N ∝ α̂
+    return (unbounded.array() * a.array().log()).sum();
+  };
+  for (int trial = 0; trial < 50; ++trial) {
+    CAPTURE(trial);
+    const int k = 2 + trial % 9;
+    Vector reference(k), unbounded(k);
+    for (int j = 0; j < k; ++j) reference(j) = std::exp(3.0 * rng.normal()), unbounded(j) = std::exp(3.0 * rng.normal());
+    reference /= reference.sum(), unbounded /= unbounded.sum();
+    const double full = kl(reference, unbounded);
+    for (const double epsilon : {1e-9, 1e-4, 0.01, 0.5, 1e3}) {
+      CAPTURE(epsilon);
+      Vector alpha = unbounded;
+      const double eta = bounded_prior_step(alpha, reference, reference, epsilon);
+      CHECK(alpha.sum() == doctest::Approx(1.0).epsilon(1e-12));
+      CHECK(kl(reference, alpha) <= epsilon * (1.0 + 1e-9) + 1e-12);
+      if (full <= epsilon) {
+        CHECK(eta == 0.0);
+        CHECK(alpha == unbounded);
+        continue;
+      }
+      CHECK(kl(reference, alpha) >= epsilon * (1.0 - 1e-6));  // on the bound: no feasible step is longer
+      // The constrained maximum: the feasible points nearer α_ref (η' > η) and α_ref do worse on Σ N log α.
+      for (const double factor : {1.5, 3.0, 10.0, 1e3}) {
+        const Vector other = (unbounded + factor * eta * reference) / (1.0 + factor * eta);
+        CHECK(expected_ll(unbounded, other) <= expected_ll(unbounded, alpha) + 1e-12);
+      }
+      CHECK(expected_ll(unbounded, reference) <= expected_ll(unbounded, alpha));
+    }
+  }
+}
+
 TEST_CASE("a huge ε is plain EM") {
   Model bounded = day_model(6);
   Model plain = bounded;

@@ -61,7 +61,7 @@ const char* const kDefaults = R"({
               "active_threshold": 1e-10 },
   "pruning": { "enabled": true, "threshold": 1e-6, "rule": "protected", "merge_level": 0.2 },
   "optimization": { "enabled": true, "bounds": true, "max_bound": 1.0, "bound_share": "activity", "iterations": 40,
-                    "time_consolidation": true, "expert_kl": "data", "keep_underdetermined": false,
+                    "time_consolidation": true, "bound_priors": false, "expert_kl": "data", "keep_underdetermined": false,
                     "keep_undetermined_directions": false, "covariance_floor": 0.0,
                     "learn_expert_variance": false, "evidence": "today", "evidence_decay": 1.0 },
   "sleep": { "max_cycles": 3 },
@@ -84,7 +84,7 @@ const char* const kEverythingChanged = R"({
               "new_expert": "random", "forgetting": "literal", "rls_centre": "gate", "active_threshold": 0.0 },
   "pruning": { "enabled": false, "threshold": 0.5, "rule": "swa", "merge_level": 0.5 },
   "optimization": { "enabled": false, "bounds": false, "max_bound": 2.5, "bound_share": "evidence", "iterations": 0,
-                    "time_consolidation": false, "expert_kl": "gate", "keep_underdetermined": true,
+                    "time_consolidation": false, "bound_priors": true, "expert_kl": "gate", "keep_underdetermined": true,
                     "keep_undetermined_directions": true, "covariance_floor": 0.25,
                     "learn_expert_variance": true, "evidence": "remembered", "evidence_decay": 0.5 },
   "sleep": { "max_cycles": 7 },
@@ -380,6 +380,7 @@ TEST_CASE("learner_options and em_options follow the config") {
   CHECK(options.optimization.max_bound == 2.5);
   CHECK(options.optimization.bound_share == wsmoe::BoundShare::evidence);
   CHECK(options.optimization.expert_kl == wsmoe::ExpertKl::gate);
+  CHECK(options.optimization.bound_priors);
   CHECK(options.optimization.keep_underdetermined);
   CHECK(options.optimization.keep_undetermined_directions);
   CHECK(options.optimization.covariance_floor == 0.25);
