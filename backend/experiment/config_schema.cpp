@@ -601,9 +601,9 @@ std::vector<ConfigKey> build_keys() {
       "unbounded EM (`bounds: false`): an expert's line moves only along the directions its points determine "
       "(in its gate's whitened coordinates, those where the weighted gram's eigenvalue is at least 1: the points "
       "pin the prediction one gate standard deviation away as well as one point there would); along the others "
-      "it keeps its values (a generalised EM step). false (both profiles): every coefficient is refitted, so "
-      "points along a trajectory set the slopes across it from their noise (docs/reliability.md: what it "
-      "changes in issue 14's search)",
+      "it keeps its values (a generalised EM step; the `default` profile). false (the thesis): every coefficient "
+      "is refitted, so points along a trajectory set the slopes across it from their noise (docs/reliability.md: "
+      "what it changes in issue 14's search)",
       ui("Keep undetermined directions", "optimization", "bool", "Unbounded EM: β moves where its points determine it")));
   keys.push_back(number(
       "optimization.covariance_floor", [](auto& c) -> auto& { return c.optimization.covariance_floor; },
@@ -755,11 +755,16 @@ const json& default_profile_overrides() {
         {"p_init", "auto"},
         {"window", "auto"}}},
       // Issue 14: a night's expert KL over today's data lets old experts' lines turn in their own regions,
-      // plain EM refits experts that only far points reach, and a bounded night's α followed today's
-      // responsibilities however small its bounds. Issue 15: the night fits each expert to what earlier
-      // nights fitted it to as well as to today's points (evidence.hpp).
+      // plain EM refits experts that only far points reach and sets the slopes across a day's trajectory
+      // from the noise, and a bounded night's α followed today's responsibilities however small its bounds.
+      // Issue 15: the night fits each expert to what earlier nights fitted it to as well as to today's
+      // points (evidence.hpp).
       {"optimization",
-       {{"expert_kl", "gate"}, {"keep_underdetermined", true}, {"bound_priors", true}, {"evidence", "remembered"}}},
+       {{"expert_kl", "gate"},
+        {"keep_underdetermined", true},
+        {"keep_undetermined_directions", true},
+        {"bound_priors", true},
+        {"evidence", "remembered"}}},
       // Issue 15: merge neighbours that one line explains, so the model's size follows the evidence (merging.hpp).
       {"pruning", {{"rule", "merge"}}},
       // Judge a night by the mean prediction too, on points neither the day nor the night learned (docs/config.md).
