@@ -8,7 +8,8 @@ For each suite task named, runs a configuration twice with the same seeds and da
 its wake-sleep test RMSE exceeds max(3 × the test outputs' population std, 1.25 × the online RMSE of the
 same configuration and trial). With --each (issue 14's check of one configuration) a trial fails above
 3 × the outputs' std, and a configuration fails when its average wake-sleep RMSE exceeds 1.25 × its
-average online RMSE. Prints one line per task and every failure; exits 1 if any failed.
+average online RMSE. Prints one line per task and every failure, with the largest factor by which a night
+and a wake after a night raised that trial's test RMSE (curves.csv); exits 1 if any failed.
 
   /usr/bin/python3 scripts/night-search.py --random tests/night_search/box.json \
       --task cross-4 --task arm2 --out /tmp/night-search
@@ -49,6 +50,28 @@ def trial_spread(cell_dir):
         if r["nmse"]:
             variances.setdefault(int(r["trial"]), []).append(float(r["rmse"]) ** 2 / float(r["nmse"]))
     return {t: math.sqrt(sum(v) / len(v)) for t, v in variances.items()}
+
+
+def day_steps(cell_dir, trial):
+    """The test RMSE after each day's wake and at the end of its night, from curves.csv: [(day, wake, end)]."""
+    steps = {}
+    for r in read_rows(os.path.join(cell_dir, "curves.csv")):
+        if int(r["trial"]) != trial:
+            continue
+        day = int(r["day"])
+        wake, _ = steps.get(day, (None, None))
+        steps[day] = (float(r["rmse"]) if r["phase"] == "wake" else wake, float(r["rmse"]))
+    return [(day, wake, end) for day, (wake, end) in sorted(steps.items())]
+
+
+def where_it_rose(cell_dir, trial):
+    """Which step raised the trial's test RMSE most: a night (wake's end to night's end) or a wake after a
+    night (the night's end to the next wake's end), each as a factor with its day."""
+    steps = day_steps(cell_dir, trial)
+    nights = [(end / wake, day) for day, wake, end in steps if wake]
+    wakes = [(steps[i][1] / steps[i - 1][2], steps[i][0]) for i in range(1, len(steps)) if steps[i - 1][2]]
+    night, wake = max(nights, default=(1.0, 0)), max(wakes, default=(1.0, 0))
+    return f"largest rise in a night x{night[0]:.3g} (day {night[1]}), in a wake x{wake[0]:.3g} (day {wake[1]})"
 
 
 def main():
@@ -105,7 +128,8 @@ def main():
                 worst_online = max(worst_online, rmse / online[t])
                 if not rmse <= limit:
                     failed.append(f"  {cell} trial {t}: wake_sleep {rmse:.4g} > {limit:.4g} "
-                                  f"(online {online[t]:.4g}, outputs' std {spread[t]:.4g})")
+                                  f"(online {online[t]:.4g}, outputs' std {spread[t]:.4g}); "
+                                  + where_it_rose(night_dir, t))
         print(f"{task}: {len(cells['wake_sleep'])} configurations x {args.trials} trials, "
               f"{len(failed)} trials over the limit, largest RMSE / limit {worst:.3f}, "
               f"largest wake_sleep / online {worst_online:.3f}, largest RMSE / outputs' std {worst_spread:.3f}")
