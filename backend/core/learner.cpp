@@ -141,6 +141,7 @@ WakeSleepLearner::WakeSleepLearner(LearnerOptions options, int input_dim, int ou
     : options_(options),
       model_(input_dim, output_dim),
       rng_(seed),
+      replay_rng_(seed ^ kReplaySeedStream),
       observer_(observer),
       wake_(make_wake_phase(options.online)),
       pruning_(make_pruning_phase(options.pruning)),
@@ -260,7 +261,7 @@ void WakeSleepLearner::night(const Data& data, int day_number) {
   // Earlier regions, replayed from the model as the night begins, join today's validation points.
   const Data& validation_points = validation_data(data);
   const Data replayed = options_.validation.enabled
-                            ? replay_points(model_, data, validation_points.size(), options_.validation.replay, rng_)
+                            ? replay_points(model_, data, validation_points.size(), options_.validation.replay, replay_rng_)
                             : Data{};
   const Data with_replay = replayed.size() > 0 ? append(validation_points, replayed) : Data{};
   const Data& validation = replayed.size() > 0 ? with_replay : validation_points;

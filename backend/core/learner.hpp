@@ -193,7 +193,8 @@ class WakeSleepLearner {
 
   LearnerOptions options_;
   Model model_;
-  Rng rng_;
+  Rng rng_;         ///< the days' orders and holdouts
+  Rng replay_rng_;  ///< the nights' pseudo-points (replay.hpp kReplaySeedStream)
   const Data* evaluation_ = nullptr;
   Observer* observer_;
   Evaluator evaluator_;

@@ -23,6 +23,11 @@ namespace wsmoe {
 /// The most pseudo-points one night draws.
 inline constexpr Eigen::Index kMaxReplayPoints = 100000;
 
+/// A trial draws its pseudo-points from Rng(seed ^ kReplaySeedStream), a stream apart from the one that
+/// orders its days: a night whose model does not change then leaves every later day's online learning
+/// bitwise as it would be without replay.
+inline constexpr std::uint64_t kReplaySeedStream = 0x7265706c6179ULL;  // "replay"
+
 /// The pseudo-points for a night that starts from `model` on `today`'s points and validates on
 /// `validation_points` points; none when `weight` is 0, every expert is covered or none is.
 Data replay_points(const Model& model, const Data& today, Eigen::Index validation_points, double weight, Rng& rng);

@@ -101,3 +101,43 @@ TEST_CASE("validation.replay: a night that ruins a region today does not reach i
     }
   }
 }
+
+TEST_CASE("validation.replay draws from a stream of its own: a night that changes nothing leaves the days as they were") {
+  // Three days on separate slabs of y = sin x, learned online in shuffled order; the nights neither prune
+  // nor optimise, so validation (with replay, or without validation at all) must leave every later day's
+  // learning exactly as it was.
+  Rng data_rng(8);
+  std::vector<Data> days;
+  for (int d = 0; d < 3; ++d) {
+    Data day{Matrix(60, 1), Matrix(60, 1)};
+    for (int i = 0; i < 60; ++i) {
+      day.inputs(i, 0) = 2.0 * d + data_rng.uniform(0.0, 2.0);
+      day.targets(i, 0) = std::sin(day.inputs(i, 0)) + 0.1 * data_rng.normal();
+    }
+    days.push_back(day);
+  }
+  const auto learned = [&](bool validate, double replay, ValidateRows* observer) {
+    LearnerOptions options;
+    options.order = Order::shuffled;
+    options.online.gate_variance = 0.05;
+    options.online.splitting_threshold = 0.01;
+    options.pruning.enabled = false;
+    options.optimization.enabled = false;
+    options.validation.enabled = validate;
+    options.validation.data = ValidationData::day;
+    options.validation.replay = replay;
+    WakeSleepLearner learner(options, 1, 1, 3, nullptr, observer);
+    for (const Data& day : days) learner.learn_day(day);
+    return learner.model();
+  };
+  ValidateRows observer;
+  const Model with_replay = learned(true, 1.0, &observer);
+  const Model without_validation = learned(false, 0.0, nullptr);
+  REQUIRE(observer.rows.size() == 3);
+  CHECK(observer.rows.back().validation->points > 60);  // pseudo-points of the first days joined the last night's
+  REQUIRE(with_replay.size() == without_validation.size());
+  for (int j = 0; j < with_replay.size(); ++j) {
+    CAPTURE(j);
+    CHECK(same_parameters(with_replay.expert(j), without_validation.expert(j)));
+  }
+}
