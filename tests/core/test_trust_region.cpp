@@ -197,7 +197,9 @@ TEST_CASE("bounded_prior_step: the longest step from (2.14)'s α̂ towards α_re
     return value;
   };
   const auto expected_ll = [](const Vector& unbounded, const Vector& a) {  // Σ_k N_k log α_k with N ∝ α̂
-    return (unbounded.array() * a.array().log()).sum();
+    double value = 0.0;
+    for (Eigen::Index k = 0; k < a.size(); ++k) value += unbounded(k) * std::log(a(k));
+    return value;
   };
   for (int trial = 0; trial < 50; ++trial) {
     CAPTURE(trial);
