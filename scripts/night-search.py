@@ -11,6 +11,12 @@ same configuration and trial). With --each (issue 14's check of one configuratio
 average online RMSE. Prints one line per task and every failure, with the largest factor by which a night
 and a wake after a night raised that trial's test RMSE (curves.csv); exits 1 if any failed.
 
+With --control, each wake-sleep configuration runs a third time with the same wake and seeds but a night
+that can hardly move the model (CONTROL_NIGHT: no pruning or validation, a few bounded iterations within
+a KL of 1e-9, priors bounded too). A chaotic wake amplifies even that into a failure, so a trial then
+counts only when its control trial stays within the same limit: it fails because of its night.
+docs/reliability.md has what the control shows on the box.
+
   /usr/bin/python3 scripts/night-search.py --random tests/night_search/box.json \
       --task cross-4 --task arm2 --out /tmp/night-search
   /usr/bin/python3 scripts/night-search.py --config tests/night_search/issue-14.json --trials 3 \
@@ -26,6 +32,12 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 METHODS = ("online", "wake_sleep")
+# The control's night: every gate, line and prior within a KL of 1e-9 of the day's model, nothing pruned.
+CONTROL_NIGHT = {
+    "pruning": {"enabled": False},
+    "optimization": {"enabled": True, "bounds": True, "max_bound": 1e-9, "iterations": 5, "bound_priors": True},
+    "validation": {"enabled": False},
+}
 
 
 def run(command):
@@ -50,6 +62,14 @@ def trial_spread(cell_dir):
         if r["nmse"]:
             variances.setdefault(int(r["trial"]), []).append(float(r["rmse"]) ** 2 / float(r["nmse"]))
     return {t: math.sqrt(sum(v) / len(v)) for t, v in variances.items()}
+
+
+def laid_over(config, keys):
+    """`config` with the nested `keys` laid over it (a copy)."""
+    merged = dict(config)
+    for key, value in keys.items():
+        merged[key] = laid_over(merged.get(key, {}), value) if isinstance(value, dict) else value
+    return merged
 
 
 def day_steps(cell_dir, trial):
@@ -81,6 +101,8 @@ def main():
     parser.add_argument("--random", help="a random-search spec: run each of its configurations")
     parser.add_argument("--task", action="append", required=True, help="a suite task (repeatable)")
     parser.add_argument("--each", action="store_true", help="fail above either limit, not only above both")
+    parser.add_argument("--control", action="store_true",
+                        help="also run each configuration with CONTROL_NIGHT; fail only where that passes")
     parser.add_argument("--trials", type=int, default=2)
     parser.add_argument("--threads", type=int, default=0)
     parser.add_argument("--out", required=True, help="a fresh folder for the runs")
@@ -113,11 +135,21 @@ def main():
             else:
                 run([args.binary, "run", "--config", base_path, "--out", os.path.join(out, "single")])
                 cells[method] = ["single"]
-        worst, worst_spread, worst_online, failed = 0.0, 0.0, 0.0, []
+        worst, worst_spread, worst_online, failed, excused = 0.0, 0.0, 0.0, [], 0
         for cell in cells["wake_sleep"]:
             online = trial_rmse(os.path.join(args.out, task, "online", cell))
             night_dir = os.path.join(args.out, task, "wake_sleep", cell)
             night, spread = trial_rmse(night_dir), trial_spread(night_dir)
+            control = None
+            if args.control:
+                with open(os.path.join(night_dir, "config.json")) as f:
+                    control_config = laid_over(json.load(f)["config"], CONTROL_NIGHT)
+                control_path = os.path.join(args.out, task, f"control-{cell}.json")
+                with open(control_path, "w") as f:
+                    json.dump(control_config, f)
+                control_dir = os.path.join(args.out, task, "control", cell)
+                run([args.binary, "run", "--config", control_path, "--out", control_dir])
+                control = trial_rmse(control_dir)
             mean_night, mean_online = sum(night.values()) / len(night), sum(online.values()) / len(online)
             if args.each and not mean_night <= 1.25 * mean_online:
                 failed.append(f"  {cell}: average wake_sleep {mean_night:.4g} > 1.25 x online {mean_online:.4g}")
@@ -126,12 +158,19 @@ def main():
                 worst = max(worst, rmse / limit)
                 worst_spread = max(worst_spread, rmse / spread[t])
                 worst_online = max(worst_online, rmse / online[t])
-                if not rmse <= limit:
-                    failed.append(f"  {cell} trial {t}: wake_sleep {rmse:.4g} > {limit:.4g} "
-                                  f"(online {online[t]:.4g}, outputs' std {spread[t]:.4g}); "
-                                  + where_it_rose(night_dir, t))
+                if rmse <= limit:
+                    continue
+                if control is not None and not control[t] <= limit:
+                    excused += 1  # the control's near-null night fails as well: the wake's chaos, not this night
+                    continue
+                failed.append(f"  {cell} trial {t}: wake_sleep {rmse:.4g} > {limit:.4g} "
+                              f"(online {online[t]:.4g}, outputs' std {spread[t]:.4g}"
+                              + (f", control {control[t]:.4g}" if control is not None else "") + "); "
+                              + where_it_rose(night_dir, t))
         print(f"{task}: {len(cells['wake_sleep'])} configurations x {args.trials} trials, "
-              f"{len(failed)} trials over the limit, largest RMSE / limit {worst:.3f}, "
+              f"{len(failed)} trials over the limit"
+              + (f" where the control is not ({excused} more where it is too)" if args.control else "")
+              + f", largest RMSE / limit {worst:.3f}, "
               f"largest wake_sleep / online {worst_online:.3f}, largest RMSE / outputs' std {worst_spread:.3f}")
         for line in failed:
             print(line)
