@@ -231,7 +231,10 @@ void bounded_priors(Model& model, const std::vector<ExpertStatistics>& stats, co
                      ? kept(j)
                      : (1.0 - kept_mass) * reference_alpha(j) / active_reference;
   bounded_prior_step(alpha, nearest, reference_alpha, epsilon);
-  for (int j = 0; j < k; ++j) model.expert(j).alpha = alpha(j);
+  // A kept α is (α + ηα)/(1 + η) in exact arithmetic; it is written back bitwise, so that an iteration
+  // that moves none of the written experts is still a fixed point (the `changed` test below).
+  for (int j = 0; j < k; ++j)
+    model.expert(j).alpha = stats[static_cast<std::size_t>(j)].weight < min_weight ? kept(j) : alpha(j);
 }
 
 }  // namespace

@@ -156,6 +156,31 @@ TEST_CASE("an iteration that changed nothing is a fixed point, and the phase sto
   CHECK(same_model(by_phase, by_hand));
 }
 
+TEST_CASE("with bounded priors the experts today does not reach keep their α bitwise, and `changed` holds") {
+  // Narrow gates (the thesis' 0.001) and today on a slab: the experts away from it get no weight, keep
+  // their α exactly, and an iteration moving none of the experts it writes leaves the whole model as it was.
+  Model model = day_model(8);
+  const Data today = shifted_sine(58, 280, 3.0, 4.5, 0.3);
+  const TrustRegion region{model, Vector::Constant(model.size(), 1e-2), ExpertKl::gate, false, true};
+  const std::vector<ExpertStatistics> stats = streamed_statistics(model, today, Weights::joint);
+  int unchanged = 0;
+  for (int i = 1; i <= 200; ++i) {
+    const Model before = model;
+    bool changed = false;
+    bounded_em_iteration(model, today, region, 1e-8, &changed);
+    CHECK(changed == !same_model(before, model));
+    unchanged += changed ? 0 : 1;
+  }
+  int kept = 0;
+  for (int j = 0; j < model.size(); ++j) {
+    if (!(stats[static_cast<std::size_t>(j)].weight < 1e-8)) continue;
+    ++kept;
+    CHECK(model.expert(j).alpha == region.reference.expert(j).alpha);
+  }
+  REQUIRE(kept > 0);
+  REQUIRE(unchanged > 0);  // the night settles, so the check above also saw iterations that changed nothing
+}
+
 TEST_CASE("ε = 0 leaves every μ, Σ and β exactly as they were") {
   Model model = day_model(5);
   const Model reference = model;
