@@ -72,11 +72,13 @@ struct MergedFit {
   Matrix beta;
 };
 
-MergedFit merged_fit(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb) {
+/// `both` is sum(sa, sb).
+MergedFit merged_fit(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb,
+                     const ExpertStatistics& both) {
   const double na = sa.weight, nb = sb.weight;
   Gaussian gate = moment_matched(a.gate, na, b.gate, nb);
   const Matrix mean_line = (na * a.beta + nb * b.beta) / (na + nb);
-  Matrix beta = determined_line(sum(sa, sb), mean_line, gate.cholesky());
+  Matrix beta = determined_line(both, mean_line, gate.cholesky());
   return {std::move(gate), std::move(beta)};
 }
 
@@ -85,7 +87,8 @@ MergedFit merged_fit(const Expert& a, const Expert& b, const ExpertStatistics& s
 /// take, so a pair merges only when the line it would get explains both.
 double gain_against(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb,
                     double residual_a, double residual_b, double pooled_variance, double critical) {
-  const double merged_residual = residual_of(sum(sa, sb), merged_fit(a, b, sa, sb).beta);
+  const ExpertStatistics both = sum(sa, sb);
+  const double merged_residual = residual_of(both, merged_fit(a, b, sa, sb, both).beta);
   return critical - (merged_residual - residual_a - residual_b) / pooled_variance;
 }
 
@@ -105,7 +108,7 @@ double merge_gain(const Expert& a, const Expert& b, const ExpertStatistics& sa, 
 Expert merged_expert(const Expert& a, const Expert& b, const ExpertStatistics& sa, const ExpertStatistics& sb,
                      RlsCentre rls_centre) {
   const double na = sa.weight, nb = sb.weight;
-  MergedFit fit = merged_fit(a, b, sa, sb);
+  MergedFit fit = merged_fit(a, b, sa, sb, sum(sa, sb));
   Expert out;
   out.alpha = a.alpha + b.alpha;
   out.gate = std::move(fit.gate);
